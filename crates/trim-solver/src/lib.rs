@@ -1,0 +1,38 @@
+//! # trim-solver
+//!
+//! Closed-form computation of **every** trim of a six-degree-of-freedom nonlinear aircraft,
+//! after Elgersma & Morton, "Nonlinear Six-Degree-of-Freedom Aircraft Trim" (2000). A trim is
+//! steady flight along a vertical helix; the trim set is four-dimensional.
+//!
+//! - [`subsonic`]: given (θ, φ, α, β), the at most two trims of eqs (13)–(27).
+//! - [`model`]: the aircraft (mass properties, geometry, aero coefficient functions), the
+//!   built-in `paper-fighter` and `paper-transonic`, and [`tabular`] model files.
+//! - [`eom`]: the full 6-DOF dynamics of eq (4), independent of the trim algebra; every
+//!   returned trim carries its residual on them.
+//! - [`numeric`]: a Levenberg–Marquardt multi-start trim on the same equations, the
+//!   independent baseline.
+//!
+//! Frames: body axes x forward, y right, z down; e3 is the inertial down direction in body
+//! axes, e3 = [−sin θ, cos θ sin φ, cos θ cos φ].
+//!
+//! ```
+//! use trim_solver::{model::Aircraft, subsonic::SubsonicSolver};
+//! let ac = Aircraft::paper_fighter();
+//! let mut solver = SubsonicSolver::new(&ac).unwrap();
+//! let sol = solver.solve(0.3, 0.2, 0.1, 0.1); // θ, φ, α, β in rad
+//! for root in sol.roots.iter().filter(|r| r.is_real()) {
+//!     assert!(root.residual < 1e-10);
+//!     println!("{:.2} m/s, {:.4} rad/s", root.airspeed_mps, root.turn_rate_radps);
+//! }
+//! ```
+
+pub mod eom;
+pub mod linalg;
+pub mod model;
+pub mod numeric;
+pub mod subsonic;
+pub mod tabular;
+pub mod trim;
+
+pub use model::Aircraft;
+pub use trim::{Root, RootStatus};

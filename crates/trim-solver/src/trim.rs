@@ -1,0 +1,272 @@
+//! What a solver returns for each candidate root: a status that says what it is, and the trim
+//! quantities (NaN where the status leaves them undefined).
+
+use nalgebra::{Vector3, Vector4};
+
+use crate::eom::{f_dyn, Controls, State};
+use crate::model::{airflow_direction, Aircraft, ModelError};
+
+/// What a candidate root is. Every root a solver considers is returned with one of these;
+/// none is silently dropped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RootStatus {
+    /// A real trim, confirmed on the full equations of motion (residual within tolerance).
+    Real,
+    /// Complex: the subsonic D matrix is definite (eq 23 has no real factor), or a complex
+    /// root of the Mach polynomial.
+    Complex,
+    /// s is real but (‖v‖/v_c)² = a₂s < 0: an imaginary speed.
+    NegativeSpeedSquared,
+    /// ‖v‖ = 0 but (ψ̇v_c/g)² < 0.
+    NegativeTurnRateSquared,
+    /// rank K < 2 (eq 17): no isolated trim here, either none or a continuum.
+    RankDeficientK,
+    /// rank G < 4 (eq 15): the controls cannot be solved for uniquely.
+    RankDeficientG,
+    /// D = 0: every s on a₁s = 1 satisfies eq (22), a continuum of trims.
+    Continuum,
+    /// The root lies at infinity (eq 24's matrix, or the Mach polynomial's leading
+    /// coefficient, vanishes).
+    AtInfinity,
+    /// A real root of the Mach equations whose e3 is not a unit vector (‖e3‖ ≠ 1).
+    NotUnitVector,
+    /// The closed form produced a candidate that the full equations of motion do not confirm.
+    ResidualTooLarge,
+    /// The aero model could not be evaluated there (a table queried outside its range).
+    ModelOutOfRange,
+    /// An eigenvalue solve hit its iteration cap.
+    NoConvergence,
+    /// A non-finite input.
+    InvalidInput,
+}
+
+impl RootStatus {
+    /// Every status, in the order of their integer codes.
+    pub const ALL: [RootStatus; 13] = [
+        RootStatus::Real,
+        RootStatus::Complex,
+        RootStatus::NegativeSpeedSquared,
+        RootStatus::NegativeTurnRateSquared,
+        RootStatus::RankDeficientK,
+        RootStatus::RankDeficientG,
+        RootStatus::Continuum,
+        RootStatus::AtInfinity,
+        RootStatus::NotUnitVector,
+        RootStatus::ResidualTooLarge,
+        RootStatus::ModelOutOfRange,
+        RootStatus::NoConvergence,
+        RootStatus::InvalidInput,
+    ];
+
+    /// The stable name used in JSON and MCAP (`real`, `complex`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            RootStatus::Real => "real",
+            RootStatus::Complex => "complex",
+            RootStatus::NegativeSpeedSquared => "negative_speed_squared",
+            RootStatus::NegativeTurnRateSquared => "negative_turn_rate_squared",
+            RootStatus::RankDeficientK => "rank_deficient_k",
+            RootStatus::RankDeficientG => "rank_deficient_g",
+            RootStatus::Continuum => "continuum",
+            RootStatus::AtInfinity => "at_infinity",
+            RootStatus::NotUnitVector => "not_unit_vector",
+            RootStatus::ResidualTooLarge => "residual_too_large",
+            RootStatus::ModelOutOfRange => "model_out_of_range",
+            RootStatus::NoConvergence => "no_convergence",
+            RootStatus::InvalidInput => "invalid_input",
+        }
+    }
+
+    /// The stable integer code used in MCAP messages (Foxglove filters take integers).
+    pub fn code(self) -> u8 {
+        RootStatus::ALL.iter().position(|&s| s == self).unwrap_or(0) as u8
+    }
+
+    /// One sentence for humans.
+    pub fn describe(self) -> &'static str {
+        match self {
+            RootStatus::Real => "real trim, confirmed on the full equations of motion",
+            RootStatus::Complex => "complex root: no real trim on this root",
+            RootStatus::NegativeSpeedSquared => "real s but negative speed squared: imaginary airspeed",
+            RootStatus::NegativeTurnRateSquared => "zero airspeed with negative turn rate squared",
+            RootStatus::RankDeficientK => "rank K < 2: no isolated trim (none, or a continuum)",
+            RootStatus::RankDeficientG => "rank G < 4: controls not uniquely determined",
+            RootStatus::Continuum => "D = 0: a continuum of trims through this point",
+            RootStatus::AtInfinity => "root at infinity",
+            RootStatus::NotUnitVector => "real root whose e3 is not a unit vector",
+            RootStatus::ResidualTooLarge => "candidate not confirmed by the equations of motion",
+            RootStatus::ModelOutOfRange => "aero model not defined here (outside a table's range)",
+            RootStatus::NoConvergence => "eigenvalue solve did not converge",
+            RootStatus::InvalidInput => "non-finite input",
+        }
+    }
+}
+
+impl std::fmt::Display for RootStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One candidate root with everything known about it. For a [`RootStatus::Real`] root every
+/// field is finite except the deflections at ‖v‖ = 0 (hover), where eq (3) leaves them
+/// undetermined and they are NaN (`deflections_defined` is false). For other statuses the
+/// fields that the status leaves undefined are NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    /// What this root is.
+    pub status: RootStatus,
+    /// ‖v‖/v_c.
+    pub speed_ratio: f64,
+    /// (‖v‖/v_c)² as computed (negative for [`RootStatus::NegativeSpeedSquared`]).
+    pub speed_ratio_sq: f64,
+    /// ‖v‖ in m/s.
+    pub airspeed_mps: f64,
+    /// ψ̇v_c/g.
+    pub turn_rate_ratio: f64,
+    /// ψ̇ in rad/s.
+    pub turn_rate_radps: f64,
+    /// Pitch θ in rad.
+    pub theta_rad: f64,
+    /// Roll φ in rad.
+    pub phi_rad: f64,
+    /// Angle of attack α in rad.
+    pub alpha_rad: f64,
+    /// Sideslip β in rad.
+    pub beta_rad: f64,
+    /// e3, the inertial down direction in body axes (real part for complex roots).
+    pub e3: [f64; 3],
+    /// Imaginary part of e3 (Mach roots; zero for real roots).
+    pub e3_imag: [f64; 3],
+    /// h of eq (3): [T/mg, (‖v‖/v_c)²δa, (‖v‖/v_c)²δe, (‖v‖/v_c)²δr].
+    pub h: [f64; 4],
+    /// T/mg.
+    pub thrust_over_weight: f64,
+    /// T in N.
+    pub thrust_n: f64,
+    /// δa in rad.
+    pub aileron_rad: f64,
+    /// δe in rad.
+    pub elevator_rad: f64,
+    /// δr in rad.
+    pub rudder_rad: f64,
+    /// False at ‖v‖ = 0, where the deflections do not enter the dynamics.
+    pub deflections_defined: bool,
+    /// Scaled EOM residual: ‖[v̇/g; B⁻¹Jω̇/(mg)]‖∞ / max(1, (‖v‖/v_c)², |ψ̇v_c/g·‖v‖/v_c|,
+    /// (ψ̇v_c/g)²), i.e. relative to the largest term of eq (13). NaN where not computed.
+    pub residual: f64,
+    /// The two roots of this point nearly coincide (subsonic: one eigenvalue of D ≈ 0).
+    pub near_double_root: bool,
+}
+
+impl Root {
+    /// A root that only carries a status and the inputs.
+    pub fn undefined(status: RootStatus, theta: f64, phi: f64, alpha: f64, beta: f64) -> Self {
+        let nan = f64::NAN;
+        Self {
+            status,
+            speed_ratio: nan,
+            speed_ratio_sq: nan,
+            airspeed_mps: nan,
+            turn_rate_ratio: nan,
+            turn_rate_radps: nan,
+            theta_rad: theta,
+            phi_rad: phi,
+            alpha_rad: alpha,
+            beta_rad: beta,
+            e3: [nan; 3],
+            e3_imag: [0.0; 3],
+            h: [nan; 4],
+            thrust_over_weight: nan,
+            thrust_n: nan,
+            aileron_rad: nan,
+            elevator_rad: nan,
+            rudder_rad: nan,
+            deflections_defined: false,
+            residual: nan,
+            near_double_root: false,
+        }
+    }
+
+    /// Whether this is a confirmed real trim.
+    pub fn is_real(&self) -> bool {
+        self.status == RootStatus::Real
+    }
+
+    /// The controls u, with zero deflections where they are undefined (hover).
+    pub fn controls(&self) -> Controls {
+        let d = |x: f64| if x.is_finite() { x } else { 0.0 };
+        Controls {
+            thrust_n: self.thrust_n,
+            aileron_rad: d(self.aileron_rad),
+            elevator_rad: d(self.elevator_rad),
+            rudder_rad: d(self.rudder_rad),
+        }
+    }
+
+    /// The trim state: v = ‖v‖·v̂(α, β), ω = ψ̇e3 (Section III).
+    pub fn state(&self) -> State {
+        let e3 = Vector3::from(self.e3);
+        State {
+            v_mps: airflow_direction(self.alpha_rad, self.beta_rad) * self.airspeed_mps,
+            omega_radps: e3 * self.turn_rate_radps,
+            e3,
+        }
+    }
+}
+
+/// Fills in speeds, controls and the EOM residual of a candidate with known
+/// (‖v‖/v_c, ψ̇v_c/g, e3, h), then sets its status to Real or ResidualTooLarge.
+pub(crate) fn finish_candidate(
+    ac: &Aircraft,
+    root: &mut Root,
+    speed_ratio: f64,
+    turn_rate_ratio: f64,
+    e3: Vector3<f64>,
+    h: Vector4<f64>,
+    residual_tol: f64,
+) {
+    let vc = ac.vc_mps();
+    let g = ac.mass.gravity_mps2;
+    root.speed_ratio = speed_ratio;
+    root.speed_ratio_sq = speed_ratio * speed_ratio;
+    root.airspeed_mps = speed_ratio * vc;
+    root.turn_rate_ratio = turn_rate_ratio;
+    root.turn_rate_radps = turn_rate_ratio * g / vc;
+    root.e3 = e3.into();
+    root.h = h.into();
+    root.thrust_over_weight = h[0];
+    root.thrust_n = h[0] * ac.mass.weight_n();
+    let v2 = speed_ratio * speed_ratio;
+    // Eq (3) inverted; at ‖v‖ = 0 the deflections do not enter the dynamics.
+    root.deflections_defined = v2 > 0.0;
+    let inv = if v2 > 0.0 { 1.0 / v2 } else { f64::NAN };
+    root.aileron_rad = h[1] * inv;
+    root.elevator_rad = h[2] * inv;
+    root.rudder_rad = h[3] * inv;
+    match eom_residual(ac, root) {
+        Ok(r) => {
+            root.residual = r;
+            root.status = if r <= residual_tol {
+                RootStatus::Real
+            } else {
+                RootStatus::ResidualTooLarge
+            };
+        }
+        Err(_) => root.status = RootStatus::ModelOutOfRange,
+    }
+}
+
+/// The scaled residual of a candidate on the full equations of motion ([`f_dyn`]).
+pub fn eom_residual(ac: &Aircraft, root: &Root) -> Result<f64, ModelError> {
+    let a = f_dyn(
+        ac,
+        &root.state(),
+        &root.controls(),
+        Some((root.alpha_rad, root.beta_rad)),
+    )?;
+    let v = root.speed_ratio;
+    let w = root.turn_rate_ratio;
+    let scale = 1f64.max(v * v).max((v * w).abs()).max(w * w);
+    Ok(a.scaled.iter().fold(0.0f64, |m, x| m.max(x.abs())) / scale)
+}

@@ -1,0 +1,3 @@
+//! Integration tests of trim-solver: one binary, a module per topic.
+mod common;
+mod subsonic;
