@@ -1,1 +1,99 @@
+//! # trim-cli
+//!
+//! The `trim-mcap` command line: `solve` (one point, every trim), `generate` (a sweep into
+//! MCAP), `info` (what an MCAP file holds). The binary is thin: `main` calls [`run`], which
+//! parses arguments, resolves them into validated settings, does the work and maps the outcome
+//! to one of the documented exit codes.
+//!
+//! | code | meaning |
+//! |---:|---|
+//! | 0 | success |
+//! | 1 | error: bad input file, unwritable output, I/O failure |
+//! | 2 | usage: bad command-line arguments |
+//! | 3 | finished, but something was lost (a sweep with failed points, a truncated file read as far as it could be trusted) |
 
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod model_arg;
+mod solve;
+
+pub use model_arg::resolve_model;
+
+/// Exit code: success.
+pub const EXIT_OK: u8 = 0;
+/// Exit code: an error (bad input file, I/O).
+pub const EXIT_ERROR: u8 = 1;
+/// Exit code: bad usage.
+pub const EXIT_USAGE: u8 = 2;
+/// Exit code: finished, but something was lost.
+pub const EXIT_LOSSES: u8 = 3;
+
+/// Every trim of a 6-DOF nonlinear aircraft in closed form, swept into MCAP.
+#[derive(Debug, Parser)]
+#[command(name = "trim-mcap", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Solve one point of the trim set: every trim, with its status and EOM residual.
+    Solve(solve::SolveArgs),
+}
+
+/// An error with the exit code it maps to.
+#[derive(Debug)]
+pub struct CliError {
+    /// Exit code.
+    pub code: u8,
+    /// What went wrong, with its context chain.
+    pub error: anyhow::Error,
+}
+
+impl CliError {
+    /// An error (exit 1).
+    pub fn error(e: impl Into<anyhow::Error>) -> Self {
+        Self {
+            code: EXIT_ERROR,
+            error: e.into(),
+        }
+    }
+    /// A usage error (exit 2).
+    pub fn usage(e: impl Into<anyhow::Error>) -> Self {
+        Self {
+            code: EXIT_USAGE,
+            error: e.into(),
+        }
+    }
+}
+
+impl<E: Into<anyhow::Error>> From<E> for CliError {
+    fn from(e: E) -> Self {
+        Self::error(e)
+    }
+}
+
+/// Parses `std::env::args`, runs the command, returns the exit code.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_USAGE } else { EXIT_OK };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let outcome = match cli.command {
+        Command::Solve(args) => solve::run(args),
+    };
+    match outcome {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {:#}", e.error);
+            ExitCode::from(e.code)
+        }
+    }
+}

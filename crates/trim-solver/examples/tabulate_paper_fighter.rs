@@ -3,5 +3,8 @@
 use trim_solver::tabular::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter};
 
 fn main() {
-    print!("{}", tabulate_paper_fighter(&paper_table_alpha(), &paper_table_beta()));
+    print!(
+        "{}",
+        tabulate_paper_fighter(&paper_table_alpha(), &paper_table_beta())
+    );
 }

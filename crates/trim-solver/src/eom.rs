@@ -60,7 +60,7 @@ pub fn f_dyn(
     let (alpha, beta) = if speed > 0.0 {
         angles_from_velocity(&v)
     } else {
-        airflow.ok_or(ModelError::Invalid {
+        airflow.ok_or_else(|| ModelError::Invalid {
             field: "airflow".into(),
             expected: "(alpha, beta) for the coefficient look-up at zero airspeed".into(),
         })?
@@ -80,14 +80,15 @@ pub fn f_dyn(
     );
     // Eqs (1)–(2) with (‖v‖/v_c)²·Bω/(2‖v‖) written as ½ρS‖v‖Bω/(2mg), finite at ‖v‖ = 0.
     let bw = b.component_mul(&w);
-    let force = (c.cf0 * (speed * speed) + c.cfw * bw * (0.5 * speed)) * half_rho_s + c.cfh * h * mg;
+    let force =
+        (c.cf0 * (speed * speed) + c.cfw * bw * (0.5 * speed)) * half_rho_s + c.cfh * h * mg;
     let torque_over_b =
         (c.ct0 * (speed * speed) + c.ctw * bw * (0.5 * speed)) * half_rho_s + c.cth * h * mg;
     let torque = b.component_mul(&torque_over_b);
     let j = &p.inertia_kgm2;
     let vdot = -w.cross(&v) + state.e3 * p.gravity_mps2 + force / p.mass_kg;
     let j_wdot = -w.cross(&(j * w)) + torque;
-    let wdot = j.lu().solve(&j_wdot).ok_or(ModelError::Invalid {
+    let wdot = j.lu().solve(&j_wdot).ok_or_else(|| ModelError::Invalid {
         field: "inertia_kgm2".into(),
         expected: "an invertible matrix".into(),
     })?;
@@ -96,7 +97,14 @@ pub fn f_dyn(
     Ok(Accel {
         vdot_mps2: vdot,
         omegadot_radps2: wdot,
-        scaled: [vdot.x / g, vdot.y / g, vdot.z / g, s_rot.x, s_rot.y, s_rot.z],
+        scaled: [
+            vdot.x / g,
+            vdot.y / g,
+            vdot.z / g,
+            s_rot.x,
+            s_rot.y,
+            s_rot.z,
+        ],
     })
 }
 
@@ -168,6 +176,10 @@ mod tests {
         };
         let a = f_dyn(&ac, &s, &Controls::default(), None).unwrap();
         let lift_z = 0.5 * 1.22 * speed * speed * 52.5 * (-4.3 * alpha.sin()) / 19_483.0;
-        assert!((a.vdot_mps2.z - (9.81 + lift_z)).abs() < 1e-10, "{}", a.vdot_mps2.z);
+        assert!(
+            (a.vdot_mps2.z - (9.81 + lift_z)).abs() < 1e-10,
+            "{}",
+            a.vdot_mps2.z
+        );
     }
 }

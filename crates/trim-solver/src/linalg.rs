@@ -110,7 +110,10 @@ impl Workspace {
         re: &mut [f64],
         im: &mut [f64],
     ) -> Result<(), LinalgError> {
-        assert!(n <= MAX_EIG_DIM, "eigenvalues: matrix larger than the workspace");
+        assert!(
+            n <= MAX_EIG_DIM,
+            "eigenvalues: matrix larger than the workspace"
+        );
         let a = MatRef::from_column_major_slice(&a[..n * n], n, n);
         let stack = MemStack::new(&mut self.buf);
         evd::evd_real(
@@ -182,7 +185,10 @@ pub fn kernel_2x4(k: &[[f64; 4]; 2]) -> ([[f64; 2]; 4], [f64; 2]) {
     let g22: f64 = k[1].iter().map(|t| t * t).sum();
     let g12: f64 = (0..4).map(|i| k[0][i] * k[1][i]).sum();
     let (l1, l2, _, _) = sym_eig_2x2(g11, g12, g22);
-    ([a[0], a[1], a[2], a[3]], [l1.max(0.0).sqrt(), l2.max(0.0).sqrt()])
+    (
+        [a[0], a[1], a[2], a[3]],
+        [l1.max(0.0).sqrt(), l2.max(0.0).sqrt()],
+    )
 }
 
 /// Closed-form eigen-decomposition of the symmetric 2×2 `[[a, b], [b, d]]`:
@@ -212,7 +218,9 @@ mod tests {
         let mut ws = Workspace::new();
         let mut seed = 7u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         for _ in 0..1000 {
@@ -246,7 +254,12 @@ mod tests {
 
     #[test]
     fn sym_eig_reconstructs() {
-        for &(a, b, d) in &[(1.0, 0.0, 1.0), (2.0, -3.0, 0.5), (-1.0, 1e-9, 4.0), (0.0, 1.0, 0.0)] {
+        for &(a, b, d) in &[
+            (1.0, 0.0, 1.0),
+            (2.0, -3.0, 0.5),
+            (-1.0, 1e-9, 4.0),
+            (0.0, 1.0, 0.0),
+        ] {
             let (l1, l2, w1, w2) = sym_eig_2x2(a, b, d);
             assert!(l1 >= l2);
             for (l, w) in [(l1, w1), (l2, w2)] {

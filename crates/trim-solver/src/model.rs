@@ -84,7 +84,8 @@ impl MassGeometry {
             }
         }
         let j = &self.inertia_kgm2;
-        if j.iter().any(|x| !x.is_finite()) || (j - j.transpose()).abs().max() > 1e-9 * j.abs().max()
+        if j.iter().any(|x| !x.is_finite())
+            || (j - j.transpose()).abs().max() > 1e-9 * j.abs().max()
         {
             return Err(ModelError::Invalid {
                 field: "inertia_kgm2".into(),
@@ -351,7 +352,11 @@ mod tests {
         assert!(err.contains("span_m"), "{err}");
         let mut m = MassGeometry::paper_fighter();
         m.inertia_kgm2[(0, 1)] = 1000.0;
-        assert!(m.validate().unwrap_err().to_string().contains("inertia_kgm2"));
+        assert!(m
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("inertia_kgm2"));
     }
 
     #[test]

@@ -145,12 +145,20 @@ fn levenberg_marquardt(
         }
         if !accepted {
             let r = fx.amax();
-            let reason = if r <= p.tol { StopReason::Converged } else { StopReason::Stalled };
+            let reason = if r <= p.tol {
+                StopReason::Converged
+            } else {
+                StopReason::Stalled
+            };
             return (x, reason, it + 1, evals, r);
         }
     }
     let r = fx.amax();
-    let reason = if r <= p.tol { StopReason::Converged } else { StopReason::MaxIterations };
+    let reason = if r <= p.tol {
+        StopReason::Converged
+    } else {
+        StopReason::MaxIterations
+    };
     (x, reason, p.max_iterations, evals, r)
 }
 
@@ -210,7 +218,11 @@ pub fn solve_subsonic_from(
         w,
         e3,
         Vector4::new(x[2], x[3], x[4], x[5]),
-        if reason == StopReason::Converged { p.residual_tol } else { -1.0 },
+        if reason == StopReason::Converged {
+            p.residual_tol
+        } else {
+            -1.0
+        },
     );
     NumericRun {
         reason,
@@ -257,7 +269,11 @@ pub fn solve_mach_from(
         w,
         e3,
         Vector4::new(x[2], x[3], x[4], x[5]),
-        if reason == StopReason::Converged { p.residual_tol } else { -1.0 },
+        if reason == StopReason::Converged {
+            p.residual_tol
+        } else {
+            -1.0
+        },
     );
     NumericRun {
         reason,
@@ -279,7 +295,10 @@ impl Rng {
     }
     /// Uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let x = self.0 ^ (self.0 >> 29);
         (x >> 11) as f64 / (1u64 << 53) as f64
     }
@@ -337,7 +356,9 @@ pub fn multistart_subsonic(
         out.evaluations += run.evaluations;
         if run.reason == StopReason::Converged && run.root.is_real() {
             out.converged += 1;
-            push_distinct(&mut out, run.root, |r| [r.speed_ratio, r.turn_rate_ratio, 0.0]);
+            push_distinct(&mut out, run.root, |r| {
+                [r.speed_ratio, r.turn_rate_ratio, 0.0]
+            });
         } else {
             out.failed += 1;
         }

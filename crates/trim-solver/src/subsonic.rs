@@ -166,7 +166,11 @@ impl<'a> SubsonicSolver<'a> {
         g.fixed_view_mut::<3, 4>(0, 0).copy_from(&c.cfh);
         g.fixed_view_mut::<3, 4>(3, 0).copy_from(&c.cth);
         let (mut u, mut s, mut v) = ([0.0; 36], [0.0; 4], [0.0; 49]);
-        if self.ws.svd(g.as_slice(), 6, 4, &mut u, &mut s, &mut v[..16]).is_err() {
+        if self
+            .ws
+            .svd(g.as_slice(), 6, 4, &mut u, &mut s, &mut v[..16])
+            .is_err()
+        {
             af.forced = Some(RootStatus::NoConvergence);
             return af;
         }
@@ -193,8 +197,12 @@ impl<'a> SubsonicSolver<'a> {
         let bmat = Matrix3::from_diagonal(&p.b_diag());
         let vhat = airflow_direction(alpha, beta);
         let kw = g0 / (2.0 * vc2);
-        af.m3.fixed_view_mut::<3, 3>(0, 0).copy_from(&(vhat.cross_matrix() + c.cfw * bmat * kw));
-        af.m3.fixed_view_mut::<3, 3>(3, 0).copy_from(&(c.ctw * bmat * kw));
+        af.m3
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(vhat.cross_matrix() + c.cfw * bmat * kw));
+        af.m3
+            .fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(c.ctw * bmat * kw));
         af.h2.fixed_rows_mut::<3>(0).copy_from(&c.cf0);
         af.h2.fixed_rows_mut::<3>(3).copy_from(&c.ct0);
         af.t4 = p.b_diag().map(|b| g0 / (p.mass_kg * vc2 * b));
@@ -226,7 +234,10 @@ impl<'a> SubsonicSolver<'a> {
         let k1 = af.p1 * e3;
         let k3 = af.p3 * e3;
         let k4 = af.p4 * c4;
-        let k = [[k1[0], af.p2[0], k3[0], k4[0]], [k1[1], af.p2[1], k3[1], k4[1]]];
+        let k = [
+            [k1[0], af.p2[0], k3[0], k4[0]],
+            [k1[1], af.p2[1], k3[1], k4[1]],
+        ];
         // Eq (18): the right kernel A of K.
         let (a, ks) = kernel_2x4(&k);
         out.k_sigma = ks;
@@ -258,7 +269,10 @@ impl<'a> SubsonicSolver<'a> {
             let mut root = undefined(RootStatus::AtInfinity);
             root.near_double_root = near_double;
             // Eq (24): [a₁; (√λ₁w₁ ± √−λ₂w₂)ᵀ] s = [1; 0].
-            let r = [r1 * w1[0] + sign * r2 * w2[0], r1 * w1[1] + sign * r2 * w2[1]];
+            let r = [
+                r1 * w1[0] + sign * r2 * w2[0],
+                r1 * w1[1] + sign * r2 * w2[1],
+            ];
             let det = a1[0] * r[1] - a1[1] * r[0];
             let norm = (a1[0].hypot(a1[1])) * r[0].hypot(r[1]);
             if !(det.abs() > 1e-14 * norm) {
@@ -299,7 +313,12 @@ impl<'a> SubsonicSolver<'a> {
             // ‖v‖/v_c at rounding level is a hover: report ‖v‖ = 0, where eq (3) leaves the
             // deflections undetermined, instead of dividing rounding noise by V².
             let (v, w) = if v * v <= HOVER_TOL * (1.0 + w * w) {
-                (0.0, n4.max(0.0).sqrt().copysign(if n3 == 0.0 { 1.0 } else { n3 }))
+                (
+                    0.0,
+                    n4.max(0.0)
+                        .sqrt()
+                        .copysign(if n3 == 0.0 { 1.0 } else { n3 }),
+                )
             } else {
                 (v, w)
             };
@@ -317,7 +336,13 @@ impl<'a> SubsonicSolver<'a> {
             out.roots[i] = root;
         }
         // Root 0 is the high-speed sheet: order by (‖v‖/v_c)², NaN last.
-        let key = |r: &Root| if r.speed_ratio_sq.is_nan() { f64::NEG_INFINITY } else { r.speed_ratio_sq };
+        let key = |r: &Root| {
+            if r.speed_ratio_sq.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                r.speed_ratio_sq
+            }
+        };
         if key(&out.roots[1]) > key(&out.roots[0]) {
             out.roots.swap(0, 1);
         }

@@ -11,9 +11,7 @@ use std::fmt::Write as _;
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 use toml::{Table, Value};
 
-use crate::model::{
-    paper_fighter_coeffs, Aero, AeroCoeffs, Aircraft, MassGeometry, ModelError,
-};
+use crate::model::{paper_fighter_coeffs, Aero, AeroCoeffs, Aircraft, MassGeometry, ModelError};
 
 /// The format version this crate reads and writes.
 pub const MODEL_FORMAT: i64 = 1;
@@ -130,16 +128,26 @@ impl Ctx<'_> {
         }
     }
 
-    fn array<'t>(&self, v: &'t Value, field: &str, len: Option<usize>) -> Result<&'t [Value], ModelFileError> {
+    fn array<'t>(
+        &self,
+        v: &'t Value,
+        field: &str,
+        len: Option<usize>,
+    ) -> Result<&'t [Value], ModelFileError> {
         match v {
             Value::Array(a) => match len {
-                Some(n) if a.len() != n => Err(self.err(field, format!("an array of {n} entries, found {}", a.len()))),
+                Some(n) if a.len() != n => {
+                    Err(self.err(field, format!("an array of {n} entries, found {}", a.len())))
+                }
                 _ => Ok(a),
             },
-            _ => Err(self.err(field, match len {
-                Some(n) => format!("an array of {n} entries"),
-                None => "an array".to_string(),
-            })),
+            _ => Err(self.err(
+                field,
+                match len {
+                    Some(n) => format!("an array of {n} entries"),
+                    None => "an array".to_string(),
+                },
+            )),
         }
     }
 }
@@ -241,10 +249,12 @@ pub fn load_model_file(path: &std::path::Path) -> Result<Aircraft, ModelFileErro
 /// Parses a model file's text; `file` names it in errors.
 pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     let cx = Ctx { file };
-    let root: Table = text.parse().map_err(|e: toml::de::Error| ModelFileError::Toml {
-        file: file.to_string(),
-        message: e.to_string().trim().replace('\n', " "),
-    })?;
+    let root: Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ModelFileError::Toml {
+            file: file.to_string(),
+            message: e.to_string().trim().replace('\n', " "),
+        })?;
     match root.get("format") {
         Some(Value::Integer(MODEL_FORMAT)) => {}
         Some(_) => return Err(cx.err("format", format!("the integer {MODEL_FORMAT}"))),
@@ -350,7 +360,10 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
                 .ok_or_else(|| cx.err(format!("{path}.axes"), "a list of axis names (missing)"))?;
             let axes_arr = cx.array(axes_v, &format!("{path}.axes"), None)?;
             if axes_arr.is_empty() || axes_arr.len() > 3 {
-                return Err(cx.err(format!("{path}.axes"), "one to three of \"alpha\", \"beta\", \"mach\""));
+                return Err(cx.err(
+                    format!("{path}.axes"),
+                    "one to three of \"alpha\", \"beta\", \"mach\"",
+                ));
             }
             let mut axes = Vec::new();
             for (i, a) in axes_arr.iter().enumerate() {
@@ -366,7 +379,10 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
                 if breakpoints[ax].is_none() {
                     return Err(cx.err(
                         field,
-                        format!("an axis with breakpoints (add breakpoints.{})", BREAKPOINT_KEYS[ax]),
+                        format!(
+                            "an axis with breakpoints (add breakpoints.{})",
+                            BREAKPOINT_KEYS[ax]
+                        ),
                     ));
                 }
                 axes.push(ax);
@@ -375,11 +391,21 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
                 .iter()
                 .map(|&ax| breakpoints[ax].as_ref().map_or(0, Vec::len))
                 .collect();
-            let values_v = body
-                .get("values")
-                .ok_or_else(|| cx.err(format!("{path}.values"), "a nested array of numbers (missing)"))?;
+            let values_v = body.get("values").ok_or_else(|| {
+                cx.err(
+                    format!("{path}.values"),
+                    "a nested array of numbers (missing)",
+                )
+            })?;
             let mut values = Vec::with_capacity(shape.iter().product());
-            flatten(&cx, values_v, &shape, &axes, &format!("{path}.values"), &mut values)?;
+            flatten(
+                &cx,
+                values_v,
+                &shape,
+                &axes,
+                &format!("{path}.values"),
+                &mut values,
+            )?;
             table_index.insert(tname.clone(), tables.len());
             tables.push(Table1 {
                 name: tname.clone(),
@@ -402,7 +428,14 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     for (key, nr, nc) in COEFF_SHAPES {
         let field = format!("aero.{key}");
         let v = aero_t.get(key).ok_or_else(|| {
-            cx.err(&field, if nc == 1 { "an array of 3 entries (missing)".to_string() } else { format!("a {nr}×{nc} array (missing)") })
+            cx.err(
+                &field,
+                if nc == 1 {
+                    "an array of 3 entries (missing)".to_string()
+                } else {
+                    format!("a {nr}×{nc} array (missing)")
+                },
+            )
         })?;
         let rows = cx.array(v, &field, Some(nr))?;
         for (r, row) in rows.iter().enumerate() {
@@ -434,7 +467,10 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         }
     }
     if let Some(t) = used.iter().position(|u| !u) {
-        return Err(cx.err(format!("tables.{}", tables[t].name), "a table that some aero coefficient uses"));
+        return Err(cx.err(
+            format!("tables.{}", tables[t].name),
+            "a table that some aero coefficient uses",
+        ));
     }
     let mut axis_user = [None; 3];
     for (ti, t) in tables.iter().enumerate() {
@@ -513,15 +549,33 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
         "[environment]\nair_density_kgpm3 = {:?}\ngravity_mps2 = {:?}\nspeed_of_sound_mps = {:?}\n",
         m.air_density_kgpm3, m.gravity_mps2, m.speed_of_sound_mps
     );
-    let list = |xs: &[f64]| xs.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ");
-    let _ = writeln!(s, "[breakpoints]\nalpha_rad = [{}]\nbeta_rad = [{}]\n", list(alpha), list(beta));
+    let list = |xs: &[f64]| {
+        xs.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        s,
+        "[breakpoints]\nalpha_rad = [{}]\nbeta_rad = [{}]\n",
+        list(alpha),
+        list(beta)
+    );
     let c0 = paper_fighter_coeffs(0.0, 0.0);
     let mat = |mrows: Vec<Vec<f64>>| {
         let rows: Vec<String> = mrows.iter().map(|r| format!("[{}]", list(r))).collect();
         format!("[{}]", rows.join(", "))
     };
-    let rows3 = |m: &Matrix3<f64>| (0..3).map(|r| (0..3).map(|c| m[(r, c)]).collect()).collect();
-    let rows34 = |m: &Matrix3x4<f64>| (0..3).map(|r| (0..4).map(|c| m[(r, c)]).collect()).collect();
+    let rows3 = |m: &Matrix3<f64>| {
+        (0..3)
+            .map(|r| (0..3).map(|c| m[(r, c)]).collect())
+            .collect()
+    };
+    let rows34 = |m: &Matrix3x4<f64>| {
+        (0..3)
+            .map(|r| (0..4).map(|c| m[(r, c)]).collect())
+            .collect()
+    };
     let _ = writeln!(
         s,
         "[aero]\ncf0 = [\"cf0_x\", \"cf0_y\", \"cf0_z\"]\nct0 = [\"ct0_x\", \"ct0_y\", \"ct0_z\"]\n\
@@ -543,7 +597,10 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
         ("ct0_z", |a, b| paper_fighter_coeffs(a, b).ct0.z),
     ];
     for (name, f) in two_axis {
-        let _ = writeln!(s, "[tables.{name}]\naxes = [\"alpha\", \"beta\"]\nvalues = [");
+        let _ = writeln!(
+            s,
+            "[tables.{name}]\naxes = [\"alpha\", \"beta\"]\nvalues = ["
+        );
         for &a in alpha {
             let row: Vec<f64> = beta.iter().map(|&b| f(a, b)).collect();
             let _ = writeln!(s, "  [{}],", list(&row));
@@ -552,7 +609,11 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
     }
     for (name, f) in beta_only {
         let row: Vec<f64> = beta.iter().map(|&b| f(0.0, b)).collect();
-        let _ = writeln!(s, "[tables.{name}]\naxes = [\"beta\"]\nvalues = [{}]\n", list(&row));
+        let _ = writeln!(
+            s,
+            "[tables.{name}]\naxes = [\"beta\"]\nvalues = [{}]\n",
+            list(&row)
+        );
     }
     s.truncate(s.trim_end().len());
     s.push('\n');
@@ -561,12 +622,16 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
 
 /// α breakpoints of the committed tabular fighter: −0.6 to 1.6 rad in steps of 0.025.
 pub fn paper_table_alpha() -> Vec<f64> {
-    (0..=88).map(|i| (-600.0 + 25.0 * i as f64) / 1000.0).collect()
+    (0..=88)
+        .map(|i| (-600.0 + 25.0 * i as f64) / 1000.0)
+        .collect()
 }
 
 /// β breakpoints of the committed tabular fighter: −0.6 to 0.6 rad in steps of 0.025.
 pub fn paper_table_beta() -> Vec<f64> {
-    (0..=48).map(|i| (-600.0 + 25.0 * i as f64) / 1000.0).collect()
+    (0..=48)
+        .map(|i| (-600.0 + 25.0 * i as f64) / 1000.0)
+        .collect()
 }
 
 /// Step of both breakpoint lists, for the interpolation error bound.
@@ -582,7 +647,10 @@ mod tests {
 
     #[test]
     fn committed_fixture_is_what_the_generator_writes() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/aircraft/paper-fighter-tabular.toml");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../fixtures/aircraft/paper-fighter-tabular.toml"
+        );
         let committed = std::fs::read_to_string(path).expect("fixture exists");
         assert!(
             committed == fixture_text(),
@@ -601,7 +669,9 @@ mod tests {
         let mut worst: f64 = 0.0;
         let mut seed = 3u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..20_000 {
@@ -625,7 +695,10 @@ mod tests {
     fn out_of_range_query_names_table_and_axis() {
         let ac = parse_model(&fixture_text(), "fixture").unwrap();
         let err = ac.coeffs(1.7, 0.0, 0.0).unwrap_err();
-        assert!(matches!(err, ModelError::OutOfRange { axis: "alpha", .. }), "{err}");
+        assert!(
+            matches!(err, ModelError::OutOfRange { axis: "alpha", .. }),
+            "{err}"
+        );
         let err = ac.coeffs(0.0, -0.61, 0.0).unwrap_err().to_string();
         assert!(err.contains("beta") && err.contains("cf0"), "{err}");
     }

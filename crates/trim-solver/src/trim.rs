@@ -2,6 +2,7 @@
 //! quantities (NaN where the status leaves them undefined).
 
 use nalgebra::{Vector3, Vector4};
+use serde::ser::{Serialize, SerializeStruct, Serializer};
 
 use crate::eom::{f_dyn, Controls, State};
 use crate::model::{airflow_direction, Aircraft, ModelError};
@@ -87,7 +88,9 @@ impl RootStatus {
         match self {
             RootStatus::Real => "real trim, confirmed on the full equations of motion",
             RootStatus::Complex => "complex root: no real trim on this root",
-            RootStatus::NegativeSpeedSquared => "real s but negative speed squared: imaginary airspeed",
+            RootStatus::NegativeSpeedSquared => {
+                "real s but negative speed squared: imaginary airspeed"
+            }
             RootStatus::NegativeTurnRateSquared => "zero airspeed with negative turn rate squared",
             RootStatus::RankDeficientK => "rank K < 2: no isolated trim (none, or a continuum)",
             RootStatus::RankDeficientG => "rank G < 4: controls not uniquely determined",
@@ -269,4 +272,36 @@ pub fn eom_residual(ac: &Aircraft, root: &Root) -> Result<f64, ModelError> {
     let w = root.turn_rate_ratio;
     let scale = 1f64.max(v * v).max((v * w).abs()).max(w * w);
     Ok(a.scaled.iter().fold(0.0f64, |m, x| m.max(x.abs())) / scale)
+}
+
+/// The JSON shape of one solution (`solve --json` and the MCAP messages share the names).
+/// NaN, where a status leaves a quantity undefined, is written as `null` by serde_json.
+impl Serialize for Root {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut st = ser.serialize_struct("Root", 23)?;
+        st.serialize_field("status", self.status.name())?;
+        st.serialize_field("status_code", &self.status.code())?;
+        st.serialize_field("status_detail", self.status.describe())?;
+        st.serialize_field("speed_ratio", &self.speed_ratio)?;
+        st.serialize_field("speed_ratio_squared", &self.speed_ratio_sq)?;
+        st.serialize_field("airspeed_mps", &self.airspeed_mps)?;
+        st.serialize_field("turn_rate_ratio", &self.turn_rate_ratio)?;
+        st.serialize_field("turn_rate_radps", &self.turn_rate_radps)?;
+        st.serialize_field("theta_rad", &self.theta_rad)?;
+        st.serialize_field("phi_rad", &self.phi_rad)?;
+        st.serialize_field("alpha_rad", &self.alpha_rad)?;
+        st.serialize_field("beta_rad", &self.beta_rad)?;
+        st.serialize_field("e3", &self.e3)?;
+        st.serialize_field("e3_imag", &self.e3_imag)?;
+        st.serialize_field("h", &self.h)?;
+        st.serialize_field("thrust_over_weight", &self.thrust_over_weight)?;
+        st.serialize_field("thrust_n", &self.thrust_n)?;
+        st.serialize_field("aileron_rad", &self.aileron_rad)?;
+        st.serialize_field("elevator_rad", &self.elevator_rad)?;
+        st.serialize_field("rudder_rad", &self.rudder_rad)?;
+        st.serialize_field("deflections_defined", &self.deflections_defined)?;
+        st.serialize_field("residual", &self.residual)?;
+        st.serialize_field("near_double_root", &self.near_double_root)?;
+        st.end()
+    }
 }

@@ -1,3 +1,5 @@
 //! Integration tests of trim-solver: one binary, a module per topic.
 mod common;
+mod completeness;
+mod integration;
 mod subsonic;

@@ -23,11 +23,17 @@ fn fig1_slice_speed_decreases_and_residuals_are_tiny() {
         assert!(real.speed_ratio < prev, "speed must decrease with alpha");
         prev = real.speed_ratio;
         // The returned attitude and airflow are the inputs.
-        assert_eq!((real.theta_rad, real.phi_rad, real.alpha_rad, real.beta_rad), (0.3, 0.2, alpha, 0.1));
+        assert_eq!(
+            (real.theta_rad, real.phi_rad, real.alpha_rad, real.beta_rad),
+            (0.3, 0.2, alpha, 0.1)
+        );
         let e3n = real.e3.iter().map(|x| x * x).sum::<f64>().sqrt();
         assert!((e3n - 1.0).abs() < 1e-15);
         // Controls are eq (3) inverted.
-        assert!((real.thrust_n - real.h[0] * ac.mass.weight_n()).abs() < 1e-9 * real.thrust_n.abs().max(1.0));
+        assert!(
+            (real.thrust_n - real.h[0] * ac.mass.weight_n()).abs()
+                < 1e-9 * real.thrust_n.abs().max(1.0)
+        );
         assert!((real.elevator_rad * real.speed_ratio.powi(2) - real.h[2]).abs() < 1e-12);
     }
     // Fig. 1's range: ‖v‖/v_c from above 4 at α = 0.01 down to about 1 at α = 0.3.
@@ -37,18 +43,29 @@ fn fig1_slice_speed_decreases_and_residuals_are_tiny() {
 
 #[test]
 fn tabular_model_gives_the_analytic_trims_to_interpolation_accuracy() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/aircraft/paper-fighter-tabular.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/aircraft/paper-fighter-tabular.toml"
+    );
     let tab = load_model_file(std::path::Path::new(path)).unwrap();
     let ana = Aircraft::paper_fighter();
     let mut st = SubsonicSolver::new(&tab).unwrap();
     let mut sa = SubsonicSolver::new(&ana).unwrap();
     for i in 1..=29 {
         let alpha = 0.01 * i as f64 + 0.003;
-        let (a, t) = (sa.solve(0.3, 0.2, alpha, 0.1).roots[0], st.solve(0.3, 0.2, alpha, 0.1).roots[0]);
+        let (a, t) = (
+            sa.solve(0.3, 0.2, alpha, 0.1).roots[0],
+            st.solve(0.3, 0.2, alpha, 0.1).roots[0],
+        );
         assert!(a.is_real() && t.is_real());
         assert!(t.residual <= 1e-10);
         let rel = (a.speed_ratio - t.speed_ratio).abs() / a.speed_ratio;
-        assert!(rel < 2e-3, "alpha {alpha}: {} vs {}", a.speed_ratio, t.speed_ratio);
+        assert!(
+            rel < 2e-3,
+            "alpha {alpha}: {} vs {}",
+            a.speed_ratio,
+            t.speed_ratio
+        );
     }
 }
 
@@ -56,26 +73,45 @@ fn tabular_model_gives_the_analytic_trims_to_interpolation_accuracy() {
 fn mach_dependent_model_is_refused() {
     let ac = Aircraft::paper_transonic();
     let err = SubsonicSolver::new(&ac).unwrap_err().to_string();
-    assert!(err.contains("paper-transonic") && err.contains("Mach"), "{err}");
+    assert!(
+        err.contains("paper-transonic") && err.contains("Mach"),
+        "{err}"
+    );
 }
 
 #[test]
 fn non_finite_inputs_get_a_status() {
     let ac = Aircraft::paper_fighter();
     let mut s = SubsonicSolver::new(&ac).unwrap();
-    for args in [[f64::NAN, 0.2, 0.1, 0.1], [0.3, f64::INFINITY, 0.1, 0.1], [0.3, 0.2, f64::NAN, 0.1], [0.3, 0.2, 0.1, f64::NEG_INFINITY]] {
+    for args in [
+        [f64::NAN, 0.2, 0.1, 0.1],
+        [0.3, f64::INFINITY, 0.1, 0.1],
+        [0.3, 0.2, f64::NAN, 0.1],
+        [0.3, 0.2, 0.1, f64::NEG_INFINITY],
+    ] {
         let sol = s.solve(args[0], args[1], args[2], args[3]);
-        assert!(sol.roots.iter().all(|r| r.status == RootStatus::InvalidInput), "{args:?}");
+        assert!(
+            sol.roots
+                .iter()
+                .all(|r| r.status == RootStatus::InvalidInput),
+            "{args:?}"
+        );
     }
 }
 
 #[test]
 fn out_of_table_range_gets_a_status() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/aircraft/paper-fighter-tabular.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/aircraft/paper-fighter-tabular.toml"
+    );
     let tab = load_model_file(std::path::Path::new(path)).unwrap();
     let mut s = SubsonicSolver::new(&tab).unwrap();
     let sol = s.solve(0.3, 0.2, 1.65, 0.1);
-    assert!(sol.roots.iter().all(|r| r.status == RootStatus::ModelOutOfRange));
+    assert!(sol
+        .roots
+        .iter()
+        .all(|r| r.status == RootStatus::ModelOutOfRange));
 }
 
 /// A model whose forces are fully actuated: G⊥ spans only torques, the torque rows of H vanish
@@ -106,12 +142,22 @@ cth = [[0, 0, 0, 1], [0, 0, 0, 0], [0, 0, 0, 0]]
     let ac = trim_solver::tabular::parse_model(text, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let sol = s.solve(0.3, 0.2, 0.1, 0.0);
-    assert!(sol.roots.iter().all(|r| r.status == RootStatus::RankDeficientK), "{:?}", sol.roots[0].status);
+    assert!(
+        sol.roots
+            .iter()
+            .all(|r| r.status == RootStatus::RankDeficientK),
+        "{:?}",
+        sol.roots[0].status
+    );
     // And G rank < 4 is its own status.
     let g_def = text.replace("cth = [[0, 0, 0, 1]", "cth = [[0, 0, 0, 0]");
     let ac = trim_solver::tabular::parse_model(&g_def, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
-    assert!(s.solve(0.3, 0.2, 0.1, 0.0).roots.iter().all(|r| r.status == RootStatus::RankDeficientG));
+    assert!(s
+        .solve(0.3, 0.2, 0.1, 0.0)
+        .roots
+        .iter()
+        .all(|r| r.status == RootStatus::RankDeficientG));
 }
 
 /// Along θ at fixed (φ, α, β) the two roots meet where an eigenvalue of D crosses zero and
@@ -128,16 +174,29 @@ fn double_root_between_real_and_complex() {
     };
     // Scan θ for a change between indefinite and definite D.
     let grid: Vec<f64> = (0..=400).map(|i| -1.5 + 3.0 * i as f64 / 400.0).collect();
-    let pair = grid.windows(2).find(|w| definite(w[0]) != definite(w[1])).map(|w| [w[0], w[1]]);
-    let Some(w) = pair else { panic!("no definite/indefinite change of D along theta") };
+    let pair = grid
+        .windows(2)
+        .find(|w| definite(w[0]) != definite(w[1]))
+        .map(|w| [w[0], w[1]]);
+    let Some(w) = pair else {
+        panic!("no definite/indefinite change of D along theta")
+    };
     let (mut lo, mut hi) = (w[0], w[1]);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if definite(mid) == definite(lo) { lo = mid } else { hi = mid }
+        if definite(mid) == definite(lo) {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     let indefinite_side = if definite(lo) { hi } else { lo };
     let at = s.solve_at(&af, indefinite_side, phi);
-    assert!(at.roots.iter().all(|r| r.near_double_root), "{:?}", at.d_eigenvalues);
+    assert!(
+        at.roots.iter().all(|r| r.near_double_root),
+        "{:?}",
+        at.d_eigenvalues
+    );
     assert!(at.roots.iter().all(|r| r.status != RootStatus::Complex));
     // The two candidates coincide.
     let (a, b) = (at.roots[0].speed_ratio_sq, at.roots[1].speed_ratio_sq);
@@ -176,12 +235,23 @@ cth = [[0, 0.06, 0, 0.007], [0, 0, 0.36, 0], [0, 0.17, 0, -0.06]]
     let ac = trim_solver::tabular::parse_model(text, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let sol = s.solve(0.0, 0.0, 0.1, 0.0);
-    assert!(sol.roots.iter().all(|r| r.status == RootStatus::Continuum), "{:?}", sol.roots.map(|r| r.status));
-    let skew = text.replace("[[500, 0, 0], [0, 800, 0], [0, 0, 1200]]", "[[500, 0, 0], [0, 800, 30], [0, 30, 1200]]");
+    assert!(
+        sol.roots.iter().all(|r| r.status == RootStatus::Continuum),
+        "{:?}",
+        sol.roots.map(|r| r.status)
+    );
+    let skew = text.replace(
+        "[[500, 0, 0], [0, 800, 0], [0, 0, 1200]]",
+        "[[500, 0, 0], [0, 800, 30], [0, 30, 1200]]",
+    );
     let ac = trim_solver::tabular::parse_model(&skew, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let sol = s.solve(0.0, 0.0, 0.1, 0.0);
-    let hover = sol.roots.iter().find(|r| r.is_real() && r.speed_ratio == 0.0).expect("a hover root");
+    let hover = sol
+        .roots
+        .iter()
+        .find(|r| r.is_real() && r.speed_ratio == 0.0)
+        .expect("a hover root");
     assert!(!hover.deflections_defined && hover.elevator_rad.is_nan());
     assert!((hover.thrust_over_weight - 1.0).abs() < 1e-12);
     // The hover is a double root of eq (24) (both candidates meet at n = [1, 0, 0, 0]), so

@@ -1,0 +1,183 @@
+//! `trim-mcap solve subsonic|mach`: every trim at one point, as a table or as JSON.
+use std::io::Write;
+
+use anyhow::anyhow;
+use clap::{Args, Subcommand};
+use serde_json::json;
+use trim_solver::model::Aircraft;
+use trim_solver::subsonic::SubsonicSolver;
+use trim_solver::Root;
+
+use crate::{resolve_model, CliError, EXIT_OK};
+
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    #[command(subcommand)]
+    mode: SolveMode,
+}
+
+#[derive(Debug, Subcommand)]
+enum SolveMode {
+    /// Mach effects ignored: every trim at (θ, φ, α, β), at most two (eqs 13–27).
+    Subsonic(SubsonicArgs),
+}
+
+#[derive(Debug, Args)]
+struct Common {
+    /// Read every angle in degrees instead of radians.
+    #[arg(long)]
+    deg: bool,
+    /// A built-in model (paper-fighter, paper-transonic) or a model file (TOML).
+    #[arg(long, default_value = "paper-fighter")]
+    model: String,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct SubsonicArgs {
+    /// Pitch angle θ.
+    #[arg(long, allow_negative_numbers = true)]
+    theta: f64,
+    /// Roll angle φ.
+    #[arg(long, allow_negative_numbers = true)]
+    phi: f64,
+    /// Angle of attack α.
+    #[arg(long, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Sideslip angle β.
+    #[arg(long, allow_negative_numbers = true)]
+    beta: f64,
+    #[command(flatten)]
+    common: Common,
+}
+
+pub fn run(args: SolveArgs) -> Result<u8, CliError> {
+    match args.mode {
+        SolveMode::Subsonic(a) => subsonic(a),
+    }
+}
+
+fn finite(name: &str, x: f64) -> Result<f64, CliError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(CliError::usage(anyhow!(
+            "--{name}: expected a finite number, got {x}"
+        )))
+    }
+}
+
+fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
+    let k = if a.common.deg {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
+    let theta = finite("theta", a.theta)? * k;
+    let phi = finite("phi", a.phi)? * k;
+    let alpha = finite("alpha", a.alpha)? * k;
+    let beta = finite("beta", a.beta)? * k;
+    let ac = resolve_model(&a.common.model)?;
+    let mut solver = SubsonicSolver::new(&ac).map_err(CliError::usage)?;
+    let sol = solver.solve(theta, phi, alpha, beta);
+    let inputs = json!({"theta_rad": theta, "phi_rad": phi, "alpha_rad": alpha, "beta_rad": beta});
+    emit(&ac, "subsonic", inputs, &sol.roots, a.common.json)
+}
+
+fn emit(
+    ac: &Aircraft,
+    mode: &str,
+    inputs: serde_json::Value,
+    roots: &[Root],
+    as_json: bool,
+) -> Result<u8, CliError> {
+    let mut out = std::io::stdout().lock();
+    if as_json {
+        let v = json!({
+            "mode": mode,
+            "model": {"name": ac.name, "vc_mps": ac.vc_mps(), "mach_dependent": ac.is_mach_dependent()},
+            "inputs": inputs,
+            "real_count": roots.iter().filter(|r| r.is_real()).count(),
+            "solutions": roots,
+        });
+        serde_json::to_writer_pretty(&mut out, &v)?;
+        writeln!(out)?;
+    } else {
+        write!(out, "{}", table(ac, mode, &inputs, roots))?;
+    }
+    Ok(EXIT_OK)
+}
+
+/// The human table: one row per candidate root.
+pub fn table(ac: &Aircraft, mode: &str, inputs: &serde_json::Value, roots: &[Root]) -> String {
+    let mut s = String::new();
+    let real = roots.iter().filter(|r| r.is_real()).count();
+    let ins: Vec<String> = inputs
+        .as_object()
+        .map(|o| {
+            o.iter()
+                .map(|(k, v)| {
+                    format!(
+                        "{k}={}",
+                        v.as_f64().map_or(v.to_string(), |x| format!("{x:.6}"))
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    s += &format!(
+        "{mode} trim, model {} (v_c = {:.2} m/s), {}\n{real} real of {} candidate roots\n\n",
+        ac.name,
+        ac.vc_mps(),
+        ins.join(" "),
+        roots.len()
+    );
+    s += &format!(
+        "{:>2}  {:<26} {:>9} {:>9} {:>10} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9}\n",
+        "#",
+        "status",
+        "V/v_c",
+        "V m/s",
+        "psidot*vc/g",
+        "psidot r/s",
+        "theta",
+        "phi",
+        "T/W",
+        "d_a deg",
+        "d_e deg",
+        "d_r deg"
+    );
+    let f = |x: f64, w: usize, p: usize| {
+        if x.is_finite() {
+            format!("{x:>w$.p$}")
+        } else {
+            format!("{:>w$}", "-")
+        }
+    };
+    let deg = 180.0 / std::f64::consts::PI;
+    for (i, r) in roots.iter().enumerate() {
+        s += &format!(
+            "{:>2}  {:<26} {} {} {} {} {} {} {} {} {} {}",
+            i,
+            r.status.name(),
+            f(r.speed_ratio, 9, 4),
+            f(r.airspeed_mps, 9, 2),
+            f(r.turn_rate_ratio, 10, 4),
+            f(r.turn_rate_radps, 9, 4),
+            f(r.theta_rad, 8, 4),
+            f(r.phi_rad, 8, 4),
+            f(r.thrust_over_weight, 9, 4),
+            f(r.aileron_rad * deg, 9, 3),
+            f(r.elevator_rad * deg, 9, 3),
+            f(r.rudder_rad * deg, 9, 3),
+        );
+        if r.is_real() {
+            s += &format!("  residual {:.1e}", r.residual);
+        }
+        s.push('\n');
+    }
+    s += "\nangles in rad, deflections in deg; '-' where the status leaves a value undefined\n";
+    s
+}
