@@ -4,6 +4,7 @@ use std::io::Write;
 use anyhow::anyhow;
 use clap::{Args, Subcommand};
 use serde_json::json;
+use trim_solver::mach::MachSolver;
 use trim_solver::model::Aircraft;
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::Root;
@@ -20,6 +21,34 @@ pub struct SolveArgs {
 enum SolveMode {
     /// Mach effects ignored: every trim at (θ, φ, α, β), at most two (eqs 13–27).
     Subsonic(SubsonicArgs),
+    /// Mach effects included: every trim at (‖v‖, α, β, ψ̇), up to eight (eqs 38–57).
+    Mach(MachArgs),
+}
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("speed").required(true).args(["speed_ratio", "airspeed_mps"])))]
+#[command(group(clap::ArgGroup::new("turn").required(true).args(["turn_rate_ratio", "turn_rate_radps"])))]
+struct MachArgs {
+    /// Airspeed as ‖v‖/v_c.
+    #[arg(long)]
+    speed_ratio: Option<f64>,
+    /// Airspeed in m/s.
+    #[arg(long)]
+    airspeed_mps: Option<f64>,
+    /// Angle of attack α.
+    #[arg(long, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Sideslip angle β.
+    #[arg(long, allow_negative_numbers = true)]
+    beta: f64,
+    /// Heading rate as ψ̇v_c/g.
+    #[arg(long, allow_negative_numbers = true)]
+    turn_rate_ratio: Option<f64>,
+    /// Heading rate in rad/s.
+    #[arg(long, allow_negative_numbers = true)]
+    turn_rate_radps: Option<f64>,
+    #[command(flatten)]
+    common: Common,
 }
 
 #[derive(Debug, Args)]
@@ -56,6 +85,7 @@ struct SubsonicArgs {
 pub fn run(args: SolveArgs) -> Result<u8, CliError> {
     match args.mode {
         SolveMode::Subsonic(a) => subsonic(a),
+        SolveMode::Mach(a) => mach(a),
     }
 }
 
@@ -84,6 +114,41 @@ fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
     let sol = solver.solve(theta, phi, alpha, beta);
     let inputs = json!({"theta_rad": theta, "phi_rad": phi, "alpha_rad": alpha, "beta_rad": beta});
     emit(&ac, "subsonic", inputs, &sol.roots, a.common.json)
+}
+
+fn mach(a: MachArgs) -> Result<u8, CliError> {
+    let k = if a.common.deg {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
+    let alpha = finite("alpha", a.alpha)? * k;
+    let beta = finite("beta", a.beta)? * k;
+    let ac = resolve_model(&a.common.model)?;
+    let (vc, g) = (ac.vc_mps(), ac.mass.gravity_mps2);
+    let airspeed = match (a.speed_ratio, a.airspeed_mps) {
+        (Some(r), _) => finite("speed-ratio", r)? * vc,
+        (_, Some(v)) => finite("airspeed-mps", v)?,
+        _ => unreachable!("clap requires one of the speed arguments"),
+    };
+    if airspeed < 0.0 {
+        return Err(CliError::usage(anyhow!(
+            "airspeed must be non-negative, got {airspeed} m/s"
+        )));
+    }
+    let turn = match (a.turn_rate_ratio, a.turn_rate_radps) {
+        (Some(r), _) => finite("turn-rate-ratio", r)? * g / vc,
+        (_, Some(p)) => finite("turn-rate-radps", p)?,
+        _ => unreachable!("clap requires one of the turn-rate arguments"),
+    };
+    let mut solver = MachSolver::new(&ac);
+    let sol = solver.solve(airspeed, alpha, beta, turn);
+    let inputs = json!({
+        "airspeed_mps": airspeed, "speed_ratio": airspeed / vc, "alpha_rad": alpha, "beta_rad": beta,
+        "turn_rate_radps": turn, "turn_rate_ratio": turn * vc / g, "mach": ac.mach(airspeed),
+        "case": sol.case.name(),
+    });
+    emit(&ac, "mach", inputs, &sol.roots, a.common.json)
 }
 
 fn emit(

@@ -28,6 +28,7 @@
 
 pub mod eom;
 pub mod linalg;
+pub mod mach;
 pub mod model;
 pub mod numeric;
 pub mod subsonic;

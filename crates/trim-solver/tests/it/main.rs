@@ -2,4 +2,5 @@
 mod common;
 mod completeness;
 mod integration;
+mod mach;
 mod subsonic;
