@@ -16,6 +16,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod generate;
 mod model_arg;
 mod solve;
 
@@ -42,6 +43,8 @@ pub struct Cli {
 enum Command {
     /// Solve one point of the trim set: every trim, with its status and EOM residual.
     Solve(solve::SolveArgs),
+    /// Sweep the trim set into an MCAP file, one channel per trim branch.
+    Generate(generate::GenerateArgs),
 }
 
 /// An error with the exit code it maps to.
@@ -88,6 +91,7 @@ pub fn run() -> ExitCode {
     };
     let outcome = match cli.command {
         Command::Solve(args) => solve::run(args),
+        Command::Generate(args) => generate::run(args),
     };
     match outcome {
         Ok(code) => ExitCode::from(code),

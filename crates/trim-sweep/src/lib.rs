@@ -1,1 +1,673 @@
+//! # trim-sweep
+//!
+//! Sweeps the four-dimensional trim set into an MCAP file: one JSON channel per trim branch
+//! (`/trim/subsonic/branch_0`, `/trim/mach/branch_3`, ...) holding that branch's real trims,
+//! and `/trim/points` with the status of every root at every grid point, so that "no trim
+//! exists here" is visible. Sits between `trim-solver` (below) and `trim-cli` (above).
+//!
+//! - Parallel over all cores with rayon, in batches of whole grid lines; the output does not
+//!   depend on the thread count. Memory is bounded by the batch size, not the grid.
+//! - log_time = grid index × 1 ms (the same for every message of a point), in log-time order.
+//! - Written to a temporary file beside the output and renamed once `finish()` succeeded.
+//!
+//! ```no_run
+//! use trim_sweep::{generate, spec::{SweepSpec, DEFAULT_SWEEP}, GenerateOptions};
+//! let spec = SweepSpec::parse(DEFAULT_SWEEP, "default").unwrap();
+//! let ac = trim_solver::Aircraft::paper_fighter();
+//! let report = generate(&spec, &ac, "trim-sweep.mcap".as_ref(), &GenerateOptions::default()).unwrap();
+//! println!("{} points, {} real trims", report.points, report.real_trims);
+//! ```
 
+use std::collections::BTreeMap;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+use trim_solver::mach::MachSolver;
+use trim_solver::subsonic::SubsonicSolver;
+use trim_solver::{Aircraft, Root, RootStatus};
+
+pub mod schema;
+pub mod spec;
+
+use spec::{Mode, SweepSpec};
+
+/// Nanoseconds of log_time per grid point.
+pub const NS_PER_POINT: u64 = 1_000_000;
+
+/// Topic of the per-point channel.
+pub const POINTS_TOPIC: &str = "/trim/points";
+
+/// Topic of branch `k` in a mode.
+pub fn branch_topic(mode: Mode, k: usize) -> String {
+    format!("/trim/{}/branch_{k}", mode.name())
+}
+
+/// Number of branches (candidate roots per point) of a mode.
+pub fn branch_count(mode: Mode) -> usize {
+    match mode {
+        Mode::Subsonic => 2,
+        Mode::Mach => 8,
+    }
+}
+
+/// How to run a sweep.
+pub struct GenerateOptions {
+    /// `(k, n)`: the k-th (0-based) of n disjoint slices of the grid's lines.
+    pub shard: (u64, u64),
+    /// Called with the number of points finished so far (for a progress bar).
+    pub progress: Option<Box<dyn Fn(u64) + Sync>>,
+    /// zstd level of the chunks.
+    pub zstd_level: u32,
+}
+
+impl Default for GenerateOptions {
+    fn default() -> Self {
+        Self {
+            shard: (0, 1),
+            progress: None,
+            zstd_level: 3,
+        }
+    }
+}
+
+/// What a sweep produced.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct GenerateReport {
+    /// Grid points solved (in this shard).
+    pub points: u64,
+    /// Real trims written to branch channels.
+    pub real_trims: u64,
+    /// Points with no real trim.
+    pub points_without_trim: u64,
+    /// Points where some root failed (residual too large, no convergence, model out of range).
+    pub failed_points: u64,
+    /// Messages written.
+    pub messages: u64,
+    /// Size of the file in bytes.
+    pub bytes: u64,
+}
+
+/// Why a sweep could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The output could not be created or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The MCAP writer failed.
+    #[error("{path}: writing MCAP: {source}")]
+    Mcap {
+        /// The file.
+        path: String,
+        /// The writer's error.
+        source: mcap::McapError,
+    },
+    /// A bad setting.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// One branch message: the grid point and every field of the solution (units in the names).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TrimMessage {
+    /// Index of the grid point in the whole (unsharded) grid.
+    pub grid_index: u64,
+    /// Branch (channel) number.
+    pub branch: u32,
+    /// Sweep mode.
+    pub mode: &'static str,
+    /// `real` (only real trims are written to branch channels).
+    pub status: &'static str,
+    /// The status as a stable integer.
+    pub status_code: u32,
+    /// ‖v‖/v_c.
+    pub speed_ratio: f64,
+    /// ‖v‖ in m/s.
+    pub airspeed_mps: f64,
+    /// Mach number ‖v‖ / a.
+    pub mach: f64,
+    /// ψ̇v_c/g.
+    pub turn_rate_ratio: f64,
+    /// ψ̇ in rad/s.
+    pub turn_rate_radps: f64,
+    /// θ in rad.
+    pub theta_rad: f64,
+    /// φ in rad.
+    pub phi_rad: f64,
+    /// α in rad.
+    pub alpha_rad: f64,
+    /// β in rad.
+    pub beta_rad: f64,
+    /// e3 (inertial down in body axes).
+    pub e3: [f64; 3],
+    /// e3 x component.
+    pub e3_x: f64,
+    /// e3 y component.
+    pub e3_y: f64,
+    /// e3 z component.
+    pub e3_z: f64,
+    /// h of eq (3).
+    pub h: [f64; 4],
+    /// T/mg.
+    pub thrust_over_weight: f64,
+    /// T in N.
+    pub thrust_n: f64,
+    /// δa in rad (0 where `deflections_defined` is false).
+    pub aileron_rad: f64,
+    /// δe in rad.
+    pub elevator_rad: f64,
+    /// δr in rad.
+    pub rudder_rad: f64,
+    /// False at ‖v‖ = 0, where the deflections do not act.
+    pub deflections_defined: bool,
+    /// Scaled EOM residual.
+    pub residual: f64,
+    /// The point's roots nearly coincide.
+    pub near_double_root: bool,
+}
+
+impl TrimMessage {
+    /// The message for a real root.
+    pub fn new(grid_index: u64, branch: u32, mode: Mode, r: &Root, mach: f64) -> Self {
+        let d = |x: f64| if x.is_finite() { x } else { 0.0 };
+        Self {
+            grid_index,
+            branch,
+            mode: mode.name(),
+            status: r.status.name(),
+            status_code: r.status.code() as u32,
+            speed_ratio: r.speed_ratio,
+            airspeed_mps: r.airspeed_mps,
+            mach,
+            turn_rate_ratio: r.turn_rate_ratio,
+            turn_rate_radps: r.turn_rate_radps,
+            theta_rad: r.theta_rad,
+            phi_rad: r.phi_rad,
+            alpha_rad: r.alpha_rad,
+            beta_rad: r.beta_rad,
+            e3: r.e3,
+            e3_x: r.e3[0],
+            e3_y: r.e3[1],
+            e3_z: r.e3[2],
+            h: r.h,
+            thrust_over_weight: r.thrust_over_weight,
+            thrust_n: r.thrust_n,
+            aileron_rad: d(r.aileron_rad),
+            elevator_rad: d(r.elevator_rad),
+            rudder_rad: d(r.rudder_rad),
+            deflections_defined: r.deflections_defined,
+            residual: r.residual,
+            near_double_root: r.near_double_root,
+        }
+    }
+}
+
+/// One `/trim/points` message.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PointMessage {
+    /// Index of the grid point.
+    pub grid_index: u64,
+    /// The four swept parameters in SI units, named per mode ([`Mode::param_fields`]).
+    #[serde(flatten)]
+    pub params: BTreeMap<&'static str, f64>,
+    /// Real trims at this point.
+    pub real_count: u32,
+    /// True where no real trim exists.
+    pub no_real_trim: bool,
+    /// Status code of each branch's root at this point (branch order).
+    pub root_status_codes: Vec<u32>,
+    /// Status names, comma-separated, branch order.
+    pub root_statuses: String,
+}
+
+struct Encoded {
+    /// (channel slot: 0 = points, 1 + k = branch k; log_time; byte range)
+    index: Vec<(usize, u64, usize, usize)>,
+    bytes: Vec<u8>,
+    points: u64,
+    real: u64,
+    without: u64,
+    failed: u64,
+}
+
+fn is_failure(s: RootStatus) -> bool {
+    matches!(
+        s,
+        RootStatus::ResidualTooLarge | RootStatus::NoConvergence | RootStatus::ModelOutOfRange
+    )
+}
+
+/// Assigns the roots at a point to branches by continuity with the previous point of the line:
+/// repeatedly pair the closest (previous, current) roots in e3 (complex distance), so a branch
+/// follows one sheet of the trim set. Roots without an e3 (at infinity) take what is left.
+fn track(prev: &[Root; 8], cur: &[Root; 8]) -> [Root; 8] {
+    let dist = |a: &Root, b: &Root| {
+        let d: f64 = (0..3)
+            .map(|k| (a.e3[k] - b.e3[k]).powi(2) + (a.e3_imag[k] - b.e3_imag[k]).powi(2))
+            .sum();
+        if d.is_finite() {
+            d
+        } else {
+            f64::MAX
+        }
+    };
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(64);
+    for i in 0..8 {
+        for j in 0..8 {
+            pairs.push((dist(&prev[i], &cur[j]), i, j));
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let (mut used_prev, mut used_cur) = ([false; 8], [false; 8]);
+    let mut out = *cur;
+    for (_, i, j) in pairs {
+        if !used_prev[i] && !used_cur[j] {
+            used_prev[i] = true;
+            used_cur[j] = true;
+            out[i] = cur[j];
+        }
+    }
+    out
+}
+
+fn encode_lines(
+    ac: &Aircraft,
+    mode: Mode,
+    axes: &[Vec<f64>; 4],
+    lines: std::ops::Range<u64>,
+) -> Encoded {
+    let n_last = axes[3].len() as u64;
+    let dims = [
+        axes[0].len() as u64,
+        axes[1].len() as u64,
+        axes[2].len() as u64,
+    ];
+    let fields = mode.param_fields();
+    let mut enc = Encoded {
+        index: Vec::new(),
+        bytes: Vec::new(),
+        points: 0,
+        real: 0,
+        without: 0,
+        failed: 0,
+    };
+    let push = |enc: &mut Encoded, slot: usize, t: u64, msg: &dyn erased::Ser| {
+        let start = enc.bytes.len();
+        msg.write_json(&mut enc.bytes);
+        enc.index.push((slot, t, start, enc.bytes.len()));
+    };
+    let mut sub = match mode {
+        Mode::Subsonic => Some(SubsonicSolver::new(ac).expect("checked before the sweep")),
+        Mode::Mach => None,
+    };
+    let mut mach = match mode {
+        Mode::Mach => Some(MachSolver::new(ac)),
+        Mode::Subsonic => None,
+    };
+    let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
+    for line in lines {
+        let i2 = line % dims[2];
+        let i1 = (line / dims[2]) % dims[1];
+        let i0 = line / (dims[2] * dims[1]);
+        let mut prev: Option<[Root; 8]> = None;
+        for i3 in 0..n_last {
+            let gi = line * n_last + i3;
+            let t = gi * NS_PER_POINT;
+            let p = [
+                axes[0][i0 as usize],
+                axes[1][i1 as usize],
+                axes[2][i2 as usize],
+                axes[3][i3 as usize],
+            ];
+            let mut roots = [Root::undefined(
+                RootStatus::InvalidInput,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+            ); 8];
+            let n = branch_count(mode);
+            let mach_number;
+            match mode {
+                Mode::Subsonic => {
+                    let s = sub.as_mut().expect("subsonic solver");
+                    if airflow.as_ref().map(|a| a.0) != Some((i0, i1)) {
+                        airflow = Some(((i0, i1), s.prepare(p[0], p[1])));
+                    }
+                    let af = &airflow.as_ref().expect("just set").1;
+                    let sol = s.solve_at(af, p[2], p[3]);
+                    roots[..2].copy_from_slice(&sol.roots);
+                    mach_number = f64::NAN;
+                }
+                Mode::Mach => {
+                    let s = mach.as_mut().expect("mach solver");
+                    let sol = s.solve(p[0], p[1], p[2], p[3]);
+                    roots = match &prev {
+                        Some(pr) => track(pr, &sol.roots),
+                        None => sol.roots,
+                    };
+                    prev = Some(roots);
+                    mach_number = ac.mach(p[0]);
+                }
+            }
+            let real = roots[..n].iter().filter(|r| r.is_real()).count() as u32;
+            let point = PointMessage {
+                grid_index: gi,
+                params: fields.iter().copied().zip(p).collect(),
+                real_count: real,
+                no_real_trim: real == 0,
+                root_status_codes: roots[..n].iter().map(|r| r.status.code() as u32).collect(),
+                root_statuses: roots[..n]
+                    .iter()
+                    .map(|r| r.status.name())
+                    .collect::<Vec<_>>()
+                    .join(","),
+            };
+            push(&mut enc, 0, t, &point);
+            for (k, r) in roots[..n].iter().enumerate() {
+                if r.is_real() {
+                    let m = if mode == Mode::Mach {
+                        mach_number
+                    } else {
+                        ac.mach(r.airspeed_mps)
+                    };
+                    push(
+                        &mut enc,
+                        1 + k,
+                        t,
+                        &TrimMessage::new(gi, k as u32, mode, r, m),
+                    );
+                }
+            }
+            enc.points += 1;
+            enc.real += real as u64;
+            enc.without += (real == 0) as u64;
+            enc.failed += roots[..n].iter().any(|r| is_failure(r.status)) as u64;
+        }
+    }
+    enc
+}
+
+mod erased {
+    /// Object-safe JSON writing for the two message types.
+    pub trait Ser {
+        fn write_json(&self, out: &mut Vec<u8>);
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn write_json(&self, out: &mut Vec<u8>) {
+            // Writing plain structs of numbers and strings into a Vec cannot fail.
+            serde_json::to_writer(&mut *out, self).expect("serialising a message");
+        }
+    }
+}
+
+/// SHA-256 of the model's definition: its file text, or its built-in name.
+pub fn model_hash(ac: &Aircraft) -> String {
+    let mut h = Sha256::new();
+    match &ac.source_text {
+        Some(t) => h.update(t.as_bytes()),
+        None => h.update(format!("builtin:{}", ac.name).as_bytes()),
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The temporary path a sweep is written to before the rename.
+pub fn temp_path(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out.mcap".into());
+    out.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Runs a sweep and writes `out` (via a temporary file, renamed on success).
+pub fn generate(
+    spec: &SweepSpec,
+    ac: &Aircraft,
+    out: &Path,
+    opts: &GenerateOptions,
+) -> Result<GenerateReport, SweepError> {
+    if spec.mode == Mode::Subsonic {
+        SubsonicSolver::new(ac).map_err(|e| SweepError::Invalid(e.to_string()))?;
+    }
+    let (k, n) = opts.shard;
+    if n == 0 || k >= n {
+        return Err(SweepError::Invalid(format!(
+            "--shard {k}/{n}: expected K/N with 0 ≤ K < N"
+        )));
+    }
+    let tmp = temp_path(out);
+    let path = out.display().to_string();
+    let result = write_sweep(spec, ac, &tmp, opts);
+    match result {
+        Ok(mut report) => {
+            std::fs::rename(&tmp, out).map_err(|source| {
+                let _ = std::fs::remove_file(&tmp);
+                SweepError::Io {
+                    path: path.clone(),
+                    source,
+                }
+            })?;
+            report.bytes = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
+            Ok(report)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn write_sweep(
+    spec: &SweepSpec,
+    ac: &Aircraft,
+    tmp: &Path,
+    opts: &GenerateOptions,
+) -> Result<GenerateReport, SweepError> {
+    let tpath = tmp.display().to_string();
+    let io = |source| SweepError::Io {
+        path: tpath.clone(),
+        source,
+    };
+    let mc = |source| SweepError::Mcap {
+        path: tpath.clone(),
+        source,
+    };
+    let file = std::fs::File::create(tmp).map_err(io)?;
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(opts.zstd_level)
+        // zstd's own worker threads: compression, not solving, bounds a sweep.
+        .compression_threads(rayon::current_num_threads() as u32)
+        .chunk_size(Some(4 << 20))
+        .profile("")
+        .create(BufWriter::with_capacity(1 << 20, file))
+        .map_err(mc)?;
+    let mode = spec.mode;
+    let axes = spec.resolve(ac.vc_mps(), ac.mass.gravity_mps2);
+    let total = spec.len();
+    let n_last = axes[3].len() as u64;
+    let n_lines = total / n_last;
+    let (k, n) = opts.shard;
+    let lines = (k * n_lines / n)..((k + 1) * n_lines / n);
+
+    // Metadata and attachments first: each closes the current chunk.
+    let mut meta = BTreeMap::new();
+    meta.insert("tool".to_string(), "trim-mcap".to_string());
+    meta.insert(
+        "tool_version".to_string(),
+        env!("CARGO_PKG_VERSION").to_string(),
+    );
+    meta.insert("mode".to_string(), mode.name().to_string());
+    meta.insert("model_name".to_string(), ac.name.clone());
+    meta.insert("model_sha256".to_string(), model_hash(ac));
+    meta.insert(
+        "model_source".to_string(),
+        if ac.source_text.is_some() {
+            spec.model.clone()
+        } else {
+            "built-in".into()
+        },
+    );
+    meta.insert("vc_mps".to_string(), format!("{:?}", ac.vc_mps()));
+    meta.insert("grid_axes".to_string(), mode.param_fields().join(","));
+    meta.insert(
+        "grid_shape".to_string(),
+        axes.iter()
+            .map(|a| a.len().to_string())
+            .collect::<Vec<_>>()
+            .join("x"),
+    );
+    meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3".into());
+    meta.insert("grid_points_total".to_string(), total.to_string());
+    meta.insert("shard".to_string(), format!("{k}/{n}"));
+    meta.insert(
+        "shard_grid_index_range".to_string(),
+        format!("{}..{}", lines.start * n_last, lines.end * n_last),
+    );
+    meta.insert(
+        "time_base".to_string(),
+        format!("log_time = publish_time = grid_index * {NS_PER_POINT} ns; not wall-clock time"),
+    );
+    meta.insert(
+        "units".to_string(),
+        "SI, units in field names: _rad, _mps, _radps, _n; *_ratio are ‖v‖/v_c and ψ̇v_c/g".into(),
+    );
+    meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
+    meta.insert("branch_rule".to_string(), match mode {
+        Mode::Subsonic => "branch_0: the root with the larger (‖v‖/v_c)² (high-speed sheet); branch_1: the smaller (low-speed sheet)".into(),
+        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3_x)".to_string(),
+    });
+    w.write_metadata(&mcap::records::Metadata {
+        name: "trim-mcap".into(),
+        metadata: meta,
+    })
+    .map_err(mc)?;
+    let mut sweep_meta = BTreeMap::new();
+    sweep_meta.insert("sweep_toml".to_string(), spec.text.clone());
+    w.write_metadata(&mcap::records::Metadata {
+        name: "trim-mcap.sweep".into(),
+        metadata: sweep_meta,
+    })
+    .map_err(mc)?;
+    w.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: "sweep.toml".into(),
+        media_type: "application/toml".into(),
+        data: std::borrow::Cow::Borrowed(spec.text.as_bytes()),
+    })
+    .map_err(mc)?;
+    if let Some(text) = &ac.source_text {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: "model.toml".into(),
+            media_type: "application/toml".into(),
+            data: std::borrow::Cow::Borrowed(text.as_bytes()),
+        })
+        .map_err(mc)?;
+    }
+
+    // Channels.
+    let point_schema = serde_json::to_vec(&schema::point_schema(mode)).expect("schema JSON");
+    let trim_schema = serde_json::to_vec(&schema::trim_schema()).expect("schema JSON");
+    let ps = w
+        .add_schema(
+            &schema::point_schema_name(mode),
+            "jsonschema",
+            &point_schema,
+        )
+        .map_err(mc)?;
+    let ts = w
+        .add_schema(schema::TRIM_SCHEMA_NAME, "jsonschema", &trim_schema)
+        .map_err(mc)?;
+    let mut channels = vec![w
+        .add_channel(ps, POINTS_TOPIC, "json", &BTreeMap::new())
+        .map_err(mc)?];
+    for b in 0..branch_count(mode) {
+        let mut md = BTreeMap::new();
+        md.insert("branch".to_string(), b.to_string());
+        channels.push(
+            w.add_channel(ts, &branch_topic(mode, b), "json", &md)
+                .map_err(mc)?,
+        );
+    }
+    let mut seq = vec![0u32; channels.len()];
+
+    // Batches of whole lines, a few per thread, solved in parallel, written in order.
+    let threads = rayon::current_num_threads().max(1) as u64;
+    let lines_per_task = (16_384 / n_last).max(1);
+    let batch_lines = lines_per_task * threads * 4;
+    let mut report = GenerateReport::default();
+    let encode_batch = |start: u64| -> Vec<Encoded> {
+        let end = (start + batch_lines).min(lines.end);
+        let tasks: Vec<std::ops::Range<u64>> = (start..end)
+            .step_by(lines_per_task as usize)
+            .map(|s| s..(s + lines_per_task).min(end))
+            .collect();
+        tasks
+            .into_par_iter()
+            .map(|r| encode_lines(ac, mode, &axes, r))
+            .collect()
+    };
+    // Pipeline: while one batch is compressed and written, the next is solved.
+    let mut start = lines.start;
+    let mut current = encode_batch(start);
+    while start < lines.end {
+        let next_start = (start + batch_lines).min(lines.end);
+        let (written, next) = rayon::join(
+            || -> Result<(), SweepError> {
+                for enc in &current {
+                    for &(slot, t, a, b) in &enc.index {
+                        let header = mcap::records::MessageHeader {
+                            channel_id: channels[slot],
+                            sequence: seq[slot],
+                            log_time: t,
+                            publish_time: t,
+                        };
+                        seq[slot] = seq[slot].wrapping_add(1);
+                        w.write_to_known_channel(&header, &enc.bytes[a..b])
+                            .map_err(mc)?;
+                    }
+                }
+                Ok(())
+            },
+            || {
+                if next_start < lines.end {
+                    encode_batch(next_start)
+                } else {
+                    Vec::new()
+                }
+            },
+        );
+        written?;
+        for enc in &current {
+            report.messages += enc.index.len() as u64;
+            report.points += enc.points;
+            report.real_trims += enc.real;
+            report.points_without_trim += enc.without;
+            report.failed_points += enc.failed;
+        }
+        if let Some(p) = &opts.progress {
+            p(report.points);
+        }
+        current = next;
+        start = next_start;
+    }
+    w.finish().map_err(mc)?;
+    let mut inner = w.into_inner();
+    inner.flush().map_err(io)?;
+    let file = inner.into_inner().map_err(|e| io(e.into_error()))?;
+    let mut file = file;
+    file.seek(std::io::SeekFrom::End(0)).map_err(io)?;
+    file.sync_all().map_err(io)?;
+    Ok(report)
+}

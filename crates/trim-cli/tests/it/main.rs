@@ -1,0 +1,3 @@
+//! End-to-end tests of the `trim-mcap` binary: one binary, a module per topic.
+mod generate;
+mod solve;

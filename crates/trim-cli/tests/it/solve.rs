@@ -1,0 +1,140 @@
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
+}
+
+#[test]
+fn solve_subsonic_json_shape() {
+    let out = bin()
+        .args([
+            "solve", "subsonic", "--theta", "0.3", "--phi", "0.2", "--alpha", "0.1", "--beta",
+            "0.1", "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mode"], "subsonic");
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 2);
+    assert_eq!(sols[0]["status"], "real");
+    for key in [
+        "speed_ratio",
+        "airspeed_mps",
+        "turn_rate_ratio",
+        "turn_rate_radps",
+        "theta_rad",
+        "phi_rad",
+        "alpha_rad",
+        "beta_rad",
+        "thrust_over_weight",
+        "thrust_n",
+        "aileron_rad",
+        "elevator_rad",
+        "rudder_rad",
+        "residual",
+    ] {
+        assert!(sols[0][key].is_f64(), "{key}");
+    }
+    assert_eq!(sols[0]["e3"].as_array().unwrap().len(), 3);
+    assert_eq!(sols[0]["h"].as_array().unwrap().len(), 4);
+    assert_eq!(sols[1]["status"], "negative_speed_squared");
+    assert!(sols[1]["airspeed_mps"].is_null());
+    // --deg gives the same answer.
+    let d = bin()
+        .args([
+            "solve",
+            "subsonic",
+            "--deg",
+            "--theta",
+            "17.188733853924695",
+            "--phi",
+            "11.459155902616466",
+            "--alpha",
+            "5.729577951308232",
+            "--beta",
+            "5.729577951308232",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let vd: serde_json::Value = serde_json::from_slice(&d.stdout).unwrap();
+    let (a, b) = (
+        sols[0]["airspeed_mps"].as_f64().unwrap(),
+        vd["solutions"][0]["airspeed_mps"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-9 * a);
+}
+
+#[test]
+fn solve_mach_json_has_eight_roots() {
+    let out = bin()
+        .args([
+            "solve",
+            "mach",
+            "--model",
+            "paper-transonic",
+            "--speed-ratio",
+            "0.001",
+            "--alpha",
+            "1.4",
+            "--beta",
+            "0",
+            "--turn-rate-ratio",
+            "40",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mode"], "mach");
+    assert_eq!(v["solutions"].as_array().unwrap().len(), 8);
+    assert_eq!(v["real_count"], 8);
+}
+
+#[test]
+fn bad_arguments_exit_2_with_a_named_field() {
+    let out = bin()
+        .args([
+            "solve", "subsonic", "--theta", "nan", "--phi", "0", "--alpha", "0", "--beta", "0",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--theta"));
+    let out = bin()
+        .args([
+            "solve",
+            "subsonic",
+            "--theta",
+            "0",
+            "--phi",
+            "0",
+            "--alpha",
+            "0",
+            "--beta",
+            "0",
+            "--model",
+            "paper-transonic",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Mach"));
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "format = 1\nname = \"x\"\n").unwrap();
+    let out = bin()
+        .args([
+            "solve", "subsonic", "--theta", "0", "--phi", "0", "--alpha", "0", "--beta", "0",
+            "--model",
+        ])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("`mass`"), "{err}");
+}

@@ -1,0 +1,386 @@
+//! Sweep files (TOML): the mode, the model and four axes, each a list or a range with its unit.
+//!
+//! ```toml
+//! mode = "subsonic"            # or "mach"
+//! model = "paper-fighter"      # a built-in name or a model file (relative to the sweep file)
+//! [axes.alpha]
+//! unit = "rad"                 # angles: "rad" or "deg"
+//! start = 0.0
+//! stop = 0.3
+//! count = 31                   # or `step = 0.01`; or `values = [...]` instead of a range
+//! ```
+//!
+//! Subsonic axes: `theta`, `phi`, `alpha`, `beta`. Mach axes: `speed` (unit `mps` or
+//! `speed_ratio`), `alpha`, `beta`, `turn_rate` (unit `radps` or `turn_rate_ratio`).
+
+use toml::{Table, Value};
+
+/// Which parameterisation of the trim set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// (θ, φ, α, β), Sections IV–V.
+    Subsonic,
+    /// (‖v‖, α, β, ψ̇), Sections VII–VIII.
+    Mach,
+}
+
+impl Mode {
+    /// `subsonic` or `mach`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Subsonic => "subsonic",
+            Mode::Mach => "mach",
+        }
+    }
+
+    /// The axes in grid order, slowest first. Subsonic: α and β outermost, so the
+    /// (α, β)-dependent set-up (G's SVD) is done once per inner (θ, φ) block. Mach: ψ̇ fastest,
+    /// the axis along which branches are tracked.
+    pub fn axes(self) -> [&'static str; 4] {
+        match self {
+            Mode::Subsonic => ["alpha", "beta", "theta", "phi"],
+            Mode::Mach => ["speed", "alpha", "beta", "turn_rate"],
+        }
+    }
+
+    /// The field names (SI units) of the four swept parameters, in grid order.
+    pub fn param_fields(self) -> [&'static str; 4] {
+        match self {
+            Mode::Subsonic => ["alpha_rad", "beta_rad", "theta_rad", "phi_rad"],
+            Mode::Mach => ["airspeed_mps", "alpha_rad", "beta_rad", "turn_rate_radps"],
+        }
+    }
+}
+
+/// A validated sweep: the axes' values in SI units (rad, m/s, rad/s) after unit conversion
+/// (speed ratios are converted once the model's v_c is known, by [`SweepSpec::resolve`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSpec {
+    /// The mode.
+    pub mode: Mode,
+    /// The model: a built-in name or a path.
+    pub model: String,
+    /// Axis values in the units given, in grid order ([`Mode::axes`]).
+    pub raw: [Vec<f64>; 4],
+    /// The unit of each axis as written.
+    pub units: [String; 4],
+    /// The sweep file's text (recorded in metadata and attached).
+    pub text: String,
+}
+
+/// A sweep file that could not be used; names the file, the field and what was expected.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: field `{field}`: expected {expected}")]
+pub struct SpecError {
+    /// The sweep file.
+    pub file: String,
+    /// Dotted path of the field.
+    pub field: String,
+    /// What was expected.
+    pub expected: String,
+}
+
+/// The sweep `trim-mcap generate` runs with no arguments: the built-in paper fighter on a 4-D
+/// subsonic grid around the paper's Fig. 1 slice (β = 0.1, φ = 0.2, θ = 0.3, 0 ≤ α ≤ 0.3).
+pub const DEFAULT_SWEEP: &str = r#"# trim-mcap's default sweep: the paper fighter around the Fig. 1 slice.
+mode = "subsonic"
+model = "paper-fighter"
+
+[axes.alpha]
+unit = "rad"
+start = 0.0
+stop = 0.3
+count = 31
+
+[axes.beta]
+unit = "rad"
+start = 0.0
+stop = 0.2
+count = 11
+
+[axes.theta]
+unit = "rad"
+start = 0.0
+stop = 0.6
+count = 21
+
+[axes.phi]
+unit = "rad"
+start = -0.4
+stop = 0.8
+count = 21
+"#;
+
+/// Largest grid accepted (the index must fit the log_time base).
+pub const MAX_POINTS: u64 = 1 << 40;
+
+impl SweepSpec {
+    /// Parses a sweep file's text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self, SpecError> {
+        let err = |field: &str, expected: &str| SpecError {
+            file: file.to_string(),
+            field: field.to_string(),
+            expected: expected.to_string(),
+        };
+        let root: Table = text.parse().map_err(|e: toml::de::Error| SpecError {
+            file: file.to_string(),
+            field: "(file)".into(),
+            expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
+        })?;
+        for key in root.keys() {
+            if !["mode", "model", "axes"].contains(&key.as_str()) {
+                return Err(err(key, "one of mode, model, axes"));
+            }
+        }
+        let mode = match root.get("mode") {
+            Some(Value::String(s)) if s == "subsonic" => Mode::Subsonic,
+            Some(Value::String(s)) if s == "mach" => Mode::Mach,
+            _ => return Err(err("mode", "\"subsonic\" or \"mach\"")),
+        };
+        let model = match root.get("model") {
+            Some(Value::String(s)) if !s.is_empty() => s.clone(),
+            _ => {
+                return Err(err(
+                    "model",
+                    "a built-in model name or the path of a model file",
+                ))
+            }
+        };
+        let Some(Value::Table(axes)) = root.get("axes") else {
+            return Err(err("axes", "a table with one sub-table per axis"));
+        };
+        let names = mode.axes();
+        for key in axes.keys() {
+            if !names.contains(&key.as_str()) {
+                return Err(err(
+                    &format!("axes.{key}"),
+                    &format!("one of the {} axes: {}", mode.name(), names.join(", ")),
+                ));
+            }
+        }
+        let mut raw: [Vec<f64>; 4] = Default::default();
+        let mut units: [String; 4] = Default::default();
+        for (i, name) in names.iter().enumerate() {
+            let path = format!("axes.{name}");
+            let Some(Value::Table(t)) = axes.get(*name) else {
+                return Err(err(&path, "a table (missing)"));
+            };
+            let allowed: &[&str] = match *name {
+                "speed" => &["mps", "speed_ratio"],
+                "turn_rate" => &["radps", "turn_rate_ratio"],
+                _ => &["rad", "deg"],
+            };
+            let unit = match t.get("unit") {
+                Some(Value::String(u)) if allowed.contains(&u.as_str()) => u.clone(),
+                Some(Value::String(u)) => {
+                    return Err(err(
+                        &format!("{path}.unit"),
+                        &format!("one of {} (got \"{u}\")", allowed.join(", ")),
+                    ))
+                }
+                _ => {
+                    return Err(err(
+                        &format!("{path}.unit"),
+                        &format!("one of {} (missing)", allowed.join(", ")),
+                    ))
+                }
+            };
+            for key in t.keys() {
+                if !["unit", "values", "start", "stop", "count", "step"].contains(&key.as_str()) {
+                    return Err(err(
+                        &format!("{path}.{key}"),
+                        "one of unit, values, start, stop, count, step",
+                    ));
+                }
+            }
+            let num = |key: &str| -> Result<Option<f64>, SpecError> {
+                match t.get(key) {
+                    None => Ok(None),
+                    Some(Value::Float(f)) if f.is_finite() => Ok(Some(*f)),
+                    Some(Value::Integer(n)) => Ok(Some(*n as f64)),
+                    Some(_) => Err(err(&format!("{path}.{key}"), "a finite number")),
+                }
+            };
+            let values = if let Some(v) = t.get("values") {
+                if t.contains_key("start")
+                    || t.contains_key("stop")
+                    || t.contains_key("count")
+                    || t.contains_key("step")
+                {
+                    return Err(err(
+                        &path,
+                        "either `values` or a range (`start`, `stop`, `count` or `step`), not both",
+                    ));
+                }
+                let Value::Array(a) = v else {
+                    return Err(err(&format!("{path}.values"), "an array of numbers"));
+                };
+                let mut out = Vec::with_capacity(a.len());
+                for (k, x) in a.iter().enumerate() {
+                    match x {
+                        Value::Float(f) if f.is_finite() => out.push(*f),
+                        Value::Integer(n) => out.push(*n as f64),
+                        _ => return Err(err(&format!("{path}.values[{k}]"), "a finite number")),
+                    }
+                }
+                if out.is_empty() {
+                    return Err(err(&format!("{path}.values"), "a non-empty array"));
+                }
+                out
+            } else {
+                let start = num("start")?
+                    .ok_or_else(|| err(&format!("{path}.start"), "a number (or give `values`)"))?;
+                let stop = num("stop")?.ok_or_else(|| err(&format!("{path}.stop"), "a number"))?;
+                let count = match (t.get("count"), num("step")?) {
+                    (Some(Value::Integer(n)), None) if *n >= 1 => *n as u64,
+                    (Some(Value::Integer(_)), None) => {
+                        return Err(err(&format!("{path}.count"), "an integer ≥ 1"))
+                    }
+                    (Some(_), None) => return Err(err(&format!("{path}.count"), "an integer ≥ 1")),
+                    (None, Some(step)) => {
+                        if !(step > 0.0) || stop < start {
+                            return Err(err(
+                                &format!("{path}.step"),
+                                "a positive step with stop ≥ start",
+                            ));
+                        }
+                        ((stop - start) / step + 1e-9).floor() as u64 + 1
+                    }
+                    (Some(_), Some(_)) => return Err(err(&path, "`count` or `step`, not both")),
+                    (None, None) => {
+                        return Err(err(&format!("{path}.count"), "an integer ≥ 1 (or `step`)"))
+                    }
+                };
+                if count > MAX_POINTS {
+                    return Err(err(&format!("{path}.count"), "at most 2^40 values"));
+                }
+                if count == 1 {
+                    if start != stop && t.contains_key("count") {
+                        return Err(err(&format!("{path}.count"), "count ≥ 2 when start ≠ stop"));
+                    }
+                    vec![start]
+                } else if t.contains_key("step") {
+                    let step = num("step")?.unwrap_or(0.0);
+                    (0..count).map(|k| start + step * k as f64).collect()
+                } else {
+                    (0..count)
+                        .map(|k| start + (stop - start) * k as f64 / (count - 1) as f64)
+                        .collect()
+                }
+            };
+            if unit == "mps" && values.iter().any(|&v| v < 0.0)
+                || unit == "speed_ratio" && values.iter().any(|&v| v < 0.0)
+            {
+                return Err(err(&path, "non-negative speeds"));
+            }
+            raw[i] = values;
+            units[i] = unit;
+        }
+        let total: u128 = raw.iter().map(|v| v.len() as u128).product();
+        if total > MAX_POINTS as u128 {
+            return Err(err("axes", "at most 2^40 grid points in all"));
+        }
+        Ok(Self {
+            mode,
+            model,
+            raw,
+            units,
+            text: text.to_string(),
+        })
+    }
+
+    /// Axis values in SI units (rad, m/s, rad/s), given v_c and g of the model.
+    pub fn resolve(&self, vc_mps: f64, g_mps2: f64) -> [Vec<f64>; 4] {
+        let mut out: [Vec<f64>; 4] = Default::default();
+        for i in 0..4 {
+            let k = match self.units[i].as_str() {
+                "deg" => std::f64::consts::PI / 180.0,
+                "speed_ratio" => vc_mps,
+                "turn_rate_ratio" => g_mps2 / vc_mps,
+                _ => 1.0,
+            };
+            out[i] = self.raw[i].iter().map(|x| x * k).collect();
+        }
+        out
+    }
+
+    /// Number of grid points.
+    pub fn len(&self) -> u64 {
+        self.raw.iter().map(|v| v.len() as u64).product()
+    }
+
+    /// Whether the grid is empty (never, for a parsed spec).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(text: &str) -> String {
+        SweepSpec::parse(text, "s.toml").unwrap_err().field
+    }
+
+    #[test]
+    fn default_parses() {
+        let s = SweepSpec::parse(DEFAULT_SWEEP, "default").unwrap();
+        assert_eq!(s.mode, Mode::Subsonic);
+        assert_eq!(s.len(), 31 * 11 * 21 * 21);
+        assert!((s.raw[0][30] - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        assert_eq!(
+            field_of(&DEFAULT_SWEEP.replace(
+                "unit = \"rad\"\nstart = 0.0\nstop = 0.3",
+                "unit = \"furlong\"\nstart = 0.0\nstop = 0.3"
+            )),
+            "axes.alpha.unit"
+        );
+        assert_eq!(
+            field_of(&DEFAULT_SWEEP.replace("count = 31", "count = 0")),
+            "axes.alpha.count"
+        );
+        assert_eq!(
+            field_of(&DEFAULT_SWEEP.replace("mode = \"subsonic\"", "mode = \"hyper\"")),
+            "mode"
+        );
+        assert_eq!(
+            field_of(&DEFAULT_SWEEP.replace("[axes.phi]", "[axes.psi]")),
+            "axes.psi"
+        );
+        let empty = DEFAULT_SWEEP.replace("start = -0.4\nstop = 0.8\ncount = 31", "values = []");
+        assert_eq!(field_of(&empty), "axes.phi.values");
+    }
+
+    #[test]
+    fn step_and_units() {
+        let t = r#"
+mode = "mach"
+model = "paper-transonic"
+[axes.speed]
+unit = "speed_ratio"
+values = [1, 2]
+[axes.alpha]
+unit = "deg"
+start = 0
+stop = 10
+step = 2.5
+[axes.beta]
+unit = "rad"
+values = [0]
+[axes.turn_rate]
+unit = "turn_rate_ratio"
+values = [-0.2]
+"#;
+        let s = SweepSpec::parse(t, "m.toml").unwrap();
+        assert_eq!(s.raw[1].len(), 5);
+        let r = s.resolve(77.0, 9.81);
+        assert!((r[0][1] - 154.0).abs() < 1e-12);
+        assert!((r[1][4] - 10f64.to_radians()).abs() < 1e-15);
+        assert!((r[3][0] + 0.2 * 9.81 / 77.0).abs() < 1e-15);
+    }
+}
