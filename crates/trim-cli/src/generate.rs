@@ -82,7 +82,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     let total = spec.len();
     let show = !a.quiet && std::io::stderr().is_terminal();
     let bar = show.then(|| {
-        let pb = indicatif::ProgressBar::new(total * 1 / shard.1.max(1));
+        let pb = indicatif::ProgressBar::new(total / shard.1.max(1));
         pb.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} points {per_sec} eta {eta}",

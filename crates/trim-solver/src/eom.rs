@@ -116,7 +116,8 @@ pub fn rk4_step(
     airflow: Option<(f64, f64)>,
     dt: f64,
 ) -> Result<State, ModelError> {
-    let deriv = |s: &State| -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), ModelError> {
+    type Deriv = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
+    let deriv = |s: &State| -> Result<Deriv, ModelError> {
         let a = f_dyn(ac, s, u, airflow)?;
         Ok((a.vdot_mps2, a.omegadot_radps2, -s.omega_radps.cross(&s.e3)))
     };

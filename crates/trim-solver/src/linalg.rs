@@ -149,9 +149,7 @@ pub fn kernel_2x4(k: &[[f64; 4]; 2]) -> ([[f64; 2]; 4], [f64; 2]) {
         let mut v = [0.0; 4];
         if norm > 0.0 {
             let alpha = if x[j] >= 0.0 { -norm } else { norm };
-            for i in j..4 {
-                v[i] = x[i];
-            }
+            v[j..4].copy_from_slice(&x[j..4]);
             v[j] -= alpha;
             let vnorm2: f64 = v.iter().map(|t| t * t).sum();
             betas[j] = if vnorm2 > 0.0 { 2.0 / vnorm2 } else { 0.0 };

@@ -366,6 +366,10 @@ pub fn multistart_subsonic(
     out
 }
 
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the four trim parameters plus the multi-start settings, all plain numbers"
+)]
 /// Mach multi-start: `starts` draws of θ in [−π/2, π/2), φ in [−π, π) and h in [−2, 2)⁴.
 pub fn multistart_mach(
     ac: &Aircraft,
