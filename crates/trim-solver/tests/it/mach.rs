@@ -72,6 +72,10 @@ fn section_ix_spin_all_eight_real_one_with_positive_thrust() {
     assert!((positive[0].thrust_over_weight - 1.0).abs() < 0.05);
 }
 
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a test helper over the four trim parameters"
+)]
 fn assert_numeric_subset(
     ac: &Aircraft,
     s: &mut MachSolver,
