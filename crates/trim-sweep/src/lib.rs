@@ -604,7 +604,7 @@ fn write_sweep(
 
     // Batches of whole lines, a few per thread, solved in parallel, written in order.
     let threads = rayon::current_num_threads().max(1) as u64;
-    let lines_per_task = (16_384 / n_last).max(1);
+    let lines_per_task = (4_096 / n_last).max(1);
     let batch_lines = lines_per_task * threads * 4;
     let mut report = GenerateReport::default();
     let encode_batch = |start: u64| -> Vec<Encoded> {

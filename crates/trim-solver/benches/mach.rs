@@ -1,0 +1,27 @@
+//! Mach solve throughput on paper-transonic, one core: all eight roots per point, each
+//! polished and every real one checked on the full EOM. `cargo bench -p trim-solver --bench mach`
+use std::time::Instant;
+
+use trim_solver::mach::MachSolver;
+use trim_solver::model::Aircraft;
+
+fn main() {
+    let ac = Aircraft::paper_transonic();
+    let mut s = MachSolver::new(&ac);
+    let (vc, g) = (ac.vc_mps(), ac.mass.gravity_mps2);
+    let n = 50_000;
+    let mut real = 0;
+    let t = Instant::now();
+    for i in 0..n {
+        let f = i as f64 / n as f64;
+        let sol = s.solve(
+            (0.5 + 3.5 * f) * vc,
+            -0.1 + 1.4 * f,
+            0.005,
+            (-3.0 + 6.0 * ((i * 7919) % n) as f64 / n as f64) * g / vc,
+        );
+        real += sol.real_count();
+    }
+    let secs = t.elapsed().as_secs_f64();
+    println!("mach solve, paper-transonic, one core: {n} points in {secs:.2} s: {:.1} µs per point, {:.0} points/s ({real} real trims)", secs / n as f64 * 1e6, n as f64 / secs);
+}
