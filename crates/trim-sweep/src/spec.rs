@@ -352,7 +352,7 @@ mod tests {
             field_of(&DEFAULT_SWEEP.replace("[axes.phi]", "[axes.psi]")),
             "axes.psi"
         );
-        let empty = DEFAULT_SWEEP.replace("start = -0.4\nstop = 0.8\ncount = 31", "values = []");
+        let empty = DEFAULT_SWEEP.replace("start = -0.4\nstop = 0.8\ncount = 21", "values = []");
         assert_eq!(field_of(&empty), "axes.phi.values");
     }
 
