@@ -68,7 +68,7 @@ impl Default for GenerateOptions {
         Self {
             shard: (0, 1),
             progress: None,
-            zstd_level: 3,
+            zstd_level: 1,
         }
     }
 }
@@ -209,22 +209,62 @@ impl TrimMessage {
     }
 }
 
-/// One `/trim/points` message.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct PointMessage {
+/// One `/trim/points` message. Borrows the point's roots, so encoding it allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointMessage<'a> {
     /// Index of the grid point.
     pub grid_index: u64,
-    /// The four swept parameters in SI units, named per mode ([`Mode::param_fields`]).
-    #[serde(flatten)]
-    pub params: BTreeMap<&'static str, f64>,
-    /// Real trims at this point.
-    pub real_count: u32,
-    /// True where no real trim exists.
-    pub no_real_trim: bool,
-    /// Status code of each branch's root at this point (branch order).
-    pub root_status_codes: Vec<u32>,
-    /// Status names, comma-separated, branch order.
-    pub root_statuses: String,
+    /// The sweep mode (names the four parameters, [`Mode::param_fields`]).
+    pub mode: Mode,
+    /// The four swept parameters in SI units, grid order.
+    pub params: [f64; 4],
+    /// Every candidate root at this point, branch order.
+    pub roots: &'a [Root],
+}
+
+impl Serialize for PointMessage<'_> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeSeq, SerializeStruct};
+        struct Codes<'a>(&'a [Root]);
+        impl Serialize for Codes<'_> {
+            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+                let mut seq = ser.serialize_seq(Some(self.0.len()))?;
+                for r in self.0 {
+                    seq.serialize_element(&(r.status.code() as u32))?;
+                }
+                seq.end()
+            }
+        }
+        struct Names<'a>(&'a [Root]);
+        impl std::fmt::Display for Names<'_> {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                for (i, r) in self.0.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(",")?;
+                    }
+                    f.write_str(r.status.name())?;
+                }
+                Ok(())
+            }
+        }
+        struct Joined<'a>(&'a [Root]);
+        impl Serialize for Joined<'_> {
+            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+                ser.collect_str(&Names(self.0))
+            }
+        }
+        let real = self.roots.iter().filter(|r| r.is_real()).count() as u32;
+        let mut st = ser.serialize_struct("PointMessage", 9)?;
+        st.serialize_field("grid_index", &self.grid_index)?;
+        for (name, value) in self.mode.param_fields().iter().zip(self.params) {
+            st.serialize_field(name, &value)?;
+        }
+        st.serialize_field("real_count", &real)?;
+        st.serialize_field("no_real_trim", &(real == 0))?;
+        st.serialize_field("root_status_codes", &Codes(self.roots))?;
+        st.serialize_field("root_statuses", &Joined(self.roots))?;
+        st.end()
+    }
 }
 
 struct Encoded {
@@ -289,7 +329,6 @@ fn encode_lines(
         axes[1].len() as u64,
         axes[2].len() as u64,
     ];
-    let fields = mode.param_fields();
     let mut enc = Encoded {
         index: Vec::new(),
         bytes: Vec::new(),
@@ -360,15 +399,9 @@ fn encode_lines(
             let real = roots[..n].iter().filter(|r| r.is_real()).count() as u32;
             let point = PointMessage {
                 grid_index: gi,
-                params: fields.iter().copied().zip(p).collect(),
-                real_count: real,
-                no_real_trim: real == 0,
-                root_status_codes: roots[..n].iter().map(|r| r.status.code() as u32).collect(),
-                root_statuses: roots[..n]
-                    .iter()
-                    .map(|r| r.status.name())
-                    .collect::<Vec<_>>()
-                    .join(","),
+                mode,
+                params: p,
+                roots: &roots[..n],
             };
             push(&mut enc, 0, t, &point);
             for (k, r) in roots[..n].iter().enumerate() {
