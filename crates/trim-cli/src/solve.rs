@@ -6,6 +6,7 @@ use clap::{Args, Subcommand};
 use serde_json::json;
 use trim_solver::mach::MachSolver;
 use trim_solver::model::Aircraft;
+use trim_solver::numeric::{multistart_mach, multistart_subsonic, MultiStart, NumericParams};
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::Root;
 
@@ -62,6 +63,34 @@ struct Common {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// `closed-form` (every trim, the paper's formulas) or `numeric` (Levenberg–Marquardt on
+    /// the six trim equations from `--starts` random starts: what iterative trimmers do).
+    #[arg(long, value_enum, default_value_t = Method::ClosedForm)]
+    method: Method,
+    /// Number of starts for `--method numeric`.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    starts: u64,
+    /// Seed of the starts for `--method numeric` (the same seed gives the same starts).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Method {
+    ClosedForm,
+    Numeric,
+}
+
+/// The `numeric` object of the JSON output: how the starts ended.
+fn numeric_summary(ms: &MultiStart, starts: u64, seed: u64) -> serde_json::Value {
+    json!({
+        "starts": starts,
+        "seed": seed,
+        "converged": ms.converged,
+        "failed": ms.failed,
+        "distinct_trims": ms.trims.len(),
+        "evaluations": ms.evaluations,
+    })
 }
 
 #[derive(Debug, Args)]
@@ -110,10 +139,30 @@ fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
     let alpha = finite("alpha", a.alpha)? * k;
     let beta = finite("beta", a.beta)? * k;
     let ac = resolve_model(&a.common.model)?;
+    let inputs = json!({"theta_rad": theta, "phi_rad": phi, "alpha_rad": alpha, "beta_rad": beta});
+    if a.common.method == Method::Numeric {
+        // The numerical trim needs no Mach-independence: it evaluates the full EOM at the
+        // iterate's own Mach number.
+        let c = &a.common;
+        let ms = multistart_subsonic(
+            &ac,
+            [theta, phi, alpha, beta],
+            c.starts as usize,
+            c.seed,
+            &NumericParams::default(),
+        );
+        return emit(
+            &ac,
+            "subsonic",
+            inputs,
+            &ms.trims,
+            c.json,
+            Some(numeric_summary(&ms, c.starts, c.seed)),
+        );
+    }
     let mut solver = SubsonicSolver::new(&ac).map_err(CliError::usage)?;
     let sol = solver.solve(theta, phi, alpha, beta);
-    let inputs = json!({"theta_rad": theta, "phi_rad": phi, "alpha_rad": alpha, "beta_rad": beta});
-    emit(&ac, "subsonic", inputs, &sol.roots, a.common.json)
+    emit(&ac, "subsonic", inputs, &sol.roots, a.common.json, None)
 }
 
 fn mach(a: MachArgs) -> Result<u8, CliError> {
@@ -141,14 +190,35 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
         (_, Some(p)) => finite("turn-rate-radps", p)?,
         _ => unreachable!("clap requires one of the turn-rate arguments"),
     };
-    let mut solver = MachSolver::new(&ac);
-    let sol = solver.solve(airspeed, alpha, beta, turn);
-    let inputs = json!({
+    let mut inputs = json!({
         "airspeed_mps": airspeed, "speed_ratio": airspeed / vc, "alpha_rad": alpha, "beta_rad": beta,
         "turn_rate_radps": turn, "turn_rate_ratio": turn * vc / g, "mach": ac.mach(airspeed),
-        "case": sol.case.name(),
     });
-    emit(&ac, "mach", inputs, &sol.roots, a.common.json)
+    if a.common.method == Method::Numeric {
+        let c = &a.common;
+        let ms = multistart_mach(
+            &ac,
+            airspeed,
+            alpha,
+            beta,
+            turn,
+            c.starts as usize,
+            c.seed,
+            &NumericParams::default(),
+        );
+        return emit(
+            &ac,
+            "mach",
+            inputs,
+            &ms.trims,
+            c.json,
+            Some(numeric_summary(&ms, c.starts, c.seed)),
+        );
+    }
+    let mut solver = MachSolver::new(&ac);
+    let sol = solver.solve(airspeed, alpha, beta, turn);
+    inputs["case"] = json!(sol.case.name());
+    emit(&ac, "mach", inputs, &sol.roots, a.common.json, None)
 }
 
 fn emit(
@@ -157,20 +227,37 @@ fn emit(
     inputs: serde_json::Value,
     roots: &[Root],
     as_json: bool,
+    numeric: Option<serde_json::Value>,
 ) -> Result<u8, CliError> {
     let mut out = std::io::stdout().lock();
+    let method = if numeric.is_some() {
+        "numeric"
+    } else {
+        "closed-form"
+    };
     if as_json {
-        let v = json!({
+        let mut v = json!({
             "mode": mode,
+            "method": method,
             "model": {"name": ac.name, "vc_mps": ac.vc_mps(), "mach_dependent": ac.is_mach_dependent()},
             "inputs": inputs,
             "real_count": roots.iter().filter(|r| r.is_real()).count(),
             "solutions": roots,
         });
+        if let Some(n) = numeric {
+            v["numeric"] = n;
+        }
         serde_json::to_writer_pretty(&mut out, &v)?;
         writeln!(out)?;
     } else {
         write!(out, "{}", table(ac, mode, &inputs, roots))?;
+        if let Some(n) = numeric {
+            writeln!(
+                out,
+                "numeric: {} starts (seed {}): {} converged to {} distinct trims, {} failed; a numerical trim finds only what its starts reach",
+                n["starts"], n["seed"], n["converged"], n["distinct_trims"], n["failed"]
+            )?;
+        }
     }
     Ok(EXIT_OK)
 }

@@ -138,3 +138,31 @@ fn bad_arguments_exit_2_with_a_named_field() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.toml") && err.contains("`mass`"), "{err}");
 }
+
+#[test]
+fn numeric_method_finds_the_closed_form_trim() {
+    let args = [
+        "solve", "subsonic", "--theta", "0.3", "--phi", "0.2", "--alpha", "0.1", "--beta", "0.1",
+        "--json",
+    ];
+    let closed: serde_json::Value =
+        serde_json::from_slice(&bin().args(args).output().unwrap().stdout).unwrap();
+    let out = bin()
+        .args(args)
+        .args(["--method", "numeric", "--starts", "20"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let num: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(num["method"], "numeric");
+    assert_eq!(num["numeric"]["starts"], 20);
+    let v = num["solutions"][0]["airspeed_mps"].as_f64().unwrap();
+    let want = closed["solutions"][0]["airspeed_mps"].as_f64().unwrap();
+    assert!((v - want).abs() < 1e-6 * want, "{v} vs {want}");
+    let bad = bin()
+        .args(args)
+        .args(["--method", "numeric", "--starts", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -3,4 +3,5 @@ mod common;
 mod completeness;
 mod integration;
 mod mach;
+mod numeric;
 mod subsonic;
