@@ -1,6 +1,7 @@
 """Reads a trim-mcap file with the Python `mcap` package, CRCs validated, decodes every JSON
-message and validates it against its channel's JSON Schema. Prints per-topic counts as JSON.
-Exit 1 on any failure."""
+message and validates it against its channel's JSON Schema. With --foxglove-schemas FILE (the
+output of foxglove_schemas.mjs), messages on foxglove.* schemas are validated against the
+official @foxglove/schemas instead. Prints per-topic counts as JSON. Exit 1 on any failure."""
 import json
 import sys
 
@@ -8,7 +9,7 @@ import jsonschema
 from mcap.reader import make_reader
 
 
-def main(path: str) -> int:
+def main(path: str, official: dict) -> int:
     counts: dict[str, int] = {}
     validators: dict[int, jsonschema.protocols.Validator] = {}
     first: dict[str, dict] = {}
@@ -27,6 +28,11 @@ def main(path: str) -> int:
             v = validators.get(schema.id)
             if v is None:
                 s = json.loads(schema.data)
+                if schema.name.startswith("foxglove."):
+                    if schema.name not in official:
+                        print(f"no official schema for {schema.name}", file=sys.stderr)
+                        return 1
+                    s = official[schema.name]
                 cls = jsonschema.validators.validator_for(s)
                 cls.check_schema(s)
                 v = validators[schema.id] = cls(s)
@@ -46,4 +52,9 @@ def main(path: str) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    args = sys.argv[1:]
+    official = {}
+    if len(args) == 3 and args[1] == "--foxglove-schemas":
+        with open(args[2]) as f:
+            official = json.load(f)
+    sys.exit(main(args[0], official))

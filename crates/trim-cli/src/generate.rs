@@ -23,6 +23,11 @@ pub struct GenerateArgs {
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
+    /// Add Foxglove 3D-panel channels: each trim's attitude (foxglove.FrameTransform), its
+    /// helix and velocity (foxglove.SceneUpdate), and a foxglove.Log of notable points.
+    /// Off by default: it roughly triples the file.
+    #[arg(long)]
+    viz: bool,
 }
 
 fn parse_shard(s: &str) -> Result<(u64, u64), String> {
@@ -93,6 +98,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     });
     let opts = GenerateOptions {
         shard,
+        viz: a.viz,
         progress: bar
             .clone()
             .map(|pb| Box::new(move |n: u64| pb.set_position(n)) as Box<dyn Fn(u64) + Sync>),

@@ -17,6 +17,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod generate;
+mod info;
 mod model_arg;
 mod solve;
 
@@ -45,6 +46,8 @@ enum Command {
     Solve(solve::SolveArgs),
     /// Sweep the trim set into an MCAP file, one channel per trim branch.
     Generate(generate::GenerateArgs),
+    /// What an MCAP file holds: channels, schemas, counts, time range, compression, metadata.
+    Info(info::InfoArgs),
 }
 
 /// An error with the exit code it maps to.
@@ -92,6 +95,7 @@ pub fn run() -> ExitCode {
     let outcome = match cli.command {
         Command::Solve(args) => solve::run(args),
         Command::Generate(args) => generate::run(args),
+        Command::Info(args) => info::run(args),
     };
     match outcome {
         Ok(code) => ExitCode::from(code),

@@ -31,6 +31,7 @@ use trim_solver::{Aircraft, Root, RootStatus};
 
 pub mod schema;
 pub mod spec;
+pub mod viz;
 
 use spec::{Mode, SweepSpec};
 
@@ -61,6 +62,8 @@ pub struct GenerateOptions {
     pub progress: Option<Box<dyn Fn(u64) + Sync>>,
     /// zstd level of the chunks.
     pub zstd_level: u32,
+    /// Also write the Foxglove 3D-panel channels ([`viz`]): attitude, helix, log.
+    pub viz: bool,
 }
 
 impl Default for GenerateOptions {
@@ -69,6 +72,7 @@ impl Default for GenerateOptions {
             shard: (0, 1),
             progress: None,
             zstd_level: 1,
+            viz: false,
         }
     }
 }
@@ -277,6 +281,32 @@ struct Encoded {
     failed: u64,
 }
 
+/// What a user should know about a point, for `/viz/log`: the most severe of a failed root,
+/// a degenerate point, a near-double root, no real trim.
+fn notable(roots: &[Root]) -> Option<(u8, &'static str)> {
+    if roots.iter().any(|r| is_failure(r.status)) {
+        return Some((viz::level::ERROR, "a root failed its check"));
+    }
+    if roots.iter().any(|r| {
+        matches!(
+            r.status,
+            RootStatus::RankDeficientK | RootStatus::RankDeficientG | RootStatus::Continuum
+        )
+    }) {
+        return Some((
+            viz::level::WARNING,
+            "degenerate point: rank-deficient or a continuum of trims",
+        ));
+    }
+    if roots.iter().any(|r| r.near_double_root) {
+        return Some((viz::level::WARNING, "near-double root"));
+    }
+    if !roots.iter().any(|r| r.is_real()) {
+        return Some((viz::level::INFO, "no real trim"));
+    }
+    None
+}
+
 fn is_failure(s: RootStatus) -> bool {
     matches!(
         s,
@@ -322,6 +352,7 @@ fn encode_lines(
     mode: Mode,
     axes: &[Vec<f64>; 4],
     lines: std::ops::Range<u64>,
+    viz: bool,
 ) -> Encoded {
     let n_last = axes[3].len() as u64;
     let dims = [
@@ -417,6 +448,21 @@ fn encode_lines(
                         t,
                         &TrimMessage::new(gi, k as u32, mode, r, m),
                     );
+                    if viz {
+                        push(&mut enc, 1 + n + k, t, &viz::frame_transform(t, k, r));
+                        push(&mut enc, 1 + 2 * n + k, t, &viz::scene_update(t, k, r));
+                    }
+                }
+            }
+            if viz {
+                if let Some((level, what)) = notable(&roots[..n]) {
+                    let names: Vec<&str> = roots[..n].iter().map(|r| r.status.name()).collect();
+                    let text = format!(
+                        "grid point {gi} {:?}: {what} (roots: {})",
+                        p,
+                        names.join(", ")
+                    );
+                    push(&mut enc, 1 + 3 * n, t, &viz::log(t, level, &text));
                 }
             }
             enc.points += 1;
@@ -561,6 +607,7 @@ fn write_sweep(
     meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3".into());
     meta.insert("grid_points_total".to_string(), total.to_string());
     meta.insert("shard".to_string(), format!("{k}/{n}"));
+    meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at the origin with heading 0".into());
     meta.insert(
         "shard_grid_index_range".to_string(),
         format!("{}..{}", lines.start * n_last, lines.end * n_last),
@@ -633,6 +680,44 @@ fn write_sweep(
                 .map_err(mc)?,
         );
     }
+    if opts.viz {
+        let mut add = |name: &str| -> Result<u16, SweepError> {
+            let data = serde_json::to_vec(&viz::schema(name)).expect("schema JSON");
+            w.add_schema(name, "jsonschema", &data).map_err(mc)
+        };
+        let (tf, sc, lg) = (
+            add("foxglove.FrameTransform")?,
+            add("foxglove.SceneUpdate")?,
+            add("foxglove.Log")?,
+        );
+        let nb = branch_count(mode);
+        for b in 0..nb {
+            channels.push(
+                w.add_channel(
+                    tf,
+                    &format!("/viz/branch_{b}/attitude"),
+                    "json",
+                    &BTreeMap::new(),
+                )
+                .map_err(mc)?,
+            );
+        }
+        for b in 0..nb {
+            channels.push(
+                w.add_channel(
+                    sc,
+                    &format!("/viz/branch_{b}/helix"),
+                    "json",
+                    &BTreeMap::new(),
+                )
+                .map_err(mc)?,
+            );
+        }
+        channels.push(
+            w.add_channel(lg, "/viz/log", "json", &BTreeMap::new())
+                .map_err(mc)?,
+        );
+    }
     let mut seq = vec![0u32; channels.len()];
 
     // Batches of whole lines, a few per thread, solved in parallel, written in order.
@@ -648,7 +733,7 @@ fn write_sweep(
             .collect();
         tasks
             .into_par_iter()
-            .map(|r| encode_lines(ac, mode, &axes, r))
+            .map(|r| encode_lines(ac, mode, &axes, r, opts.viz))
             .collect()
     };
     // Pipeline: while one batch is compressed and written, the next is solved.

@@ -9,7 +9,7 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
 }
 
-const SMALL: &str = r#"
+pub const SMALL: &str = r#"
 mode = "subsonic"
 model = "paper-fighter"
 [axes.alpha]
@@ -32,7 +32,7 @@ stop = 0.8
 count = 6
 "#;
 
-fn gen(dir: &Path, sweep: &str, out: &str, extra: &[&str]) -> std::process::Output {
+pub fn gen(dir: &Path, sweep: &str, out: &str, extra: &[&str]) -> std::process::Output {
     let s = dir.join("sweep.toml");
     std::fs::write(&s, sweep).unwrap();
     bin()
@@ -47,7 +47,7 @@ fn gen(dir: &Path, sweep: &str, out: &str, extra: &[&str]) -> std::process::Outp
 }
 
 /// (topic, log_time, data) of every message, CRCs checked.
-fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
+pub fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
     let bytes = std::fs::read(path).unwrap();
     let mut out = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
@@ -294,6 +294,54 @@ fn third_party_readers_accept_the_file() {
     let v: serde_json::Value = serde_json::from_slice(&node.stdout).unwrap();
     let counts: BTreeMap<String, u64> = serde_json::from_value(v["counts"].clone()).unwrap();
     assert_eq!(counts, ours);
+    // With --viz: the foxglove.* messages validate against the official @foxglove/schemas.
+    assert!(gen(dir.path(), SMALL, "v.mcap", &["-q", "--viz"])
+        .status
+        .success());
+    let viz = dir.path().join("v.mcap");
+    let official = Command::new("node")
+        .arg(root.join("foxglove_schemas.mjs"))
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    assert!(
+        official.status.success(),
+        "{}",
+        String::from_utf8_lossy(&official.stderr)
+    );
+    let schemas = dir.path().join("foxglove-schemas.json");
+    std::fs::write(&schemas, &official.stdout).unwrap();
+    let py = Command::new("python3")
+        .arg(root.join("check_python.py"))
+        .arg(&viz)
+        .arg("--foxglove-schemas")
+        .arg(&schemas)
+        .output()
+        .unwrap();
+    assert!(
+        py.status.success(),
+        "python mcap (viz): {}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    let c = &v["counts"];
+    for k in 0..2 {
+        let trims = c[format!("/trim/subsonic/branch_{k}")]
+            .as_u64()
+            .unwrap_or(0);
+        assert_eq!(
+            c[format!("/viz/branch_{k}/attitude")].as_u64().unwrap_or(0),
+            trims
+        );
+        assert_eq!(
+            c[format!("/viz/branch_{k}/helix")].as_u64().unwrap_or(0),
+            trims
+        );
+    }
+    assert!(
+        c["/viz/log"].as_u64().unwrap_or(0) > 0,
+        "the sweep has points without a trim; they are logged"
+    );
     let doc = Command::new("pymcap-cli")
         .args(["doctor", "--strict-message-order"])
         .arg(&file)

@@ -1,0 +1,199 @@
+//! `trim-mcap info FILE.mcap [--json]`: what an MCAP file holds, like `mcap info`: header,
+//! message count and time range, compression, channels with their schema and message count,
+//! metadata and attachments. Reads the summary section; a file without one is scanned.
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{anyhow, Context};
+use clap::Args;
+use serde_json::json;
+
+use crate::{CliError, EXIT_OK};
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// The MCAP file.
+    file: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+fn time_s(ns: u64) -> f64 {
+    ns as f64 / 1e9
+}
+
+pub fn run(a: InfoArgs) -> Result<u8, CliError> {
+    let name = a.file.display().to_string();
+    let file = std::fs::File::open(&a.file).with_context(|| format!("{name}: cannot open"))?;
+    #[allow(
+        unsafe_code,
+        reason = "the file is mapped read-only; if another process truncates it while mapped, the parser reports an error or the process faults, as with every mmap reader"
+    )]
+    // SAFETY: read-only mapping, never written through.
+    let map =
+        unsafe { memmap2::Mmap::map(&file) }.with_context(|| format!("{name}: cannot map"))?;
+    let buf: &[u8] = &map;
+    let bad = |what: String| CliError::error(anyhow!("{name}: not a complete MCAP file ({what})"));
+    if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
+        return Err(bad("no MCAP magic at the start".into()));
+    }
+    let mut header = ("".to_string(), "".to_string());
+    if let Ok(mut lin) = mcap::read::LinearReader::new(buf) {
+        if let Some(Ok(mcap::records::Record::Header(h))) = lin.next() {
+            header = (h.profile, h.library);
+        }
+    }
+    let summary = mcap::Summary::read(buf).map_err(|e| bad(format!("{e}; truncated?")))?;
+    let summary = summary.ok_or_else(|| bad("no summary section".into()))?;
+    let stats = summary.stats.clone();
+    let mut schemas: BTreeMap<u16, (String, String)> = BTreeMap::new();
+    for (id, s) in &summary.schemas {
+        schemas.insert(*id, (s.name.clone(), s.encoding.clone()));
+    }
+    let counts = stats
+        .as_ref()
+        .map(|s| s.channel_message_counts.clone())
+        .unwrap_or_default();
+    let mut channels: Vec<serde_json::Value> = Vec::new();
+    let mut ids: Vec<_> = summary.channels.keys().copied().collect();
+    ids.sort_unstable();
+    for id in ids {
+        let c = &summary.channels[&id];
+        let (sname, senc) = c
+            .schema
+            .as_ref()
+            .map(|s| (s.name.clone(), s.encoding.clone()))
+            .unwrap_or_default();
+        channels.push(json!({
+            "id": id, "topic": c.topic, "message_encoding": c.message_encoding,
+            "schema_name": sname, "schema_encoding": senc,
+            "message_count": counts.get(&id).copied().unwrap_or(0),
+        }));
+    }
+    let mut compression: BTreeMap<String, (u64, u64, u64)> = BTreeMap::new();
+    for ci in &summary.chunk_indexes {
+        let e = compression
+            .entry(if ci.compression.is_empty() {
+                "none".into()
+            } else {
+                ci.compression.clone()
+            })
+            .or_default();
+        e.0 += 1;
+        e.1 += ci.compressed_size;
+        e.2 += ci.uncompressed_size;
+    }
+    let mut metadata = serde_json::Map::new();
+    for mi in &summary.metadata_indexes {
+        let m = mcap::read::metadata(buf, mi)
+            .map_err(|e| bad(format!("metadata `{}`: {e}", mi.name)))?;
+        metadata.insert(m.name.clone(), json!(m.metadata));
+    }
+    let attachments: Vec<serde_json::Value> = summary
+        .attachment_indexes
+        .iter()
+        .map(|ai| json!({"name": ai.name, "media_type": ai.media_type, "size_bytes": ai.data_size}))
+        .collect();
+    let (start, end) = stats
+        .as_ref()
+        .map_or((0, 0), |s| (s.message_start_time, s.message_end_time));
+    let doc = json!({
+        "file": name,
+        "size_bytes": buf.len(),
+        "profile": header.0,
+        "library": header.1,
+        "message_count": stats.as_ref().map_or(0, |s| s.message_count),
+        "start_time_ns": start,
+        "end_time_ns": end,
+        "duration_s": time_s(end.saturating_sub(start)),
+        "chunk_count": summary.chunk_indexes.len(),
+        "compression": compression.iter().map(|(k, v)| json!({"compression": k, "chunks": v.0, "compressed_bytes": v.1, "uncompressed_bytes": v.2})).collect::<Vec<_>>(),
+        "schemas": schemas.iter().map(|(id, (n, e))| json!({"id": id, "name": n, "encoding": e})).collect::<Vec<_>>(),
+        "channels": channels,
+        "metadata": metadata,
+        "attachments": attachments,
+    });
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        serde_json::to_writer_pretty(&mut out, &doc)?;
+        writeln!(out)?;
+        return Ok(EXIT_OK);
+    }
+    writeln!(
+        out,
+        "file:        {name} ({:.1} MB)",
+        buf.len() as f64 / 1e6
+    )?;
+    writeln!(out, "library:     {}", header.1)?;
+    writeln!(
+        out,
+        "profile:     {}",
+        if header.0.is_empty() {
+            "(none)"
+        } else {
+            &header.0
+        }
+    )?;
+    writeln!(out, "messages:    {}", doc["message_count"])?;
+    writeln!(
+        out,
+        "time:        {:.3} s to {:.3} s (duration {:.3} s)",
+        time_s(start),
+        time_s(end),
+        time_s(end.saturating_sub(start))
+    )?;
+    writeln!(out, "chunks:      {}", summary.chunk_indexes.len())?;
+    for (k, (n, c, u)) in &compression {
+        let ratio = if *c > 0 { *u as f64 / *c as f64 } else { 1.0 };
+        writeln!(
+            out,
+            "  {k}: {n} chunks, {:.1} MB → {:.1} MB ({ratio:.1}×)",
+            *u as f64 / 1e6,
+            *c as f64 / 1e6
+        )?;
+    }
+    writeln!(out, "channels:")?;
+    let width = channels
+        .iter()
+        .filter_map(|c| c["topic"].as_str())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    for c in &channels {
+        writeln!(
+            out,
+            "  ({:>2}) {:<width$}  {:>10} msgs  {} [{}] / {}",
+            c["id"],
+            c["topic"].as_str().unwrap_or(""),
+            c["message_count"],
+            c["schema_name"].as_str().unwrap_or(""),
+            c["schema_encoding"].as_str().unwrap_or(""),
+            c["message_encoding"].as_str().unwrap_or("")
+        )?;
+    }
+    writeln!(out, "attachments: {}", attachments.len())?;
+    for at in &attachments {
+        writeln!(
+            out,
+            "  {} ({}, {} bytes)",
+            at["name"].as_str().unwrap_or(""),
+            at["media_type"].as_str().unwrap_or(""),
+            at["size_bytes"]
+        )?;
+    }
+    writeln!(out, "metadata:    {}", metadata.len())?;
+    for (k, v) in &metadata {
+        writeln!(out, "  {k}:")?;
+        if let Some(m) = v.as_object() {
+            for (mk, mv) in m {
+                let text = mv.as_str().unwrap_or("");
+                let one_line = text.lines().next().unwrap_or("");
+                let more = if text.lines().count() > 1 { " …" } else { "" };
+                writeln!(out, "    {mk}: {one_line}{more}")?;
+            }
+        }
+    }
+    Ok(EXIT_OK)
+}
