@@ -16,6 +16,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod analyze;
 mod generate;
 mod info;
 mod model_arg;
@@ -46,6 +47,8 @@ enum Command {
     Solve(solve::SolveArgs),
     /// Sweep the trim set into an MCAP file, one channel per trim branch.
     Generate(generate::GenerateArgs),
+    /// Load sweeps into polars: classify every trim (cruise, spin, other), flag saturation.
+    Analyze(analyze::AnalyzeArgs),
     /// What an MCAP file holds: channels, schemas, counts, time range, compression, metadata.
     Info(info::InfoArgs),
 }
@@ -96,6 +99,7 @@ pub fn run() -> ExitCode {
         Command::Solve(args) => solve::run(args),
         Command::Generate(args) => generate::run(args),
         Command::Info(args) => info::run(args),
+        Command::Analyze(args) => analyze::run(args),
     };
     match outcome {
         Ok(code) => ExitCode::from(code),

@@ -1,0 +1,20 @@
+//! # trim-analytics
+//!
+//! The offline half of trim-mcap: MCAP files of JSON messages with JSON Schemas into polars
+//! frames ([`loader`]), then, for trim-mcap sweeps, a classification of every real trim into
+//! cruise, spin and other, and the saturation of each actuator against a limits file
+//! ([`analyze`], [`limits`]). It reads any MCAP file and does not depend on the solver.
+//!
+//! ```no_run
+//! use trim_analytics::loader::{load_frames, LoadOptions};
+//! let (frames, reports) = load_frames(&["trim-sweep.mcap".into()], &LoadOptions::default()).unwrap();
+//! for (topic, df) in &frames {
+//!     println!("{topic}: {} rows, {} columns", df.height(), df.width());
+//! }
+//! assert!(reports.iter().all(|r| r.lost.is_none()));
+//! ```
+
+pub mod analyze;
+pub mod limits;
+pub mod loader;
+pub mod plot;

@@ -1,0 +1,127 @@
+//! `trim-mcap analyze FILE.mcap... [--saturation limits.toml] [--out DIR] [--format table|json]`.
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use trim_analytics::analyze::{analyze, AnalyzeOptions, Summary, CLASSES};
+use trim_analytics::limits::{Limits, ACTUATORS};
+use trim_analytics::loader::expand_inputs;
+
+use crate::{CliError, EXIT_LOSSES, EXIT_OK};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+}
+
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// MCAP files, folders of them (every *.mcap inside) or patterns like `out/shard-*.mcap`.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Actuator limits (TOML): flags saturation per actuator; its [classify] table sets the
+    /// class thresholds.
+    #[arg(long)]
+    saturation: Option<PathBuf>,
+    /// Write trims.parquet, trims.csv, summary.json and plots/*.svg here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Output on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    format: Format,
+    /// Same as --format json.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
+    let limits = match &a.saturation {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("{}: cannot read limits file", p.display()))?;
+            Some(Limits::parse(&text, &p.display().to_string())?)
+        }
+        None => None,
+    };
+    let files = expand_inputs(&a.files)?;
+    let opts = AnalyzeOptions {
+        limits,
+        out_dir: a.out.clone(),
+        ..Default::default()
+    };
+    let summary = analyze(&files, &opts)?;
+    let mut out = std::io::stdout().lock();
+    if a.json || a.format == Format::Json {
+        serde_json::to_writer_pretty(&mut out, &summary)?;
+        writeln!(out)?;
+    } else {
+        write!(out, "{}", table(&summary))?;
+    }
+    for f in &summary.files {
+        if let Some(l) = &f.lost {
+            eprintln!(
+                "warning: {}: read {} messages, then lost the rest: {l}",
+                f.path, f.messages
+            );
+        }
+    }
+    if summary.branches.is_empty() {
+        eprintln!("warning: no trim branch channels (/…/branch_K) in the input");
+    }
+    Ok(if summary.has_losses() {
+        EXIT_LOSSES
+    } else {
+        EXIT_OK
+    })
+}
+
+fn table(s: &Summary) -> String {
+    let mut t = String::new();
+    let messages: u64 = s.files.iter().map(|f| f.messages).sum();
+    t += &format!(
+        "{} file(s), {messages} messages; {} grid points, {} without a real trim\n\n",
+        s.files.len(),
+        s.points,
+        s.points_without_trim
+    );
+    t += &format!(
+        "{:<28} {:>10} {:>9} {:>9} {:>9}  {:<7}",
+        "branch", "trims", CLASSES[0], CLASSES[1], CLASSES[2], "class"
+    );
+    if s.saturation {
+        for a in ACTUATORS {
+            t += &format!(" {:>9}", format!("{a} sat"));
+        }
+        t += &format!(" {:>8}  first to saturate", "any sat");
+    }
+    t.push('\n');
+    for b in &s.branches {
+        t += &format!(
+            "{:<28} {:>10} {:>9} {:>9} {:>9}  {:<7}",
+            b.topic,
+            b.real_trims,
+            b.classes["cruise"],
+            b.classes["spin"],
+            b.classes["other"],
+            b.branch_class
+        );
+        if s.saturation {
+            for a in ACTUATORS {
+                t += &format!(" {:>8.1}%", 100.0 * b.saturated_fraction[a]);
+            }
+            t += &format!(" {:>7.1}%  ", 100.0 * b.saturated_fraction["any"]);
+            t += &match &b.first_saturating {
+                Some(f) => format!(
+                    "{} (grid index {})",
+                    f.actuator,
+                    f.grid_index.map_or("?".to_string(), |g| g.to_string())
+                ),
+                None => "none".to_string(),
+            };
+        }
+        t.push('\n');
+    }
+    t
+}
