@@ -43,41 +43,65 @@ fn peak_rss_mb() -> f64 {
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
+fn run_one(file: &std::path::Path, out: Option<std::path::PathBuf>) {
+    let limits_path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/limits.toml");
+    let limits =
+        Limits::parse(&std::fs::read_to_string(limits_path).unwrap(), limits_path).unwrap();
+    let label = if out.is_some() {
+        "with --out (Parquet + CSV + plots)"
+    } else {
+        "summary only"
+    };
+    let t = Instant::now();
+    let s = analyze(
+        std::slice::from_ref(&file.to_path_buf()),
+        &AnalyzeOptions {
+            limits: Some(limits),
+            out_dir: out,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let secs = t.elapsed().as_secs_f64();
+    let rows: u64 = s.files.iter().map(|f| f.messages).sum();
+    println!(
+        "{label}: {rows} messages ({} trims, {} points) in {secs:.2} s: {:.0} rows/s; peak RSS {:.0} MB",
+        s.branches.iter().map(|b| b.real_trims).sum::<u64>(),
+        s.points,
+        rows as f64 / secs,
+        peak_rss_mb(),
+    );
+}
+
 fn main() {
+    // Each measurement runs in a fresh process so that its peak RSS is its own.
+    if let Ok(file) = std::env::var("TRIM_BENCH_FILE") {
+        let out = std::env::var("TRIM_BENCH_OUT")
+            .ok()
+            .map(std::path::PathBuf::from);
+        run_one(std::path::Path::new(&file), out);
+        return;
+    }
     let dir = std::env::temp_dir().join(format!("trim-analytics-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("bench.mcap");
     let spec = trim_sweep::spec::SweepSpec::parse(SWEEP, "bench").unwrap();
     let ac = trim_solver::Aircraft::paper_fighter();
     let g = trim_sweep::generate(&spec, &ac, &file, &Default::default()).unwrap();
-    let before = peak_rss_mb();
-    let limits_path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/limits.toml");
-    let limits =
-        Limits::parse(&std::fs::read_to_string(limits_path).unwrap(), limits_path).unwrap();
-    for (label, out) in [
-        ("summary only", None),
-        ("with --out (Parquet + CSV + plots)", Some(dir.join("out"))),
-    ] {
-        let t = Instant::now();
-        let s = analyze(
-            std::slice::from_ref(&file),
-            &AnalyzeOptions {
-                limits: Some(limits.clone()),
-                out_dir: out,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let secs = t.elapsed().as_secs_f64();
-        let rows: u64 = s.files.iter().map(|f| f.messages).sum();
-        println!(
-            "{label}: {rows} messages ({} trims, {} points) in {secs:.2} s: {:.0} rows/s; peak RSS {:.0} MB (generator alone {before:.0} MB), file {:.1} MB",
-            s.branches.iter().map(|b| b.real_trims).sum::<u64>(),
-            s.points,
-            rows as f64 / secs,
-            peak_rss_mb(),
-            g.bytes as f64 / 1e6
-        );
+    println!(
+        "input: {} messages, {:.1} MB",
+        g.messages,
+        g.bytes as f64 / 1e6
+    );
+    for out in [None, Some(dir.join("out"))] {
+        let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
+        cmd.env("TRIM_BENCH_FILE", &file);
+        if let Some(o) = &out {
+            cmd.env("TRIM_BENCH_OUT", o);
+        }
+        let o = cmd.output().unwrap();
+        print!("{}", String::from_utf8_lossy(&o.stdout));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -332,6 +332,9 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
             });
         }
         if let (Some((pq, _)), Some((cs, _))) = (&parquet_path, &csv_path) {
+            // The loader hands over one polars chunk per parsed slice; the derived columns are
+            // one chunk each, and the writers need aligned chunks.
+            df.rechunk_mut_par();
             derived.append_to(&mut df).map_err(|e| e.to_string())?;
             if writers.is_none() {
                 let schema = df.schema().as_ref().clone();

@@ -15,6 +15,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use polars::prelude::*;
 use rayon::prelude::*;
@@ -122,15 +123,265 @@ fn walk(schema: &Value, prefix: &str, path: &mut Vec<Seg>, out: &mut Vec<ColSpec
     }
 }
 
-fn get<'a>(v: &'a Value, path: &[Seg]) -> Option<&'a Value> {
-    let mut cur = v;
-    for s in path {
-        cur = match s {
-            Seg::Key(k) => cur.get(k)?,
-            Seg::Index(i) => cur.get(*i)?,
-        };
+fn set_last<T>(c: &mut [Option<T>], v: T) {
+    if let Some(slot) = c.last_mut() {
+        *slot = Some(v);
     }
-    Some(cur)
+}
+
+/// A JSON scalar on its way into a column.
+enum Jv<'a> {
+    F(f64),
+    I(i64),
+    U(u64),
+    B(bool),
+    S(&'a str),
+    Json(String),
+}
+
+/// The schema's columns as a tree of JSON paths, walked by a serde visitor straight into the
+/// column vectors: no intermediate `serde_json::Value` per message.
+#[derive(Debug, Clone)]
+enum Node {
+    /// A scalar column.
+    Leaf(usize),
+    /// A column of JSON text.
+    Json(usize),
+    /// An object: its known keys, in schema order.
+    Obj(Vec<(String, Node)>),
+    /// A fixed-length array: the column of each element.
+    Arr(Vec<usize>),
+}
+
+fn tree(specs: &[ColSpec]) -> Node {
+    let mut root = Node::Obj(Vec::new());
+    for (col, spec) in specs.iter().enumerate() {
+        let mut cur = &mut root;
+        for (i, seg) in spec.path.iter().enumerate() {
+            let last = i + 1 == spec.path.len();
+            match seg {
+                Seg::Key(k) => {
+                    let Node::Obj(children) = cur else { break };
+                    let pos = match children.iter().position(|(n, _)| n == k) {
+                        Some(p) => p,
+                        None => {
+                            let leaf = if last {
+                                if spec.kind == ColKind::Json {
+                                    Node::Json(col)
+                                } else {
+                                    Node::Leaf(col)
+                                }
+                            } else if matches!(spec.path.get(i + 1), Some(Seg::Index(_))) {
+                                Node::Arr(Vec::new())
+                            } else {
+                                Node::Obj(Vec::new())
+                            };
+                            children.push((k.clone(), leaf));
+                            children.len() - 1
+                        }
+                    };
+                    cur = &mut children[pos].1;
+                }
+                Seg::Index(j) => {
+                    if let Node::Arr(cols) = cur {
+                        if cols.len() <= *j {
+                            cols.resize(*j + 1, usize::MAX);
+                        }
+                        cols[*j] = col;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+    root
+}
+
+struct Row<'c> {
+    cols: &'c mut [ColData],
+}
+
+struct NodeSeed<'n, 'r, 'c> {
+    node: &'n Node,
+    row: &'r mut Row<'c>,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for NodeSeed<'_, '_, '_> {
+    type Value = ();
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        match self.node {
+            Node::Leaf(c) => d.deserialize_any(LeafVisitor {
+                col: &mut self.row.cols[*c],
+            }),
+            Node::Json(c) => {
+                let v = Value::deserialize(d)?;
+                if !v.is_null() {
+                    self.row.cols[*c].set(Jv::Json(v.to_string()));
+                }
+                Ok(())
+            }
+            Node::Obj(children) => d.deserialize_any(ObjVisitor {
+                children,
+                row: self.row,
+            }),
+            Node::Arr(cols) => d.deserialize_any(ArrVisitor {
+                cols,
+                row: self.row,
+            }),
+        }
+    }
+}
+
+use serde::Deserialize as _;
+
+struct LeafVisitor<'c> {
+    col: &'c mut ColData,
+}
+
+impl<'de> serde::de::Visitor<'de> for LeafVisitor<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_f64<E>(self, v: f64) -> Result<(), E> {
+        self.col.set(Jv::F(v));
+        Ok(())
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<(), E> {
+        self.col.set(Jv::I(v));
+        Ok(())
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<(), E> {
+        self.col.set(Jv::U(v));
+        Ok(())
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<(), E> {
+        self.col.set(Jv::B(v));
+        Ok(())
+    }
+    fn visit_str<E>(self, v: &str) -> Result<(), E> {
+        self.col.set(Jv::S(v));
+        Ok(())
+    }
+    fn visit_unit<E>(self) -> Result<(), E> {
+        Ok(())
+    }
+    fn visit_none<E>(self) -> Result<(), E> {
+        Ok(())
+    }
+    // An object or array where the schema says scalar: stays null.
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<(), A::Error> {
+        while m
+            .next_entry::<serde::de::IgnoredAny, serde::de::IgnoredAny>()?
+            .is_some()
+        {}
+        Ok(())
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut s: A) -> Result<(), A::Error> {
+        while s.next_element::<serde::de::IgnoredAny>()?.is_some() {}
+        Ok(())
+    }
+}
+
+struct ObjVisitor<'n, 'r, 'c> {
+    children: &'n [(String, Node)],
+    row: &'r mut Row<'c>,
+}
+
+impl<'de> serde::de::Visitor<'de> for ObjVisitor<'_, '_, '_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON object")
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<(), A::Error> {
+        // Keys usually come in schema order: try the next expected one first.
+        let mut next = 0usize;
+        while let Some(Key(key)) = m.next_key::<Key<'de>>()? {
+            let hit = if self.children.get(next).is_some_and(|(k, _)| *k == *key) {
+                Some(next)
+            } else {
+                self.children.iter().position(|(k, _)| *k == *key)
+            };
+            match hit {
+                Some(i) => {
+                    next = i + 1;
+                    m.next_value_seed(NodeSeed {
+                        node: &self.children[i].1,
+                        row: self.row,
+                    })?;
+                }
+                None => {
+                    m.next_value::<serde::de::IgnoredAny>()?;
+                }
+            }
+        }
+        Ok(())
+    }
+    fn visit_unit<E>(self) -> Result<(), E> {
+        Ok(())
+    }
+}
+
+/// An object key, borrowed from the message when it has no escapes (serde's own `Cow<str>`
+/// always allocates).
+struct Key<'de>(std::borrow::Cow<'de, str>);
+
+impl<'de> serde::Deserialize<'de> for Key<'de> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Key<'de>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an object key")
+            }
+            fn visit_borrowed_str<E>(self, v: &'de str) -> Result<Key<'de>, E> {
+                Ok(Key(std::borrow::Cow::Borrowed(v)))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<Key<'de>, E> {
+                Ok(Key(std::borrow::Cow::Owned(v.to_string())))
+            }
+        }
+        d.deserialize_str(V)
+    }
+}
+
+struct ArrVisitor<'n, 'r, 'c> {
+    cols: &'n [usize],
+    row: &'r mut Row<'c>,
+}
+
+impl<'de> serde::de::Visitor<'de> for ArrVisitor<'_, '_, '_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON array")
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut s: A) -> Result<(), A::Error> {
+        let mut i = 0;
+        loop {
+            match self.cols.get(i).copied().filter(|&c| c != usize::MAX) {
+                Some(c) => {
+                    if s.next_element_seed(NodeSeed {
+                        node: &Node::Leaf(c),
+                        row: self.row,
+                    })?
+                    .is_none()
+                    {
+                        break;
+                    }
+                }
+                None => {
+                    if s.next_element::<serde::de::IgnoredAny>()?.is_none() {
+                        break;
+                    }
+                }
+            }
+            i += 1;
+        }
+        Ok(())
+    }
+    fn visit_unit<E>(self) -> Result<(), E> {
+        Ok(())
+    }
 }
 
 enum ColData {
@@ -150,26 +401,32 @@ impl ColData {
         }
     }
 
-    fn push(&mut self, kind: ColKind, v: Option<&Value>) {
+    fn push_null(&mut self) {
         match self {
-            ColData::F64(c) => c.push(v.and_then(Value::as_f64)),
-            ColData::I64(c) => c.push(v.and_then(Value::as_i64)),
-            ColData::Bool(c) => c.push(v.and_then(Value::as_bool)),
-            ColData::Str(c) => c.push(match (kind, v) {
-                (_, None | Some(Value::Null)) => None,
-                (ColKind::Str, Some(Value::String(s))) => Some(s.clone()),
-                (_, Some(x)) => Some(x.to_string()),
-            }),
+            ColData::F64(c) => c.push(None),
+            ColData::I64(c) => c.push(None),
+            ColData::Bool(c) => c.push(None),
+            ColData::Str(c) => c.push(None),
         }
     }
 
-    fn append(&mut self, other: ColData) {
-        match (self, other) {
-            (ColData::F64(a), ColData::F64(b)) => a.extend(b),
-            (ColData::I64(a), ColData::I64(b)) => a.extend(b),
-            (ColData::Bool(a), ColData::Bool(b)) => a.extend(b),
-            (ColData::Str(a), ColData::Str(b)) => a.extend(b),
-            _ => unreachable!("columns of one spec share a kind"),
+    /// Sets the current row's value (the last slot, pushed as null at the row's start).
+    fn set(&mut self, v: Jv<'_>) {
+        match (self, v) {
+            (ColData::F64(c), Jv::F(x)) => set_last(c, x),
+            (ColData::F64(c), Jv::I(x)) => set_last(c, x as f64),
+            (ColData::F64(c), Jv::U(x)) => set_last(c, x as f64),
+            (ColData::I64(c), Jv::I(x)) => set_last(c, x),
+            (ColData::I64(c), Jv::U(x)) => {
+                if let Ok(x) = i64::try_from(x) {
+                    set_last(c, x)
+                }
+            }
+            (ColData::Bool(c), Jv::B(x)) => set_last(c, x),
+            (ColData::Str(c), Jv::S(x)) => set_last(c, x.to_string()),
+            (ColData::Str(c), Jv::Json(x)) => set_last(c, x),
+            // A value of another type than the schema says stays null.
+            _ => {}
         }
     }
 
@@ -248,9 +505,11 @@ impl Default for LoadOptions {
     }
 }
 
-struct Pending {
-    topic: String,
-    specs: Vec<ColSpec>,
+/// A batch of raw messages of one topic, handed from the reading thread to the parser.
+struct Batch {
+    topic: Arc<str>,
+    specs: Arc<Vec<ColSpec>>,
+    tree: Arc<Node>,
     raw: Vec<(u64, u32, Vec<u8>)>,
 }
 
@@ -363,12 +622,7 @@ pub fn for_each_batch(
                 message: "not an MCAP file (no magic at the start)".into(),
             });
         }
-        let mut report = FileReport {
-            path: path.clone(),
-            ..Default::default()
-        };
-        // The summary, when present, says how many messages to expect.
-        report.expected = mcap::Summary::read(buf)
+        let expected = mcap::Summary::read(buf)
             .ok()
             .flatten()
             .and_then(|s| s.stats)
@@ -381,59 +635,93 @@ pub fn for_each_batch(
             path: path.clone(),
             message: e.to_string(),
         })?;
-        // Keyed by (topic, schema name): channel ids are per file.
-        let mut pending: BTreeMap<u16, Pending> = BTreeMap::new();
-        for m in stream {
-            let m = match m {
-                Ok(m) => m,
-                Err(e) => {
-                    report.lost = Some(format!(
-                        "stopped after {} messages: {e}",
-                        report.messages + report.skipped
-                    ));
-                    break;
+        let batch_rows = opts.batch_rows.max(1);
+        let topics = opts.topics.clone();
+        // Decompression and CRC checks run on their own thread while the batches already read
+        // are parsed on the rayon pool; the bounded channel keeps at most two batches in
+        // flight, so memory stays bounded.
+        let report = std::thread::scope(|scope| -> Result<FileReport, LoadError> {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(1);
+            let path_r = path.clone();
+            let reader = scope.spawn(move || {
+                let mut report = FileReport {
+                    path: path_r,
+                    expected,
+                    ..Default::default()
+                };
+                let mut pending: BTreeMap<u16, Batch> = BTreeMap::new();
+                for m in stream {
+                    let m = match m {
+                        Ok(m) => m,
+                        Err(e) => {
+                            report.lost = Some(format!(
+                                "stopped after {} messages: {e}",
+                                report.messages + report.skipped
+                            ));
+                            break;
+                        }
+                    };
+                    let ch = &m.channel;
+                    if let Some(t) = &topics {
+                        if !t.iter().any(|x| x == &ch.topic) {
+                            continue;
+                        }
+                    }
+                    let usable = ch.message_encoding == "json"
+                        && ch
+                            .schema
+                            .as_ref()
+                            .is_some_and(|s| s.encoding == "jsonschema");
+                    if !usable {
+                        report.skipped += 1;
+                        continue;
+                    }
+                    let p = pending.entry(ch.id).or_insert_with(|| {
+                        let schema: Value = ch
+                            .schema
+                            .as_ref()
+                            .and_then(|s| serde_json::from_slice(&s.data).ok())
+                            .unwrap_or(Value::Null);
+                        let specs = columns_from_schema(&schema);
+                        let tree = tree(&specs);
+                        Batch {
+                            topic: ch.topic.as_str().into(),
+                            specs: Arc::new(specs),
+                            tree: Arc::new(tree),
+                            raw: Vec::new(),
+                        }
+                    });
+                    p.raw.push((m.log_time, m.sequence, m.data.into_owned()));
+                    report.messages += 1;
+                    if p.raw.len() >= batch_rows {
+                        let full = Batch {
+                            topic: p.topic.clone(),
+                            specs: p.specs.clone(),
+                            tree: p.tree.clone(),
+                            raw: std::mem::take(&mut p.raw),
+                        };
+                        if tx.send(full).is_err() {
+                            return report;
+                        }
+                    }
                 }
-            };
-            let ch = &m.channel;
-            if let Some(t) = &opts.topics {
-                if !t.iter().any(|x| x == &ch.topic) {
-                    continue;
+                for (_, p) in pending {
+                    if !p.raw.is_empty() && tx.send(p).is_err() {
+                        break;
+                    }
                 }
-            }
-            let usable = ch.message_encoding == "json"
-                && ch
-                    .schema
-                    .as_ref()
-                    .is_some_and(|s| s.encoding == "jsonschema");
-            if !usable {
-                report.skipped += 1;
-                continue;
-            }
-            let p = pending.entry(ch.id).or_insert_with(|| {
-                let schema: Value = ch
-                    .schema
-                    .as_ref()
-                    .and_then(|s| serde_json::from_slice(&s.data).ok())
-                    .unwrap_or(Value::Null);
-                Pending {
-                    topic: ch.topic.clone(),
-                    specs: columns_from_schema(&schema),
-                    raw: Vec::new(),
-                }
+                report
             });
-            p.raw.push((m.log_time, m.sequence, m.data.into_owned()));
-            report.messages += 1;
-            if p.raw.len() >= opts.batch_rows {
-                let df = build(&path, p)?;
-                sink(&p.topic, df).map_err(LoadError::Sink)?;
+            for batch in rx {
+                let df = build(&path, &batch)?;
+                sink(&batch.topic, df).map_err(LoadError::Sink)?;
             }
-        }
-        for p in pending.values_mut() {
-            if !p.raw.is_empty() {
-                let df = build(&path, p)?;
-                sink(&p.topic, df).map_err(LoadError::Sink)?;
-            }
-        }
+            reader.join().map_err(|_| LoadError::File {
+                path: path.clone(),
+                message: "reader thread panicked".into(),
+            })
+        });
+        let mut report = report?;
         if report.lost.is_none() {
             if let Some(exp) = report.expected {
                 let read = report.messages + report.skipped;
@@ -449,14 +737,12 @@ pub fn for_each_batch(
     Ok(reports)
 }
 
-/// Parses a batch of messages in parallel into a frame.
-fn build(path: &str, p: &mut Pending) -> Result<DataFrame, LoadError> {
-    let raw = std::mem::take(&mut p.raw);
+/// Parses a batch of messages in parallel into a frame (one polars chunk per slice of rows).
+fn build(path: &str, p: &Batch) -> Result<DataFrame, LoadError> {
     let specs = &p.specs;
-    // Per chunk: the columns, log times and sequence numbers.
-    type Part = (Vec<ColData>, Vec<i64>, Vec<i64>);
-    let parts: Vec<Result<Part, LoadError>> = raw
-        .par_chunks(4096)
+    let frames: Vec<Result<DataFrame, LoadError>> = p
+        .raw
+        .par_chunks(8192)
         .map(|chunk| {
             let mut cols: Vec<ColData> = specs
                 .iter()
@@ -465,44 +751,50 @@ fn build(path: &str, p: &mut Pending) -> Result<DataFrame, LoadError> {
             let mut times = Vec::with_capacity(chunk.len());
             let mut seqs = Vec::with_capacity(chunk.len());
             for (t, seq, data) in chunk {
-                let v: Value = serde_json::from_slice(data).map_err(|e| LoadError::BadMessage {
+                for c in cols.iter_mut() {
+                    c.push_null();
+                }
+                let mut de = serde_json::Deserializer::from_slice(data);
+                let mut row = Row { cols: &mut cols };
+                serde::de::DeserializeSeed::deserialize(
+                    NodeSeed {
+                        node: &p.tree,
+                        row: &mut row,
+                    },
+                    &mut de,
+                )
+                .and_then(|()| de.end())
+                .map_err(|e| LoadError::BadMessage {
                     path: path.to_string(),
-                    topic: p.topic.clone(),
+                    topic: p.topic.to_string(),
                     log_time: *t,
                     message: e.to_string(),
                 })?;
-                for (c, s) in cols.iter_mut().zip(specs) {
-                    c.push(s.kind, get(&v, &s.path));
-                }
                 times.push(*t as i64);
                 seqs.push(*seq as i64);
             }
-            Ok((cols, times, seqs))
+            let n = chunk.len();
+            let mut columns: Vec<Column> = Vec::with_capacity(specs.len() + 3);
+            columns.push(Series::new("topic".into(), vec![p.topic.as_ref(); n]).into());
+            columns.push(Series::new("log_time".into(), times).into());
+            columns.push(Series::new("sequence".into(), seqs).into());
+            for (c, s) in cols.into_iter().zip(specs.iter()) {
+                columns.push(c.into_column(&s.name));
+            }
+            Ok(DataFrame::new(n, columns)?)
         })
         .collect();
-    let mut cols: Vec<ColData> = specs
-        .iter()
-        .map(|s| ColData::new(s.kind, raw.len()))
-        .collect();
-    let mut times = Vec::with_capacity(raw.len());
-    let mut seqs = Vec::with_capacity(raw.len());
-    for part in parts {
-        let (c, t, s) = part?;
-        for (a, b) in cols.iter_mut().zip(c) {
-            a.append(b);
+    let mut out: Option<DataFrame> = None;
+    for f in frames {
+        let f = f?;
+        match &mut out {
+            Some(o) => {
+                o.vstack_mut_owned(f)?;
+            }
+            None => out = Some(f),
         }
-        times.extend(t);
-        seqs.extend(s);
     }
-    let n = raw.len();
-    let mut columns: Vec<Column> = Vec::with_capacity(specs.len() + 3);
-    columns.push(Series::new("topic".into(), vec![p.topic.as_str(); n]).into());
-    columns.push(Series::new("log_time".into(), times).into());
-    columns.push(Series::new("sequence".into(), seqs).into());
-    for (c, s) in cols.into_iter().zip(specs) {
-        columns.push(c.into_column(&s.name));
-    }
-    Ok(DataFrame::new(n, columns)?)
+    Ok(out.expect("a batch has at least one row"))
 }
 
 /// Every JSON topic of `files` as one frame per topic (materialised: for files that fit in
