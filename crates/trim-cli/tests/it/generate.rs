@@ -354,3 +354,45 @@ fn third_party_readers_accept_the_file() {
         String::from_utf8_lossy(&doc.stderr)
     );
 }
+
+/// A run killed part-way leaves nothing under the output name (it writes a temporary file and
+/// renames it only after `finish()`).
+#[test]
+fn killed_run_leaves_no_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let big = SMALL
+        .replace("count = 9", "count = 400")
+        .replace("count = 6", "count = 300");
+    let s = dir.path().join("sweep.toml");
+    std::fs::write(&s, big).unwrap();
+    let out = dir.path().join("big.mcap");
+    let mut child = bin()
+        .arg("generate")
+        .arg("--sweep")
+        .arg(&s)
+        .arg("-o")
+        .arg(&out)
+        .arg("-q")
+        .spawn()
+        .unwrap();
+    // Wait until it has started writing (its temporary file exists), then kill it.
+    let started = std::time::Instant::now();
+    loop {
+        let tmp_exists = std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name().to_string_lossy().contains(".tmp-"));
+        if tmp_exists || started.elapsed().as_secs() > 20 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(
+        !status.success(),
+        "the sweep finished before it could be interrupted; make it larger"
+    );
+    assert!(!out.exists(), "a killed run left {}", out.display());
+}
