@@ -203,11 +203,7 @@ fn small_turn_rate_switch_is_continuous() {
     assert_eq!(at(&mut s, 1e-3).case, MachCase::Generic);
 }
 
-/// Equal roll and pitch inertia and a pure-roll aileron: only the pitch gyroscopic term
-/// survives the projection, rank [K_m5, K_m6, K_m7] = 1, four roots.
-#[test]
-fn rank_one_quadratic_block_gives_four_roots() {
-    let text = r#"
+const RANK_ONE_MODEL: &str = r#"
 format = 1
 name = "rank-one"
 [mass]
@@ -228,6 +224,12 @@ ctw = [[-1.4, 0, 0.55], [0, -42, 0], [-0.022, 0, -1.2]]
 cfh = [[0.99, 0, 0, 0], [0, 0, 0, 0.08], [0.09, 0, 0.08, 0]]
 cth = [[0, 0.06, 0, 0.007], [0.4, 0, 0.36, 0], [0, 0, 0, -0.06]]
 "#;
+
+/// Equal roll and pitch inertia and a pure-roll aileron: only the pitch gyroscopic term
+/// survives the projection, rank [K_m5, K_m6, K_m7] = 1, four roots.
+#[test]
+fn rank_one_quadratic_block_gives_four_roots() {
+    let text = RANK_ONE_MODEL;
     let ac = parse_model(text, "inline").unwrap();
     let mut s = MachSolver::new(&ac);
     let (vc, g) = (ac.vc_mps(), ac.mass.gravity_mps2);
@@ -309,5 +311,42 @@ fn bad_inputs_get_a_status() {
             .iter()
             .all(|r| r.status == RootStatus::InvalidInput));
         assert_eq!(sol.case, MachCase::None);
+    }
+}
+
+/// Both sides of the rank-one switch: perturbing the model so that rank [K_m5, K_m6, K_m7]
+/// is just 2 (the generic case) moves the four finite roots only slightly.
+#[test]
+fn rank_one_switch_is_continuous() {
+    let base = RANK_ONE_MODEL;
+    let ac1 = parse_model(base, "inline").unwrap();
+    let (vc, g) = (ac1.vc_mps(), ac1.mass.gravity_mps2);
+    let (v, a, w) = (0.6 * vc, 0.5, 12.0 * g / vc);
+    let one = MachSolver::new(&ac1).solve(v, a, 0.0, w);
+    assert_eq!(one.case, MachCase::RankOne);
+    let real1: Vec<_> = one.roots.iter().filter(|r| r.is_real()).collect();
+    assert!(!real1.is_empty());
+    for eps in ["1e-4", "1e-2"] {
+        // A pure-roll aileron plus a small yaw term: the roll torque leaves G's range again.
+        let text = base.replace("[0, 0, 0, -0.06]]", &format!("[0, {eps}, 0, -0.06]]"));
+        let ac2 = parse_model(&text, "inline").unwrap();
+        let two = MachSolver::new(&ac2).solve(v, a, 0.0, w);
+        assert_eq!(two.case, MachCase::Generic, "eps {eps}");
+        for r in &real1 {
+            let d = two
+                .roots
+                .iter()
+                .filter(|q| q.is_real())
+                .map(|q| {
+                    (0..3)
+                        .map(|k| (q.e3[k] - r.e3[k]).abs())
+                        .fold(0.0, f64::max)
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d < 100.0 * eps.parse::<f64>().unwrap(),
+                "eps {eps}: nearest generic root {d} away"
+            );
+        }
     }
 }
