@@ -380,6 +380,7 @@ fn residual(km: &K7, p: &[C; 3]) -> f64 {
 fn newton(km: &K7, start: [C; 3]) -> [C; 3] {
     let mut p = start;
     let mut best = (residual(km, &p), p);
+    let mut stalled = 0;
     for _ in 0..30 {
         let f = eval(km, &p);
         // ∂/∂p of [1, x, y, z, yz, xz, xy].
@@ -421,6 +422,13 @@ fn newton(km: &K7, start: [C; 3]) -> [C; 3] {
         let r = residual(km, &p);
         if r < best.0 {
             best = (r, p);
+            stalled = 0;
+        } else {
+            // Converged to rounding level: further steps only move within the noise.
+            stalled += 1;
+            if stalled >= 2 {
+                break;
+            }
         }
         let size = 1.0 + p.iter().map(|z| z.norm()).fold(0.0, f64::max);
         if step.iter().all(|s| s.norm() <= 1e-16 * size) {
