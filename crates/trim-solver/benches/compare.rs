@@ -103,58 +103,13 @@ fn main() {
         }
     }
     let mut s = SubsonicSolver::new(&ac).unwrap();
-    let reps = 2000;
-    let t = Instant::now();
-    let mut closed = Vec::new();
-    for rep in 0..reps {
-        for g in &grid {
-            let sol = s.solve(g[0], g[1], g[2], g[3]);
-            if rep == 0 {
-                closed.push(
-                    sol.roots
-                        .iter()
-                        .filter(|r| r.is_real())
-                        .copied()
-                        .collect::<Vec<_>>(),
-                );
-            }
-        }
-    }
-    let closed_secs = t.elapsed().as_secs_f64() / reps as f64;
-    let total: usize = closed.iter().map(Vec::len).sum();
-    let mut rows = vec![Row {
-        name: "closed form".into(),
-        secs: closed_secs,
-        found: total,
-        recalled: total,
-        spurious: 0,
-        failed_starts: 0,
-        starts: 0,
-    }];
-    for starts in [1usize, 10, 100] {
-        let t = Instant::now();
-        let ms: Vec<MultiStart> = grid
-            .iter()
-            .enumerate()
-            .map(|(i, g)| multistart_subsonic(&ac, *g, starts, i as u64, &p))
-            .collect();
-        rows.push(score(
-            format!(
-                "numeric, {starts} start{}",
-                if starts == 1 { "" } else { "s" }
-            ),
-            t.elapsed().as_secs_f64(),
-            &closed,
-            &ms,
-            starts,
-            same_subsonic,
-        ));
-    }
-    print(
+    compare(
         "Subsonic, paper-fighter, (θ, φ, α, β) grid",
-        grid.len(),
-        total,
-        &rows,
+        &grid,
+        2000,
+        |g| s.solve(g[0], g[1], g[2], g[3]).roots.to_vec(),
+        |i, g, starts| multistart_subsonic(&ac, *g, starts, i as u64, &p),
+        same_subsonic,
     );
 
     // Mach grid: paper-transonic, spin region and the Section IX high-speed region.
@@ -169,18 +124,36 @@ fn main() {
         }
     }
     let mut m = MachSolver::new(&ac);
-    let reps = 50;
+    compare(
+        "Mach, paper-transonic, (‖v‖, α, β, ψ̇) grid",
+        &grid,
+        50,
+        |q| m.solve(q[0], q[1], q[2], q[3]).roots.to_vec(),
+        |i, q, starts| multistart_mach(&ac, q[0], q[1], q[2], q[3], starts, i as u64, &p),
+        same_e3,
+    );
+}
+
+/// Times the closed form (`reps` passes over the grid) and the multi-start with 1, 10 and 100
+/// starts on the same grid, and prints the table.
+fn compare<G>(
+    title: &str,
+    grid: &[G],
+    reps: usize,
+    mut closed_form: impl FnMut(&G) -> Vec<Root>,
+    numeric: impl Fn(usize, &G, usize) -> MultiStart,
+    same: fn(&Root, &Root) -> bool,
+) {
     let t = Instant::now();
     let mut closed = Vec::new();
     for rep in 0..reps {
-        for q in &grid {
-            let sol = m.solve(q[0], q[1], q[2], q[3]);
+        for g in grid {
+            let roots = closed_form(g);
             if rep == 0 {
                 closed.push(
-                    sol.roots
-                        .iter()
+                    roots
+                        .into_iter()
                         .filter(|r| r.is_real())
-                        .copied()
                         .collect::<Vec<_>>(),
                 );
             }
@@ -202,24 +175,20 @@ fn main() {
         let ms: Vec<MultiStart> = grid
             .iter()
             .enumerate()
-            .map(|(i, q)| multistart_mach(&ac, q[0], q[1], q[2], q[3], starts, i as u64, &p))
+            .map(|(i, g)| numeric(i, g, starts))
             .collect();
+        let name = format!(
+            "numeric, {starts} start{}",
+            if starts == 1 { "" } else { "s" }
+        );
         rows.push(score(
-            format!(
-                "numeric, {starts} start{}",
-                if starts == 1 { "" } else { "s" }
-            ),
+            name,
             t.elapsed().as_secs_f64(),
             &closed,
             &ms,
             starts,
-            same_e3,
+            same,
         ));
     }
-    print(
-        "Mach, paper-transonic, (‖v‖, α, β, ψ̇) grid",
-        grid.len(),
-        total,
-        &rows,
-    );
+    print(title, grid.len(), total, &rows);
 }
