@@ -1,3 +1,4 @@
+use crate::bin;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -7,10 +8,6 @@ use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::Aircraft;
 
 use crate::generate::{gen, messages, SMALL};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
-}
 
 fn limits() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits.toml")

@@ -1,13 +1,10 @@
+use crate::bin;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::Aircraft;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
-}
 
 pub const SMALL: &str = r#"
 mode = "subsonic"

@@ -1,12 +1,8 @@
+use crate::bin;
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::Command;
 
 use crate::generate::{gen, messages, SMALL};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
-}
 
 #[test]
 fn info_reports_what_the_file_holds() {

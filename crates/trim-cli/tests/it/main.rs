@@ -3,3 +3,8 @@ mod analyze;
 mod generate;
 mod info;
 mod solve;
+
+/// The binary under test.
+pub fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
+}

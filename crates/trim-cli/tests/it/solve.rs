@@ -1,8 +1,4 @@
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_trim-mcap"))
-}
+use crate::bin;
 
 #[test]
 fn solve_subsonic_json_shape() {
