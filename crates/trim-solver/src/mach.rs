@@ -368,12 +368,17 @@ fn eval(km: &K7, p: &[C; 3]) -> [C; 3] {
     ]
 }
 
+/// |z| without `hypot`'s overflow guard, which cost a fifth of a Mach solve. Overflow
+/// (|z| > 1e154) gives +∞, which every caller treats as "no better".
+#[inline]
+fn cabs(z: C) -> f64 {
+    (z.re * z.re + z.im * z.im).sqrt()
+}
+
 fn residual(km: &K7, p: &[C; 3]) -> f64 {
     let scale = km.amax().max(1e-300);
     let f = eval(km, p);
-    (f[0].norm() / scale)
-        .max(f[1].norm() / scale)
-        .max(f[2].norm())
+    (cabs(f[0]) / scale).max(cabs(f[1]) / scale).max(cabs(f[2]))
 }
 
 /// Newton on the three original quadratics (eqs 41–42), complex arithmetic, Cramer's rule.
@@ -405,7 +410,7 @@ fn newton(km: &K7, start: [C; 3]) -> [C; 3] {
                 + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
         };
         let d = det3(&j);
-        if d.norm() == 0.0 || !d.norm().is_finite() {
+        if !(cabs(d) > 0.0 && cabs(d).is_finite()) {
             break;
         }
         let mut step = [zero; 3];
@@ -430,8 +435,8 @@ fn newton(km: &K7, start: [C; 3]) -> [C; 3] {
                 break;
             }
         }
-        let size = 1.0 + p.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        if step.iter().all(|s| s.norm() <= 1e-16 * size) {
+        let size = 1.0 + p.iter().map(|z| cabs(*z)).fold(0.0, f64::max);
+        if step.iter().all(|s| cabs(*s) <= 1e-16 * size) {
             break;
         }
     }
@@ -585,15 +590,11 @@ fn poly_roots(c: &[f64], ws: &mut Workspace) -> Vec<C> {
         .map(|k| c[k] * sigma.powi(k as i32) / (c[deg] * sigma.powi(deg as i32)))
         .collect();
     let n = deg;
-    let mut comp = [0.0; 64];
-    for i in 1..n {
-        comp[i + (i - 1) * n] = 1.0; // sub-diagonal (column-major)
-    }
-    for i in 0..n {
-        comp[i + (n - 1) * n] = -scaled[i];
-    }
     let (mut re, mut im) = ([0.0; 8], [0.0; 8]);
-    if ws.eigenvalues(&comp[..n * n], n, &mut re, &mut im).is_err() {
+    if ws
+        .companion_eigenvalues(&scaled[..n], &mut re[..n], &mut im[..n])
+        .is_err()
+    {
         return Vec::new();
     }
     (0..n)
