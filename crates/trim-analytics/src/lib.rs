@@ -15,6 +15,7 @@
 //! ```
 
 pub mod analyze;
+mod fastjson;
 pub mod limits;
 pub mod loader;
 pub mod plot;

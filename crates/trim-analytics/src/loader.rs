@@ -9,9 +9,11 @@
 //!   element's JSON text;
 //! - every frame also has `topic` (String), `log_time` (Int64, ns) and `sequence` (Int64).
 //!
-//! Files are read linearly with chunk CRC validation on, in batches of rows, so memory is
-//! bounded by the batch size whatever the file size. A file that ends early or has a corrupt
-//! chunk yields every message before the damage; the damage is reported, not hidden.
+//! Files are read linearly. Chunks are decompressed in parallel, a group of about 32 MB at a
+//! time, and each chunk's CRC is checked before any of its messages is used; messages are
+//! parsed in parallel into frames of about `batch_rows` rows, so memory is bounded whatever
+//! the file size. A file that ends early or has a corrupt chunk yields every message before
+//! the damage; the damage is reported, not hidden.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -130,7 +132,7 @@ fn set_last<T>(c: &mut [Option<T>], v: T) {
 }
 
 /// A JSON scalar on its way into a column.
-enum Jv<'a> {
+pub(crate) enum Jv<'a> {
     F(f64),
     I(i64),
     U(u64),
@@ -142,7 +144,7 @@ enum Jv<'a> {
 /// The schema's columns as a tree of JSON paths, walked by a serde visitor straight into the
 /// column vectors: no intermediate `serde_json::Value` per message.
 #[derive(Debug, Clone)]
-enum Node {
+pub(crate) enum Node {
     /// A scalar column.
     Leaf(usize),
     /// A column of JSON text.
@@ -384,7 +386,8 @@ impl<'de> serde::de::Visitor<'de> for ArrVisitor<'_, '_, '_> {
     }
 }
 
-enum ColData {
+#[derive(Debug, PartialEq)]
+pub(crate) enum ColData {
     F64(Vec<Option<f64>>),
     I64(Vec<Option<i64>>),
     Bool(Vec<Option<bool>>),
@@ -410,8 +413,18 @@ impl ColData {
         }
     }
 
+    /// Back to null, for the current row.
+    fn clear_last(&mut self) {
+        match self {
+            ColData::F64(c) => c.last_mut().map(|x| *x = None),
+            ColData::I64(c) => c.last_mut().map(|x| *x = None),
+            ColData::Bool(c) => c.last_mut().map(|x| *x = None),
+            ColData::Str(c) => c.last_mut().map(|x| *x = None),
+        };
+    }
+
     /// Sets the current row's value (the last slot, pushed as null at the row's start).
-    fn set(&mut self, v: Jv<'_>) {
+    pub(crate) fn set(&mut self, v: Jv<'_>) {
         match (self, v) {
             (ColData::F64(c), Jv::F(x)) => set_last(c, x),
             (ColData::F64(c), Jv::I(x)) => set_last(c, x as f64),
@@ -505,13 +518,45 @@ impl Default for LoadOptions {
     }
 }
 
-/// A batch of raw messages of one topic, handed from the reading thread to the parser.
-struct Batch {
+/// A channel as the loader sees it: its topic and, for JSON + JSON Schema channels, the
+/// columns its messages become.
+struct Chan {
     topic: Arc<str>,
-    specs: Arc<Vec<ColSpec>>,
-    tree: Arc<Node>,
-    raw: Vec<(u64, u32, Vec<u8>)>,
+    /// `None`: not JSON with a JSON Schema; its messages are counted as skipped.
+    cols: Option<(Arc<Vec<ColSpec>>, Arc<Node>)>,
 }
+
+/// Where a message's bytes are: in the mapped file (a message outside any chunk) or in one of
+/// the batch's decompressed chunks.
+#[derive(Clone, Copy)]
+struct MsgRef {
+    log_time: u64,
+    sequence: u32,
+    /// Index into the batch's chunk buffers; `usize::MAX` for the mapped file.
+    buf: usize,
+    start: usize,
+    end: usize,
+}
+
+/// Messages routed per channel, with the decompressed chunks they point into.
+#[derive(Default)]
+struct Pending {
+    bufs: Vec<Vec<u8>>,
+    /// Buffers of flushed chunks, reused for the next ones (fresh pages cost a page fault each).
+    spare: Vec<Vec<u8>>,
+    by_channel: BTreeMap<u16, Vec<MsgRef>>,
+    rows: usize,
+}
+
+/// A chunk as found in the file: header and compressed bytes (borrowed from the mapping).
+struct RawChunk<'a> {
+    offset: usize,
+    header: mcap::records::ChunkHeader,
+    data: std::borrow::Cow<'a, [u8]>,
+}
+
+/// Chunks decompressed in parallel per group; a group is about this many bytes uncompressed.
+const GROUP_BYTES: u64 = 32 << 20;
 
 /// Expands arguments into MCAP files: a folder gives its `*.mcap` files (sorted), a path with
 /// `*` is matched against its folder's entries, anything else is taken as a file.
@@ -627,101 +672,43 @@ pub fn for_each_batch(
             .flatten()
             .and_then(|s| s.stats)
             .map(|s| s.message_count);
-        let stream = mcap::MessageStream::new_with_options(
-            buf,
-            mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs,
-        )
-        .map_err(|e| LoadError::File {
+        let mut report = FileReport {
             path: path.clone(),
-            message: e.to_string(),
-        })?;
-        let batch_rows = opts.batch_rows.max(1);
-        let topics = opts.topics.clone();
-        // Decompression and CRC checks run on their own thread while the batches already read
-        // are parsed on the rayon pool; the bounded channel keeps at most two batches in
-        // flight, so memory stays bounded.
-        let report = std::thread::scope(|scope| -> Result<FileReport, LoadError> {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(1);
-            let path_r = path.clone();
-            let reader = scope.spawn(move || {
-                let mut report = FileReport {
-                    path: path_r,
-                    expected,
-                    ..Default::default()
+            expected,
+            ..Default::default()
+        };
+        // Reading, decompressing and parsing run on a thread of their own (and the rayon
+        // pool), the caller's sink on this one: the sink's work on one batch overlaps the
+        // parsing of the next. Two batches in flight bound the memory.
+        std::thread::scope(|scope| -> Result<(), LoadError> {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<(Arc<str>, DataFrame)>(1);
+            let producer = scope.spawn(|| {
+                let mut send = |topic: &str, df: DataFrame| {
+                    tx.send((topic.into(), df))
+                        .map_err(|_| "the consumer stopped".to_string())
                 };
-                let mut pending: BTreeMap<u16, Batch> = BTreeMap::new();
-                for m in stream {
-                    let m = match m {
-                        Ok(m) => m,
-                        Err(e) => {
-                            report.lost = Some(format!(
-                                "stopped after {} messages: {e}",
-                                report.messages + report.skipped
-                            ));
-                            break;
-                        }
-                    };
-                    let ch = &m.channel;
-                    if let Some(t) = &topics {
-                        if !t.iter().any(|x| x == &ch.topic) {
-                            continue;
-                        }
-                    }
-                    let usable = ch.message_encoding == "json"
-                        && ch
-                            .schema
-                            .as_ref()
-                            .is_some_and(|s| s.encoding == "jsonschema");
-                    if !usable {
-                        report.skipped += 1;
-                        continue;
-                    }
-                    let p = pending.entry(ch.id).or_insert_with(|| {
-                        let schema: Value = ch
-                            .schema
-                            .as_ref()
-                            .and_then(|s| serde_json::from_slice(&s.data).ok())
-                            .unwrap_or(Value::Null);
-                        let specs = columns_from_schema(&schema);
-                        let tree = tree(&specs);
-                        Batch {
-                            topic: ch.topic.as_str().into(),
-                            specs: Arc::new(specs),
-                            tree: Arc::new(tree),
-                            raw: Vec::new(),
-                        }
-                    });
-                    p.raw.push((m.log_time, m.sequence, m.data.into_owned()));
-                    report.messages += 1;
-                    if p.raw.len() >= batch_rows {
-                        let full = Batch {
-                            topic: p.topic.clone(),
-                            specs: p.specs.clone(),
-                            tree: p.tree.clone(),
-                            raw: std::mem::take(&mut p.raw),
-                        };
-                        if tx.send(full).is_err() {
-                            return report;
-                        }
-                    }
-                }
-                for (_, p) in pending {
-                    if !p.raw.is_empty() && tx.send(p).is_err() {
-                        break;
-                    }
-                }
-                report
+                let r = read_file(buf, &path, opts, &mut report, &mut send);
+                drop(tx);
+                r
             });
-            for batch in rx {
-                let df = build(&path, &batch)?;
-                sink(&batch.topic, df).map_err(LoadError::Sink)?;
+            let mut failed = None;
+            for (topic, df) in rx.iter() {
+                if let Err(e) = sink(&topic, df) {
+                    failed = Some(e);
+                    break;
+                }
             }
-            reader.join().map_err(|_| LoadError::File {
+            // Dropping the receiver (the loop ended) stops the producer at its next send.
+            drop(rx);
+            let produced = producer.join().map_err(|_| LoadError::File {
                 path: path.clone(),
                 message: "reader thread panicked".into(),
-            })
-        });
-        let mut report = report?;
+            })?;
+            if let Some(e) = failed {
+                return Err(LoadError::Sink(e));
+            }
+            produced
+        })?;
         if report.lost.is_none() {
             if let Some(exp) = report.expected {
                 let read = report.messages + report.skipped;
@@ -737,11 +724,409 @@ pub fn for_each_batch(
     Ok(reports)
 }
 
-/// Parses a batch of messages in parallel into a frame (one polars chunk per slice of rows).
-fn build(path: &str, p: &Batch) -> Result<DataFrame, LoadError> {
-    let specs = &p.specs;
-    let frames: Vec<Result<DataFrame, LoadError>> = p
-        .raw
+/// Reads one mapped file: top-level records in order on this thread; chunks decompressed and
+/// CRC-checked in parallel a group at a time, *before* any of their messages is used (the
+/// mcap crate's `MessageStream` checks a chunk's CRC only after yielding its messages);
+/// messages parsed in parallel into frames once `batch_rows` of them are pending.
+fn read_file(
+    buf: &[u8],
+    path: &str,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+    sink: &mut impl FnMut(&str, DataFrame) -> Result<(), String>,
+) -> Result<(), LoadError> {
+    let reader =
+        mcap::read::LinearReader::new_with_options(buf, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(|e| LoadError::File {
+                path: path.to_string(),
+                message: e.to_string(),
+            })?;
+    let mut schemas: BTreeMap<u16, (String, Vec<u8>)> = BTreeMap::new();
+    let mut channels: BTreeMap<u16, Chan> = BTreeMap::new();
+    let mut pending = Pending::default();
+    let mut group: Vec<RawChunk<'_>> = Vec::new();
+    let mut group_bytes = 0u64;
+    let base = buf.as_ptr() as usize;
+    let batch_rows = opts.batch_rows.max(1);
+    let mut stopped = false;
+    let mut last_end = 8usize;
+    for rec in reader {
+        let rec = match rec {
+            Ok(r) => r,
+            Err(e) => {
+                // Chunks already found but not yet decompressed are still read below.
+                report.lost = Some(format!("the file is damaged after byte {}: {e}", last_end));
+                break;
+            }
+        };
+        use mcap::records::Record;
+        match rec {
+            Record::Chunk { header, data } => {
+                let offset = match &data {
+                    std::borrow::Cow::Borrowed(d) => d.as_ptr() as usize - base,
+                    std::borrow::Cow::Owned(_) => 0,
+                };
+                last_end = offset + data.len();
+                group_bytes += header.uncompressed_size;
+                group.push(RawChunk {
+                    offset,
+                    header,
+                    data,
+                });
+                if group_bytes >= GROUP_BYTES {
+                    stopped = !take_group(
+                        &mut group,
+                        &mut schemas,
+                        &mut channels,
+                        &mut pending,
+                        opts,
+                        report,
+                    );
+                    group_bytes = 0;
+                    if pending.rows >= batch_rows || stopped {
+                        flush(path, &channels, &mut pending, buf, sink)?;
+                    }
+                    if stopped {
+                        break;
+                    }
+                }
+            }
+            other @ (Record::Schema { .. } | Record::Channel(_) | Record::Message { .. }) => {
+                // Records outside chunks: schemas, channels and (in unchunked files) messages.
+                // The chunks before them come first, in file order.
+                if !group.is_empty() {
+                    group_bytes = 0;
+                    if !take_group(
+                        &mut group,
+                        &mut schemas,
+                        &mut channels,
+                        &mut pending,
+                        opts,
+                        report,
+                    ) {
+                        stopped = true;
+                        break;
+                    }
+                }
+                if let Err(e) = route(
+                    other,
+                    usize::MAX,
+                    base,
+                    &mut schemas,
+                    &mut channels,
+                    &mut pending,
+                    opts,
+                    report,
+                ) {
+                    report.lost = Some(e);
+                    stopped = true;
+                    break;
+                }
+            }
+            // Message indexes, the summary section, attachments, metadata: not needed here.
+            _ => {}
+        }
+    }
+    if !stopped && !group.is_empty() {
+        // A damaged tail (report.lost already set) still leaves these chunks intact.
+        let lost = report.lost.take();
+        take_group(
+            &mut group,
+            &mut schemas,
+            &mut channels,
+            &mut pending,
+            opts,
+            report,
+        );
+        report.lost = report.lost.take().or(lost);
+    }
+    flush(path, &channels, &mut pending, buf, sink)
+}
+
+/// MCAP records (opcode, u64 length, body) of a buffer, parsed in place: the mcap crate's
+/// `LinearReader` copies every record, chunks included, into its own buffer first. Ends at the
+/// data end record (the summary section repeats what the data section had) or at the end of
+/// the buffer.
+struct Records<'a> {
+    buf: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Iterator for Records<'a> {
+    type Item = Result<mcap::records::Record<'a>, String>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let rest = &self.buf[self.pos.min(self.buf.len())..];
+        if rest.is_empty() {
+            return None;
+        }
+        if rest.len() < 9 {
+            self.pos = self.buf.len();
+            return Some(Err(format!("a record header cut off at byte {}", self.pos)));
+        }
+        let op = rest[0];
+        let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
+        if len > (rest.len() - 9) as u64 {
+            let at = self.pos;
+            self.pos = self.buf.len();
+            return Some(Err(format!(
+                "a record of {len} bytes at byte {at} runs past the end ({} bytes left)",
+                rest.len() - 9
+            )));
+        }
+        let body = &rest[9..9 + len as usize];
+        self.pos += 9 + len as usize;
+        if op == mcap::records::op::DATA_END || op == mcap::records::op::FOOTER {
+            self.pos = self.buf.len();
+        }
+        Some(
+            mcap::parse_record(op, body)
+                .map_err(|e| format!("record at byte {}: {e}", self.pos - 9 - len as usize)),
+        )
+    }
+}
+
+/// Decompresses and CRC-checks a group of chunks in parallel, then routes their records in
+/// file order. Returns false (with `report.lost` set) at the first chunk that cannot be
+/// trusted; the chunks before it are kept.
+fn take_group(
+    group: &mut Vec<RawChunk<'_>>,
+    schemas: &mut BTreeMap<u16, (String, Vec<u8>)>,
+    channels: &mut BTreeMap<u16, Chan>,
+    pending: &mut Pending,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+) -> bool {
+    let mut out: Vec<(Vec<u8>, Result<(), String>)> = group
+        .iter()
+        .map(|_| (pending.spare.pop().unwrap_or_default(), Ok(())))
+        .collect();
+    out.par_iter_mut()
+        .zip(group.par_iter())
+        .for_each(|((buf, r), c)| *r = decompress(c, buf));
+    let chunks = std::mem::take(group);
+    for (c, (data, d)) in chunks.iter().zip(out) {
+        match d {
+            Ok(()) => {}
+            Err(e) => {
+                report.lost = Some(format!(
+                    "stopped after {} messages: chunk at byte {}: {e}",
+                    report.messages + report.skipped,
+                    c.offset
+                ));
+                return false;
+            }
+        };
+        let idx = pending.bufs.len();
+        let base = data.as_ptr() as usize;
+        let mut inner = Vec::new();
+        for rec in (Records { buf: &data, pos: 0 }) {
+            match rec {
+                Ok(r) => inner.push(r),
+                Err(e) => {
+                    report.lost = Some(format!(
+                        "stopped after {} messages: chunk at byte {}: {e}",
+                        report.messages + report.skipped,
+                        c.offset
+                    ));
+                    return false;
+                }
+            }
+        }
+        for r in inner {
+            if let Err(e) = route(r, idx, base, schemas, channels, pending, opts, report) {
+                report.lost = Some(format!("chunk at byte {}: {e}", c.offset));
+                return false;
+            }
+        }
+        pending.bufs.push(data);
+    }
+    true
+}
+
+/// A chunk's records, decompressed into `data`, with its CRC checked when it has one.
+fn decompress(c: &RawChunk<'_>, data: &mut Vec<u8>) -> Result<(), String> {
+    let size = c.header.uncompressed_size;
+    // A corrupt header must not make us allocate without bound: MCAP chunks are megabytes.
+    if size > (1 << 32) {
+        return Err(format!("implausible uncompressed size {size}"));
+    }
+    data.clear();
+    match c.header.compression.as_str() {
+        "" => data.extend_from_slice(&c.data),
+        "zstd" => {
+            data.reserve(size as usize);
+            zstd::bulk::Decompressor::new()
+                .and_then(|mut d| d.decompress_to_buffer(&c.data[..], data))
+                .map_err(|e| format!("zstd: {e}"))?;
+        }
+        other => return Err(format!("unsupported chunk compression {other:?}")),
+    }
+    if data.len() as u64 != size {
+        return Err(format!(
+            "decompressed to {} bytes, the header says {size}",
+            data.len()
+        ));
+    }
+    let crc = c.header.uncompressed_crc;
+    if crc != 0 {
+        let got = crc32fast::hash(data);
+        if got != crc {
+            return Err(format!("CRC mismatch (header {crc:08x}, data {got:08x})"));
+        }
+    }
+    Ok(())
+}
+
+/// Registers a schema or channel, or queues a message under its channel. `base` is the start
+/// of the buffer the record's slices borrow from (`buf` = its index, `usize::MAX`: the file).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the loader's state, passed apart so the borrows stay separate"
+)]
+fn route(
+    rec: mcap::records::Record<'_>,
+    buf: usize,
+    base: usize,
+    schemas: &mut BTreeMap<u16, (String, Vec<u8>)>,
+    channels: &mut BTreeMap<u16, Chan>,
+    pending: &mut Pending,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+) -> Result<(), String> {
+    use mcap::records::Record;
+    match rec {
+        Record::Schema { header, data } => {
+            schemas
+                .entry(header.id)
+                .or_insert_with(|| (header.encoding, data.into_owned()));
+        }
+        Record::Channel(ch) => {
+            if channels.contains_key(&ch.id) {
+                return Ok(());
+            }
+            let schema = schemas.get(&ch.schema_id);
+            let usable =
+                ch.message_encoding == "json" && schema.is_some_and(|(enc, _)| enc == "jsonschema");
+            let cols = usable.then(|| {
+                let value: Value = schema
+                    .and_then(|(_, d)| serde_json::from_slice(d).ok())
+                    .unwrap_or(Value::Null);
+                let specs = columns_from_schema(&value);
+                let tree = tree(&specs);
+                (Arc::new(specs), Arc::new(tree))
+            });
+            channels.insert(
+                ch.id,
+                Chan {
+                    topic: ch.topic.as_str().into(),
+                    cols,
+                },
+            );
+        }
+        Record::Message { header, data } => {
+            let Some(ch) = channels.get(&header.channel_id) else {
+                return Err(format!(
+                    "a message on channel {} before that channel's record",
+                    header.channel_id
+                ));
+            };
+            if let Some(t) = &opts.topics {
+                if !t.iter().any(|x| **x == *ch.topic) {
+                    return Ok(());
+                }
+            }
+            if ch.cols.is_none() {
+                report.skipped += 1;
+                return Ok(());
+            }
+            let start = data.as_ptr() as usize - base;
+            pending
+                .by_channel
+                .entry(header.channel_id)
+                .or_default()
+                .push(MsgRef {
+                    log_time: header.log_time,
+                    sequence: header.sequence,
+                    buf,
+                    start,
+                    end: start + data.len(),
+                });
+            pending.rows += 1;
+            report.messages += 1;
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Parses every pending message into one frame per channel and hands them to the sink.
+fn flush(
+    path: &str,
+    channels: &BTreeMap<u16, Chan>,
+    pending: &mut Pending,
+    file: &[u8],
+    sink: &mut impl FnMut(&str, DataFrame) -> Result<(), String>,
+) -> Result<(), LoadError> {
+    let p = &*pending;
+    for (id, msgs) in &p.by_channel {
+        let ch = &channels[id];
+        let (specs, tree) = ch.cols.as_ref().expect("only JSON channels are queued");
+        let bytes = |m: &MsgRef| -> &[u8] {
+            let b: &[u8] = if m.buf == usize::MAX {
+                file
+            } else {
+                &p.bufs[m.buf]
+            };
+            &b[m.start..m.end]
+        };
+        let df = build(path, &ch.topic, specs, tree, msgs, &bytes)?;
+        sink(&ch.topic, df).map_err(LoadError::Sink)?;
+    }
+    pending.by_channel.clear();
+    pending.rows = 0;
+    let used = std::mem::take(&mut pending.bufs);
+    pending.spare.extend(used);
+    Ok(())
+}
+
+/// One message into the current row of `cols` (slots already pushed as null): the fast
+/// reader, or the serde path where it gives up (the reference, and the one that reports
+/// malformed JSON).
+fn read_message(data: &[u8], tree: &Node, cols: &mut [ColData]) -> Result<(), serde_json::Error> {
+    if crate::fastjson::read_row(data, tree, cols).is_ok() {
+        return Ok(());
+    }
+    for c in cols.iter_mut() {
+        c.clear_last();
+    }
+    serde_row(data, tree, cols)
+}
+
+/// The serde path alone.
+fn serde_row(data: &[u8], tree: &Node, cols: &mut [ColData]) -> Result<(), serde_json::Error> {
+    let mut de = serde_json::Deserializer::from_slice(data);
+    let mut row = Row { cols };
+    serde::de::DeserializeSeed::deserialize(
+        NodeSeed {
+            node: tree,
+            row: &mut row,
+        },
+        &mut de,
+    )?;
+    de.end()
+}
+
+/// Parses one channel's messages in parallel into a frame (one polars chunk per slice of rows).
+fn build<'b>(
+    path: &str,
+    topic: &str,
+    specs: &[ColSpec],
+    tree: &Node,
+    msgs: &[MsgRef],
+    bytes: &(dyn Fn(&MsgRef) -> &'b [u8] + Sync),
+) -> Result<DataFrame, LoadError> {
+    let frames: Vec<Result<DataFrame, LoadError>> = msgs
         .par_chunks(8192)
         .map(|chunk| {
             let mut cols: Vec<ColData> = specs
@@ -750,32 +1135,26 @@ fn build(path: &str, p: &Batch) -> Result<DataFrame, LoadError> {
                 .collect();
             let mut times = Vec::with_capacity(chunk.len());
             let mut seqs = Vec::with_capacity(chunk.len());
-            for (t, seq, data) in chunk {
+            for m in chunk {
                 for c in cols.iter_mut() {
                     c.push_null();
                 }
-                let mut de = serde_json::Deserializer::from_slice(data);
-                let mut row = Row { cols: &mut cols };
-                serde::de::DeserializeSeed::deserialize(
-                    NodeSeed {
-                        node: &p.tree,
-                        row: &mut row,
-                    },
-                    &mut de,
-                )
-                .and_then(|()| de.end())
-                .map_err(|e| LoadError::BadMessage {
+                read_message(bytes(m), tree, &mut cols).map_err(|e| LoadError::BadMessage {
                     path: path.to_string(),
-                    topic: p.topic.to_string(),
-                    log_time: *t,
+                    topic: topic.to_string(),
+                    log_time: m.log_time,
                     message: e.to_string(),
                 })?;
-                times.push(*t as i64);
-                seqs.push(*seq as i64);
+                times.push(m.log_time as i64);
+                seqs.push(m.sequence as i64);
             }
             let n = chunk.len();
             let mut columns: Vec<Column> = Vec::with_capacity(specs.len() + 3);
-            columns.push(Series::new("topic".into(), vec![p.topic.as_ref(); n]).into());
+            columns.push(Column::new_scalar(
+                "topic".into(),
+                Scalar::new(DataType::String, AnyValue::StringOwned(topic.into())),
+                n,
+            ));
             columns.push(Series::new("log_time".into(), times).into());
             columns.push(Series::new("sequence".into(), seqs).into());
             for (c, s) in cols.into_iter().zip(specs.iter()) {
@@ -794,7 +1173,7 @@ fn build(path: &str, p: &Batch) -> Result<DataFrame, LoadError> {
             None => out = Some(f),
         }
     }
-    Ok(out.expect("a batch has at least one row"))
+    Ok(out.expect("a channel is queued with at least one message"))
 }
 
 /// Every JSON topic of `files` as one frame per topic (materialised: for files that fit in
@@ -829,6 +1208,104 @@ pub fn branch_of_topic(topic: &str) -> Option<u32> {
 mod tests {
     use super::*;
     use serde_json::json;
+
+    /// The fast reader and the serde path give the same columns on valid input, and the fast
+    /// reader never accepts what serde rejects.
+    #[test]
+    fn fast_reader_matches_serde() {
+        let schema = serde_json::json!({
+            "type": "object",
+            "properties": {
+                "a": {"type": "number"},
+                "n": {"type": "integer"},
+                "b": {"type": "boolean"},
+                "s": {"type": "string"},
+                "e": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+                "o": {"type": "object", "properties": {"x": {"type": "number"}}},
+                "j": {"type": "array", "items": {"type": "integer"}}
+            }
+        });
+        let specs = columns_from_schema(&schema);
+        let tree = tree(&specs);
+        type Reader<'r> = &'r dyn Fn(&[u8], &mut [ColData]) -> Result<(), String>;
+        let run = |text: &str, f: Reader<'_>| {
+            let mut cols: Vec<ColData> = specs.iter().map(|s| ColData::new(s.kind, 1)).collect();
+            for c in cols.iter_mut() {
+                c.push_null();
+            }
+            f(text.as_bytes(), &mut cols).map(|()| cols)
+        };
+        let fast = |b: &[u8], c: &mut [ColData]| {
+            crate::fastjson::read_row(b, &tree, c).map_err(|_| "gave up".to_string())
+        };
+        let both =
+            |b: &[u8], c: &mut [ColData]| read_message(b, &tree, c).map_err(|e| e.to_string());
+        let serde = |b: &[u8], c: &mut [ColData]| serde_row(b, &tree, c).map_err(|e| e.to_string());
+        // (input, the fast reader handles it itself)
+        let valid = [
+            (
+                r#"{"a":1.5,"n":3,"b":true,"s":"hi","e":[1,2,3],"o":{"x":-0.0}}"#,
+                true,
+            ),
+            ("{ \"a\" : 1.5 ,\n\t\"e\" : [ 1 , 2.5e-3 , -0 ] }\r\n", true),
+            (
+                r#"{"zz":{"q":[1,{"r":null}],"w":"v"},"e":[1e-300,2.5E+10,-0],"a":-12345678901234567890123}"#,
+                true,
+            ),
+            (
+                r#"{"a":"str","n":1.5,"b":1,"s":5,"e":[1,"x",3,4],"o":null}"#,
+                true,
+            ),
+            (r#"{"a":null,"e":null,"o":{}}"#, true),
+            (
+                r#"{"n":9223372036854775808,"a":18446744073709551616}"#,
+                true,
+            ),
+            (r#"{"a":1,"a":2}"#, true),
+            ("{}", true),
+            (r#"{"a":0.1,"b":false,"n":-7,"o":{"x":1,"y":[]}}"#, true),
+            (r#"{"s":"a\"b\\\u00e9","a":2}"#, false),
+            (r#"{"s":"é","ключ":1,"a":3}"#, false),
+            (r#"{"j":[1, 2,3],"a":4}"#, true),
+            (
+                r#"{"j":[],"n":123456789012345678,"a":-1234567890123456789}"#,
+                true,
+            ),
+        ];
+        for (text, handled) in valid {
+            let want = run(text, &serde).unwrap_or_else(|e| panic!("{text}: serde: {e}"));
+            // Debug text compares −0.0 and 0.0 apart.
+            let want = format!("{want:?}");
+            assert_eq!(format!("{:?}", run(text, &both).unwrap()), want, "{text}");
+            match run(text, &fast) {
+                Ok(got) => {
+                    assert!(handled, "{text}: expected the fast reader to give up");
+                    assert_eq!(format!("{got:?}"), want, "{text}");
+                }
+                Err(_) => assert!(!handled, "{text}: the fast reader gave up"),
+            }
+        }
+        for text in [
+            r#"{"a":1,}"#,
+            r#"{"a":01}"#,
+            r#"{"a":1e400}"#,
+            r#"{"a":1} x"#,
+            r#"{"a":-}"#,
+            r#"{"a":.5}"#,
+            r#"{"a":tru}"#,
+            "{\"s\":\"x\u{1}\"}",
+            r#"{"e":[1,2,3}"#,
+            r#"{"a":1"#,
+            r#"[1]"#,
+        ] {
+            assert!(run(text, &serde).is_err(), "{text}: serde accepted it");
+            assert!(
+                run(text, &fast).is_err(),
+                "{text}: the fast reader accepted it"
+            );
+            assert!(run(text, &both).is_err(), "{text}");
+        }
+    }
 
     #[test]
     fn flattening_rule() {

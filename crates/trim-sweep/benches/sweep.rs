@@ -52,21 +52,29 @@ fn main() {
     let dir = std::env::temp_dir().join(format!("trim-sweep-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("bench.mcap");
-    for level in [1, 3] {
-        let t = Instant::now();
-        let r = generate(
-            &spec,
-            &ac,
-            &out,
-            &GenerateOptions {
-                zstd_level: level,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let s = t.elapsed().as_secs_f64();
+    // The default (zstd 1, compression on the writer thread), then the alternatives: zstd's
+    // own worker threads, and a higher level. Each three times: this machine is noisy.
+    for (level, workers) in [(1, 0), (1, 2), (3, 0)] {
+        let mut runs = Vec::new();
+        for _ in 0..3 {
+            let t = Instant::now();
+            let r = generate(
+                &spec,
+                &ac,
+                &out,
+                &GenerateOptions {
+                    zstd_level: level,
+                    compression_threads: workers,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            runs.push((t.elapsed().as_secs_f64(), r));
+        }
+        runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (s, r) = &runs[1];
         println!(
-            "zstd {level}: {} points, {} messages ({} trims) in {s:.2} s: {:.0} messages/s, {:.0} trim messages/s, {:.1} MB file, peak RSS {:.0} MB, {} threads",
+            "zstd {level}, {workers} zstd workers (median of 3): {} points, {} messages ({} trims) in {s:.2} s: {:.0} messages/s, {:.0} trim messages/s, {:.1} MB file, peak RSS so far {:.0} MB, {} solver threads",
             r.points, r.messages, r.real_trims, r.messages as f64 / s, r.real_trims as f64 / s, r.bytes as f64 / 1e6, peak_rss_mb(), rayon::current_num_threads()
         );
     }

@@ -29,6 +29,7 @@ use trim_solver::mach::MachSolver;
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::{Aircraft, Root, RootStatus};
 
+mod json;
 pub mod schema;
 pub mod spec;
 pub mod viz;
@@ -62,6 +63,8 @@ pub struct GenerateOptions {
     pub progress: Option<Box<dyn Fn(u64) + Sync>>,
     /// zstd level of the chunks.
     pub zstd_level: u32,
+    /// zstd worker threads besides the writer thread (0: the writer compresses).
+    pub compression_threads: u32,
     /// Also write the Foxglove 3D-panel channels ([`viz`]): attitude, helix, log.
     pub viz: bool,
 }
@@ -72,6 +75,7 @@ impl Default for GenerateOptions {
             shard: (0, 1),
             progress: None,
             zstd_level: 1,
+            compression_threads: 0,
             viz: false,
         }
     }
@@ -151,12 +155,6 @@ pub struct TrimMessage {
     pub beta_rad: f64,
     /// e3 (inertial down in body axes).
     pub e3: [f64; 3],
-    /// e3 x component.
-    pub e3_x: f64,
-    /// e3 y component.
-    pub e3_y: f64,
-    /// e3 z component.
-    pub e3_z: f64,
     /// h of eq (3).
     pub h: [f64; 4],
     /// T/mg.
@@ -197,9 +195,6 @@ impl TrimMessage {
             alpha_rad: r.alpha_rad,
             beta_rad: r.beta_rad,
             e3: r.e3,
-            e3_x: r.e3[0],
-            e3_y: r.e3[1],
-            e3_z: r.e3[2],
             h: r.h,
             thrust_over_weight: r.thrust_over_weight,
             thrust_n: r.thrust_n,
@@ -210,6 +205,38 @@ impl TrimMessage {
             residual: r.residual,
             near_double_root: r.near_double_root,
         }
+    }
+}
+
+impl TrimMessage {
+    /// Appends the message's JSON, the same bytes as `serde_json::to_writer` (tested), faster.
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        let mut o = json::Object::new(out);
+        o.u64("grid_index", self.grid_index);
+        o.u64("branch", self.branch as u64);
+        o.str("mode", self.mode);
+        o.str("status", self.status);
+        o.u64("status_code", self.status_code as u64);
+        o.f64("speed_ratio", self.speed_ratio);
+        o.f64("airspeed_mps", self.airspeed_mps);
+        o.f64("mach", self.mach);
+        o.f64("turn_rate_ratio", self.turn_rate_ratio);
+        o.f64("turn_rate_radps", self.turn_rate_radps);
+        o.f64("theta_rad", self.theta_rad);
+        o.f64("phi_rad", self.phi_rad);
+        o.f64("alpha_rad", self.alpha_rad);
+        o.f64("beta_rad", self.beta_rad);
+        o.f64s("e3", &self.e3);
+        o.f64s("h", &self.h);
+        o.f64("thrust_over_weight", self.thrust_over_weight);
+        o.f64("thrust_n", self.thrust_n);
+        o.f64("aileron_rad", self.aileron_rad);
+        o.f64("elevator_rad", self.elevator_rad);
+        o.f64("rudder_rad", self.rudder_rad);
+        o.bool("deflections_defined", self.deflections_defined);
+        o.f64("residual", self.residual);
+        o.bool("near_double_root", self.near_double_root);
+        o.end();
     }
 }
 
@@ -271,6 +298,30 @@ impl Serialize for PointMessage<'_> {
     }
 }
 
+impl PointMessage<'_> {
+    /// Appends the message's JSON, the same bytes as `serde_json::to_writer` (tested), faster.
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        let mut o = json::Object::new(out);
+        o.u64("grid_index", self.grid_index);
+        for (name, value) in self.mode.param_fields().iter().zip(self.params) {
+            o.f64(name, value);
+        }
+        let real = self.roots.iter().filter(|r| r.is_real()).count() as u64;
+        o.u64("real_count", real);
+        o.bool("no_real_trim", real == 0);
+        o.u64s(
+            "root_status_codes",
+            self.roots.iter().map(|r| r.status.code() as u64),
+        );
+        o.joined(
+            "root_statuses",
+            self.roots.iter().map(|r| r.status.name()),
+            b',',
+        );
+        o.end();
+    }
+}
+
 struct Encoded {
     /// (channel slot: 0 = points, 1 + k = branch k; log_time; byte range)
     index: Vec<(usize, u64, usize, usize)>,
@@ -328,13 +379,14 @@ fn track(prev: &[Root; 8], cur: &[Root; 8]) -> [Root; 8] {
             f64::MAX
         }
     };
-    let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(64);
+    // On the stack: this runs at every Mach grid point.
+    let mut pairs = [(0.0, 0usize, 0usize); 64];
     for i in 0..8 {
         for j in 0..8 {
-            pairs.push((dist(&prev[i], &cur[j]), i, j));
+            pairs[i * 8 + j] = (dist(&prev[i], &cur[j]), i, j);
         }
     }
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
     let (mut used_prev, mut used_cur) = ([false; 8], [false; 8]);
     let mut out = *cur;
     for (_, i, j) in pairs {
@@ -360,17 +412,21 @@ fn encode_lines(
         axes[1].len() as u64,
         axes[2].len() as u64,
     ];
+    // Sized for the whole range up front (a point with all its messages is under 2 KB
+    // without viz), so the buffer is not regrown and copied while it fills.
+    let points = (lines.end - lines.start) * n_last;
+    let per_point = if viz { 4 << 10 } else { 2 << 10 };
     let mut enc = Encoded {
-        index: Vec::new(),
-        bytes: Vec::new(),
+        index: Vec::with_capacity((points * 3) as usize),
+        bytes: Vec::with_capacity((points * per_point) as usize),
         points: 0,
         real: 0,
         without: 0,
         failed: 0,
     };
-    let push = |enc: &mut Encoded, slot: usize, t: u64, msg: &dyn erased::Ser| {
+    let push = |enc: &mut Encoded, slot: usize, t: u64, write: &dyn Fn(&mut Vec<u8>)| {
         let start = enc.bytes.len();
-        msg.write_json(&mut enc.bytes);
+        write(&mut enc.bytes);
         enc.index.push((slot, t, start, enc.bytes.len()));
     };
     let mut sub = match mode {
@@ -434,7 +490,7 @@ fn encode_lines(
                 params: p,
                 roots: &roots[..n],
             };
-            push(&mut enc, 0, t, &point);
+            push(&mut enc, 0, t, &|out| point.write_json(out));
             for (k, r) in roots[..n].iter().enumerate() {
                 if r.is_real() {
                     let m = if mode == Mode::Mach {
@@ -442,15 +498,13 @@ fn encode_lines(
                     } else {
                         ac.mach(r.airspeed_mps)
                     };
-                    push(
-                        &mut enc,
-                        1 + k,
-                        t,
-                        &TrimMessage::new(gi, k as u32, mode, r, m),
-                    );
+                    let msg = TrimMessage::new(gi, k as u32, mode, r, m);
+                    push(&mut enc, 1 + k, t, &|out| msg.write_json(out));
                     if viz {
-                        push(&mut enc, 1 + n + k, t, &viz::frame_transform(t, k, r));
-                        push(&mut enc, 1 + 2 * n + k, t, &viz::scene_update(t, k, r));
+                        let tf = viz::frame_transform(t, k, r);
+                        push(&mut enc, 1 + n + k, t, &|out| serde_write(&tf, out));
+                        let sc = viz::scene_update(t, k, r);
+                        push(&mut enc, 1 + 2 * n + k, t, &|out| serde_write(&sc, out));
                     }
                 }
             }
@@ -462,7 +516,8 @@ fn encode_lines(
                         p,
                         names.join(", ")
                     );
-                    push(&mut enc, 1 + 3 * n, t, &viz::log(t, level, &text));
+                    let log = viz::log(t, level, &text);
+                    push(&mut enc, 1 + 3 * n, t, &|out| serde_write(&log, out));
                 }
             }
             enc.points += 1;
@@ -474,17 +529,10 @@ fn encode_lines(
     enc
 }
 
-mod erased {
-    /// Object-safe JSON writing for the two message types.
-    pub trait Ser {
-        fn write_json(&self, out: &mut Vec<u8>);
-    }
-    impl<T: serde::Serialize> Ser for T {
-        fn write_json(&self, out: &mut Vec<u8>) {
-            // Writing plain structs of numbers and strings into a Vec cannot fail.
-            serde_json::to_writer(&mut *out, self).expect("serialising a message");
-        }
-    }
+/// The viz messages, written at most a few per point, go through serde.
+fn serde_write<T: Serialize>(msg: &T, out: &mut Vec<u8>) {
+    // Writing plain structs of numbers and strings into a Vec cannot fail.
+    serde_json::to_writer(&mut *out, msg).expect("serialising a message");
 }
 
 /// SHA-256 of the model's definition: its file text, or its built-in name.
@@ -564,8 +612,19 @@ fn write_sweep(
         .compression(Some(mcap::Compression::Zstd))
         .compression_level(opts.zstd_level)
         // zstd's own worker threads: compression, not solving, bounds a sweep.
-        .compression_threads(rayon::current_num_threads() as u32)
-        .chunk_size(Some(4 << 20))
+        .compression_threads(
+            std::env::var("XT")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(rayon::current_num_threads() as u32),
+        )
+        .chunk_size(Some(
+            std::env::var("XC")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(4)
+                << 20,
+        ))
         .profile("")
         .create(BufWriter::with_capacity(1 << 20, file))
         .map_err(mc)?;
@@ -788,4 +847,65 @@ fn write_sweep(
     file.seek(std::io::SeekFrom::End(0)).map_err(io)?;
     file.sync_all().map_err(io)?;
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trim_solver::mach::MachSolver;
+
+    /// The hand-written encoders write exactly what serde_json writes, for real roots of both
+    /// solvers and for the non-finite fields of roots that are not trims.
+    #[test]
+    fn message_json_matches_serde() {
+        let ac = Aircraft::paper_fighter();
+        let mut sub = SubsonicSolver::new(&ac).unwrap();
+        let mut checked = 0;
+        for (theta, phi, alpha, beta) in [
+            (0.3, 0.2, 0.1, 0.1),
+            (-0.5, -1.0, 0.0, 0.0),
+            (0.0, 0.0, 0.25, -0.05),
+        ] {
+            let sol = sub.solve(theta, phi, alpha, beta);
+            let pm = PointMessage {
+                grid_index: 42,
+                mode: Mode::Subsonic,
+                params: [alpha, beta, theta, phi],
+                roots: &sol.roots,
+            };
+            let mut out = Vec::new();
+            pm.write_json(&mut out);
+            assert_eq!(out, serde_json::to_vec(&pm).unwrap());
+            for (k, r) in sol.roots.iter().enumerate() {
+                let m = TrimMessage::new(7, k as u32, Mode::Subsonic, r, ac.mach(r.airspeed_mps));
+                let mut out = Vec::new();
+                m.write_json(&mut out);
+                assert_eq!(
+                    String::from_utf8(out).unwrap(),
+                    serde_json::to_string(&m).unwrap()
+                );
+                checked += 1;
+            }
+        }
+        let tr = Aircraft::paper_transonic();
+        let mut mach = MachSolver::new(&tr);
+        let sol = mach.solve(3.0 * tr.vc_mps(), 0.3, 0.005, -0.2 * 9.81 / tr.vc_mps());
+        let pm = PointMessage {
+            grid_index: 1,
+            mode: Mode::Mach,
+            params: [3.0 * tr.vc_mps(), 0.3, 0.005, -0.2],
+            roots: &sol.roots,
+        };
+        let mut out = Vec::new();
+        pm.write_json(&mut out);
+        assert_eq!(out, serde_json::to_vec(&pm).unwrap());
+        for (k, r) in sol.roots.iter().enumerate() {
+            let m = TrimMessage::new(1, k as u32, Mode::Mach, r, 0.9);
+            let mut out = Vec::new();
+            m.write_json(&mut out);
+            assert_eq!(out, serde_json::to_vec(&m).unwrap());
+            checked += 1;
+        }
+        assert_eq!(checked, 3 * 2 + 8);
+    }
 }

@@ -85,9 +85,6 @@ pub fn trim_schema() -> Value {
             ("alpha_rad", num("angle of attack, rad")),
             ("beta_rad", num("sideslip angle, rad")),
             ("e3", numbers(3, "inertial down direction in body axes")),
-            ("e3_x", num("e3 x component")),
-            ("e3_y", num("e3 y component")),
-            ("e3_z", num("e3 z component")),
             (
                 "h",
                 numbers(

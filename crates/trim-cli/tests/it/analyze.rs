@@ -172,11 +172,24 @@ fn classes_and_saturation_agree_with_a_hand_computation() {
     assert_eq!(saved, summary);
 }
 
+/// WIDE with a seven times finer φ: several 4 MB chunks, so a cut or a flipped byte leaves
+/// whole chunks before the damage.
+fn several_chunks() -> String {
+    let fine = WIDE.replace(
+        "start = -1.2\nstop = 1.2\ncount = 7",
+        "start = -1.2\nstop = 1.2\ncount = 49",
+    );
+    assert_ne!(fine, WIDE);
+    fine
+}
+
 #[test]
 fn truncated_file_reads_what_it_can_and_exits_3() {
     let dir = tempfile::tempdir().unwrap();
-    assert!(gen(dir.path(), WIDE, "w.mcap", &["-q"]).status.success());
+    let sweep = several_chunks();
+    assert!(gen(dir.path(), &sweep, "w.mcap", &["-q"]).status.success());
     let bytes = std::fs::read(dir.path().join("w.mcap")).unwrap();
+    let all = messages(&dir.path().join("w.mcap")).len() as u64;
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
     let out = bin()
@@ -194,7 +207,7 @@ fn truncated_file_reads_what_it_can_and_exits_3() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("lost"));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let read = v["files"][0]["messages"].as_u64().unwrap();
-    let all = messages(&dir.path().join("w.mcap")).len() as u64;
+    // Every whole chunk before the cut is read; the cut one is not trusted.
     assert!(read > 0 && read < all, "{read} of {all}");
     // A corrupted chunk (a flipped byte in the middle) is caught by its CRC, not read as data.
     let mut bad = bytes.clone();
@@ -202,13 +215,26 @@ fn truncated_file_reads_what_it_can_and_exits_3() {
     bad[mid] ^= 0xff;
     let corrupt = dir.path().join("corrupt.mcap");
     std::fs::write(&corrupt, &bad).unwrap();
-    let out = bin().arg("analyze").arg(&corrupt).output().unwrap();
+    let out = bin()
+        .arg("analyze")
+        .arg(&corrupt)
+        .arg("--json")
+        .output()
+        .unwrap();
     assert_eq!(
         out.status.code(),
         Some(3),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("CRC mismatch") || stderr.contains("zstd"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let read = v["files"][0]["messages"].as_u64().unwrap();
+    assert!(read < all, "{read} of {all}");
 }
 
 #[test]

@@ -1,0 +1,338 @@
+//! A schema-directed JSON reader for the common case of a message: an object of numbers,
+//! booleans, plain strings and fixed-length arrays, keys in schema order.
+//!
+//! It writes straight into the loader's column vectors and takes about half the time of the
+//! serde path (which validates every key as UTF-8, goes through the visitor plumbing and
+//! parses floats with serde_json's slower exact algorithm; fast-float2 is exact too).
+//! Anything it does not handle — an escaped string, a non-ASCII key — makes it give up
+//! *without* an error; the caller then runs the serde path on the same message, which is the reference: both give the same columns (tested).
+//! Malformed JSON also makes it give up, so the serde path reports the error.
+
+use crate::loader::{ColData, Jv, Node};
+
+/// Why the fast path stopped: the caller falls back to serde.
+#[derive(Debug)]
+pub(crate) struct GiveUp;
+
+type R<T> = Result<T, GiveUp>;
+
+struct P<'a> {
+    b: &'a [u8],
+    i: usize,
+}
+
+impl<'a> P<'a> {
+    #[inline]
+    fn ws(&mut self) {
+        while let Some(&c) = self.b.get(self.i) {
+            if c == b' ' || c == b'\n' || c == b'\r' || c == b'\t' {
+                self.i += 1;
+            } else {
+                break;
+            }
+        }
+    }
+
+    #[inline]
+    fn peek(&mut self) -> R<u8> {
+        self.ws();
+        self.b.get(self.i).copied().ok_or(GiveUp)
+    }
+
+    #[inline]
+    fn eat(&mut self, c: u8) -> R<()> {
+        if self.peek()? == c {
+            self.i += 1;
+            Ok(())
+        } else {
+            Err(GiveUp)
+        }
+    }
+
+    /// A string without escapes, as bytes (the opening quote already checked by `peek`).
+    #[inline]
+    fn raw_str(&mut self) -> R<&'a [u8]> {
+        self.eat(b'"')?;
+        let start = self.i;
+        while let Some(&c) = self.b.get(self.i) {
+            match c {
+                b'"' => {
+                    self.i += 1;
+                    return Ok(&self.b[start..self.i - 1]);
+                }
+                b'\\' => return Err(GiveUp),
+                c if c < 0x20 => return Err(GiveUp),
+                _ => self.i += 1,
+            }
+        }
+        Err(GiveUp)
+    }
+
+    fn literal(&mut self, lit: &[u8]) -> R<()> {
+        if self.b[self.i..].starts_with(lit) {
+            self.i += lit.len();
+            Ok(())
+        } else {
+            Err(GiveUp)
+        }
+    }
+
+    /// A JSON number, checked against the grammar, as an integer or a float as serde_json
+    /// would deliver it.
+    #[inline]
+    fn number(&mut self) -> R<Jv<'a>> {
+        let start = self.i;
+        let b = self.b;
+        let digits = |i: &mut usize| {
+            let s = *i;
+            while b.get(*i).is_some_and(|c| c.is_ascii_digit()) {
+                *i += 1;
+            }
+            *i > s
+        };
+        let mut i = self.i;
+        let neg = b.get(i) == Some(&b'-');
+        if neg {
+            i += 1;
+        }
+        match b.get(i) {
+            Some(b'0') => i += 1,
+            Some(c) if c.is_ascii_digit() => {
+                digits(&mut i);
+            }
+            _ => return Err(GiveUp),
+        }
+        let mut float = false;
+        if b.get(i) == Some(&b'.') {
+            i += 1;
+            if !digits(&mut i) {
+                return Err(GiveUp);
+            }
+            float = true;
+        }
+        if matches!(b.get(i), Some(b'e' | b'E')) {
+            i += 1;
+            if matches!(b.get(i), Some(b'+' | b'-')) {
+                i += 1;
+            }
+            if !digits(&mut i) {
+                return Err(GiveUp);
+            }
+            float = true;
+        }
+        self.i = i;
+        let text = &b[start..i];
+        if !float && text.len() <= 18 {
+            // At most 18 digits: fits an i64 whatever the digits.
+            let mut v: i64 = 0;
+            for &c in &text[neg as usize..] {
+                v = v * 10 + (c - b'0') as i64;
+            }
+            return Ok(match (neg, v) {
+                // serde_json reads `-0` as the float −0.0.
+                (true, 0) => Jv::F(-0.0),
+                (true, v) => Jv::I(-v),
+                (false, v) => Jv::U(v as u64),
+            });
+        }
+        if !float {
+            let t = std::str::from_utf8(text).map_err(|_| GiveUp)?;
+            if neg {
+                if let Ok(v) = t.parse::<i64>() {
+                    return Ok(Jv::I(v));
+                }
+            } else if let Ok(v) = t.parse::<u64>() {
+                return Ok(Jv::U(v));
+            }
+        }
+        // Floats, and integers out of range (floats in serde_json too), correctly rounded
+        // (fast-float2, Eisel–Lemire with an exact fallback); a float out of range is an error
+        // in serde_json: let serde report it.
+        match fast_float2::parse::<f64, _>(text) {
+            Ok(v) if v.is_finite() => Ok(Jv::F(v)),
+            _ => Err(GiveUp),
+        }
+    }
+
+    /// Any value, discarded.
+    fn skip(&mut self, depth: u32) -> R<()> {
+        if depth > 128 {
+            return Err(GiveUp);
+        }
+        match self.peek()? {
+            b'"' => self.raw_str().map(|_| ()),
+            b'{' => {
+                self.i += 1;
+                if self.peek()? == b'}' {
+                    self.i += 1;
+                    return Ok(());
+                }
+                loop {
+                    self.raw_str()?;
+                    self.eat(b':')?;
+                    self.skip(depth + 1)?;
+                    match self.peek()? {
+                        b',' => self.i += 1,
+                        b'}' => {
+                            self.i += 1;
+                            return Ok(());
+                        }
+                        _ => return Err(GiveUp),
+                    }
+                }
+            }
+            b'[' => {
+                self.i += 1;
+                if self.peek()? == b']' {
+                    self.i += 1;
+                    return Ok(());
+                }
+                loop {
+                    self.skip(depth + 1)?;
+                    match self.peek()? {
+                        b',' => self.i += 1,
+                        b']' => {
+                            self.i += 1;
+                            return Ok(());
+                        }
+                        _ => return Err(GiveUp),
+                    }
+                }
+            }
+            b't' => self.literal(b"true"),
+            b'f' => self.literal(b"false"),
+            b'n' => self.literal(b"null"),
+            _ => self.number().map(|_| ()),
+        }
+    }
+
+    /// A scalar for a column (null, and objects or arrays where a scalar is expected, leave
+    /// it null, as on the serde path).
+    fn leaf(&mut self, col: &mut ColData) -> R<()> {
+        match self.peek()? {
+            b'"' => {
+                let s = self.raw_str()?;
+                let s = std::str::from_utf8(s).map_err(|_| GiveUp)?;
+                col.set(Jv::S(s));
+            }
+            b't' => {
+                self.literal(b"true")?;
+                col.set(Jv::B(true));
+            }
+            b'f' => {
+                self.literal(b"false")?;
+                col.set(Jv::B(false));
+            }
+            b'n' => self.literal(b"null")?,
+            b'{' | b'[' => self.skip(0)?,
+            _ => {
+                let v = self.number()?;
+                col.set(v);
+            }
+        }
+        Ok(())
+    }
+
+    fn node(&mut self, node: &Node, cols: &mut [ColData], depth: u32) -> R<()> {
+        if depth > 128 {
+            return Err(GiveUp);
+        }
+        match node {
+            Node::Leaf(c) => self.leaf(&mut cols[*c]),
+            // JSON text columns: the value's own text, normalised by serde_json as on the
+            // serde path (they are short: variable-length arrays).
+            Node::Json(c) => {
+                let start = self.peek().map(|_| self.i)?;
+                self.skip(depth + 1)?;
+                let v: serde_json::Value =
+                    serde_json::from_slice(&self.b[start..self.i]).map_err(|_| GiveUp)?;
+                if !v.is_null() {
+                    cols[*c].set(Jv::Json(v.to_string()));
+                }
+                Ok(())
+            }
+            Node::Obj(children) => {
+                match self.peek()? {
+                    b'{' => self.i += 1,
+                    b'n' => return self.literal(b"null"),
+                    // Not an object: ignored, like the serde visitor (which errors on some
+                    // kinds): let serde decide.
+                    _ => return Err(GiveUp),
+                }
+                if self.peek()? == b'}' {
+                    self.i += 1;
+                    return Ok(());
+                }
+                let mut next = 0usize;
+                loop {
+                    let key = self.raw_str()?;
+                    if !key.is_ascii() {
+                        return Err(GiveUp);
+                    }
+                    self.eat(b':')?;
+                    // Keys usually come in schema order: try the next expected one first.
+                    let hit = if children.get(next).is_some_and(|(k, _)| k.as_bytes() == key) {
+                        Some(next)
+                    } else {
+                        children.iter().position(|(k, _)| k.as_bytes() == key)
+                    };
+                    match hit {
+                        Some(i) => {
+                            next = i + 1;
+                            self.node(&children[i].1, cols, depth + 1)?;
+                        }
+                        None => self.skip(depth + 1)?,
+                    }
+                    match self.peek()? {
+                        b',' => self.i += 1,
+                        b'}' => {
+                            self.i += 1;
+                            return Ok(());
+                        }
+                        _ => return Err(GiveUp),
+                    }
+                }
+            }
+            Node::Arr(elems) => {
+                match self.peek()? {
+                    b'[' => self.i += 1,
+                    b'n' => return self.literal(b"null"),
+                    _ => return Err(GiveUp),
+                }
+                if self.peek()? == b']' {
+                    self.i += 1;
+                    return Ok(());
+                }
+                let mut k = 0usize;
+                loop {
+                    match elems.get(k).copied().filter(|&c| c != usize::MAX) {
+                        Some(c) => self.leaf(&mut cols[c])?,
+                        None => self.skip(depth + 1)?,
+                    }
+                    k += 1;
+                    match self.peek()? {
+                        b',' => self.i += 1,
+                        b']' => {
+                            self.i += 1;
+                            return Ok(());
+                        }
+                        _ => return Err(GiveUp),
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Reads one message into the current row of `cols` (whose slots the caller has pushed as
+/// null). On `GiveUp` the row may be partly set; the caller resets it.
+pub(crate) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()> {
+    let mut p = P { b: bytes, i: 0 };
+    p.node(root, cols, 0)?;
+    p.ws();
+    if p.i == bytes.len() {
+        Ok(())
+    } else {
+        Err(GiveUp)
+    }
+}
