@@ -512,7 +512,7 @@ pub struct LoadOptions {
 impl Default for LoadOptions {
     fn default() -> Self {
         Self {
-            batch_rows: 131_072,
+            batch_rows: 65_536,
             topics: None,
         }
     }
@@ -544,7 +544,7 @@ struct Pending {
     bufs: Vec<Vec<u8>>,
     /// Buffers of flushed chunks, reused for the next ones (fresh pages cost a page fault each).
     spare: Vec<Vec<u8>>,
-    by_channel: BTreeMap<u16, Vec<MsgRef>>,
+    by_channel: BTreeMap<u16, (Arc<Chan>, Vec<MsgRef>)>,
     rows: usize,
 }
 
@@ -677,37 +677,55 @@ pub fn for_each_batch(
             expected,
             ..Default::default()
         };
-        // Reading, decompressing and parsing run on a thread of their own (and the rayon
-        // pool), the caller's sink on this one: the sink's work on one batch overlaps the
-        // parsing of the next. Two batches in flight bound the memory.
+        // Three stages, so that each overlaps the others: reading, decompressing and routing
+        // on one thread (decompression fanned out to the rayon pool); parsing batches into
+        // frames on another (fanned out too); the caller's sink on this one. One batch
+        // waits between stages, which bounds the memory.
         std::thread::scope(|scope| -> Result<(), LoadError> {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<(Arc<str>, DataFrame)>(1);
-            let producer = scope.spawn(|| {
-                let mut send = |topic: &str, df: DataFrame| {
-                    tx.send((topic.into(), df))
-                        .map_err(|_| "the consumer stopped".to_string())
-                };
-                let r = read_file(buf, &path, opts, &mut report, &mut send);
-                drop(tx);
-                r
+            use std::sync::mpsc::{channel, sync_channel};
+            let (tx_pend, rx_pend) = sync_channel::<Pending>(1);
+            let (tx_frame, rx_frame) = sync_channel::<(Arc<str>, DataFrame)>(1);
+            let (tx_spare, rx_spare) = channel::<Vec<u8>>();
+            let report = &mut report;
+            let producer = scope.spawn(move || read_file(buf, opts, report, &tx_pend, &rx_spare));
+            let path_p = &path;
+            let parser = scope.spawn(move || -> Result<(), LoadError> {
+                for p in rx_pend {
+                    let mut out = |topic, df| tx_frame.send((topic, df)).is_ok();
+                    if !parse_pending(path_p, &p, buf, &mut out)? {
+                        // The sink stopped.
+                        return Ok(());
+                    }
+                    for b in p.bufs {
+                        let _ = tx_spare.send(b);
+                    }
+                }
+                Ok(())
             });
             let mut failed = None;
-            for (topic, df) in rx.iter() {
+            for (topic, df) in rx_frame.iter() {
                 if let Err(e) = sink(&topic, df) {
                     failed = Some(e);
                     break;
                 }
             }
-            // Dropping the receiver (the loop ended) stops the producer at its next send.
-            drop(rx);
-            let produced = producer.join().map_err(|_| LoadError::File {
+            // Dropping the receiver stops the parser, which stops the producer.
+            drop(rx_frame);
+            let panicked = |what: &str| LoadError::File {
                 path: path.clone(),
-                message: "reader thread panicked".into(),
-            })?;
+                message: format!("{what} thread panicked"),
+            };
+            let parsed = parser.join().map_err(|_| panicked("parser"))?;
+            let produced = producer.join().map_err(|_| panicked("reader"))?;
             if let Some(e) = failed {
                 return Err(LoadError::Sink(e));
             }
-            produced
+            parsed?;
+            match produced {
+                // "The parser stopped" only follows a parser error, reported above.
+                Err(LoadError::Sink(_)) => Ok(()),
+                other => other,
+            }
         })?;
         if report.lost.is_none() {
             if let Some(exp) = report.expected {
@@ -730,19 +748,29 @@ pub fn for_each_batch(
 /// messages parsed in parallel into frames once `batch_rows` of them are pending.
 fn read_file(
     buf: &[u8],
-    path: &str,
     opts: &LoadOptions,
     report: &mut FileReport,
-    sink: &mut impl FnMut(&str, DataFrame) -> Result<(), String>,
+    parse: &std::sync::mpsc::SyncSender<Pending>,
+    spare: &std::sync::mpsc::Receiver<Vec<u8>>,
 ) -> Result<(), LoadError> {
-    let reader =
-        mcap::read::LinearReader::new_with_options(buf, mcap::read::Options::IgnoreEndMagic.into())
-            .map_err(|e| LoadError::File {
-                path: path.to_string(),
-                message: e.to_string(),
-            })?;
+    let send = |pending: &mut Pending| -> Result<(), LoadError> {
+        let full = Pending {
+            bufs: std::mem::take(&mut pending.bufs),
+            spare: Vec::new(),
+            by_channel: std::mem::take(&mut pending.by_channel),
+            rows: std::mem::take(&mut pending.rows),
+        };
+        parse
+            .send(full)
+            .map_err(|_| LoadError::Sink("the parser stopped".into()))?;
+        // Buffers of parsed batches come back for the next chunks.
+        pending.spare.extend(spare.try_iter());
+        Ok(())
+    };
+    // The magic was checked by the caller; records follow it.
+    let reader = Records { buf, pos: 8 };
     let mut schemas: BTreeMap<u16, (String, Vec<u8>)> = BTreeMap::new();
-    let mut channels: BTreeMap<u16, Chan> = BTreeMap::new();
+    let mut channels: BTreeMap<u16, Arc<Chan>> = BTreeMap::new();
     let mut pending = Pending::default();
     let mut group: Vec<RawChunk<'_>> = Vec::new();
     let mut group_bytes = 0u64;
@@ -784,7 +812,7 @@ fn read_file(
                     );
                     group_bytes = 0;
                     if pending.rows >= batch_rows || stopped {
-                        flush(path, &channels, &mut pending, buf, sink)?;
+                        send(&mut pending)?;
                     }
                     if stopped {
                         break;
@@ -840,7 +868,10 @@ fn read_file(
         );
         report.lost = report.lost.take().or(lost);
     }
-    flush(path, &channels, &mut pending, buf, sink)
+    if pending.rows > 0 {
+        send(&mut pending)?;
+    }
+    Ok(())
 }
 
 /// MCAP records (opcode, u64 length, body) of a buffer, parsed in place: the mcap crate's
@@ -892,22 +923,24 @@ impl<'a> Iterator for Records<'a> {
 fn take_group(
     group: &mut Vec<RawChunk<'_>>,
     schemas: &mut BTreeMap<u16, (String, Vec<u8>)>,
-    channels: &mut BTreeMap<u16, Chan>,
+    channels: &mut BTreeMap<u16, Arc<Chan>>,
     pending: &mut Pending,
     opts: &LoadOptions,
     report: &mut FileReport,
 ) -> bool {
-    let mut out: Vec<(Vec<u8>, Result<(), String>)> = group
+    // Per chunk: its buffer, and its records or why it cannot be trusted.
+    type Split = (Vec<u8>, Result<Vec<Item>, String>);
+    let mut out: Vec<Split> = group
         .iter()
-        .map(|_| (pending.spare.pop().unwrap_or_default(), Ok(())))
+        .map(|_| (pending.spare.pop().unwrap_or_default(), Ok(Vec::new())))
         .collect();
     out.par_iter_mut()
         .zip(group.par_iter())
-        .for_each(|((buf, r), c)| *r = decompress(c, buf));
+        .for_each(|((buf, r), c)| *r = decompress(c, buf).and_then(|()| split(buf)));
     let chunks = std::mem::take(group);
-    for (c, (data, d)) in chunks.iter().zip(out) {
-        match d {
-            Ok(()) => {}
+    for (c, (data, items)) in chunks.iter().zip(out) {
+        let items = match items {
+            Ok(items) => items,
             Err(e) => {
                 report.lost = Some(format!(
                     "stopped after {} messages: chunk at byte {}: {e}",
@@ -918,23 +951,12 @@ fn take_group(
             }
         };
         let idx = pending.bufs.len();
-        let base = data.as_ptr() as usize;
-        let mut inner = Vec::new();
-        for rec in (Records { buf: &data, pos: 0 }) {
-            match rec {
-                Ok(r) => inner.push(r),
-                Err(e) => {
-                    report.lost = Some(format!(
-                        "stopped after {} messages: chunk at byte {}: {e}",
-                        report.messages + report.skipped,
-                        c.offset
-                    ));
-                    return false;
-                }
-            }
-        }
-        for r in inner {
-            if let Err(e) = route(r, idx, base, schemas, channels, pending, opts, report) {
+        for item in items {
+            let r = match item {
+                Item::Record(r) => route(r, idx, 0, schemas, channels, pending, opts, report),
+                Item::Message(m) => route_message(m, idx, channels, pending, opts, report),
+            };
+            if let Err(e) = r {
                 report.lost = Some(format!("chunk at byte {}: {e}", c.offset));
                 return false;
             }
@@ -942,6 +964,89 @@ fn take_group(
         pending.bufs.push(data);
     }
     true
+}
+
+/// One record of a decompressed chunk: a message located in the chunk's buffer, or any
+/// other record (schemas, channels), owned.
+enum Item {
+    Message(ChunkMessage),
+    Record(mcap::records::Record<'static>),
+}
+
+/// A message inside a chunk buffer.
+struct ChunkMessage {
+    channel_id: u16,
+    log_time: u64,
+    sequence: u32,
+    start: usize,
+    end: usize,
+}
+
+/// A decompressed chunk's records, on a worker thread: the per-message work that does not
+/// need the channel table.
+fn split(data: &[u8]) -> Result<Vec<Item>, String> {
+    let base = data.as_ptr() as usize;
+    let mut items = Vec::with_capacity(data.len() / 256);
+    for rec in (Records { buf: data, pos: 0 }) {
+        match rec? {
+            mcap::records::Record::Message { header, data: d } => {
+                let start = d.as_ptr() as usize - base;
+                items.push(Item::Message(ChunkMessage {
+                    channel_id: header.channel_id,
+                    log_time: header.log_time,
+                    sequence: header.sequence,
+                    start,
+                    end: start + d.len(),
+                }));
+            }
+            r @ (mcap::records::Record::Schema { .. } | mcap::records::Record::Channel(_)) => {
+                items.push(Item::Record(r.into_owned()));
+            }
+            _ => {}
+        }
+    }
+    Ok(items)
+}
+
+/// Queues a chunk message under its channel.
+fn route_message(
+    m: ChunkMessage,
+    buf: usize,
+    channels: &BTreeMap<u16, Arc<Chan>>,
+    pending: &mut Pending,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+) -> Result<(), String> {
+    let Some(ch) = channels.get(&m.channel_id) else {
+        return Err(format!(
+            "a message on channel {} before that channel's record",
+            m.channel_id
+        ));
+    };
+    if let Some(t) = &opts.topics {
+        if !t.iter().any(|x| **x == *ch.topic) {
+            return Ok(());
+        }
+    }
+    if ch.cols.is_none() {
+        report.skipped += 1;
+        return Ok(());
+    }
+    pending
+        .by_channel
+        .entry(m.channel_id)
+        .or_insert_with(|| (ch.clone(), Vec::new()))
+        .1
+        .push(MsgRef {
+            log_time: m.log_time,
+            sequence: m.sequence,
+            buf,
+            start: m.start,
+            end: m.end,
+        });
+    pending.rows += 1;
+    report.messages += 1;
+    Ok(())
 }
 
 /// A chunk's records, decompressed into `data`, with its CRC checked when it has one.
@@ -989,7 +1094,7 @@ fn route(
     buf: usize,
     base: usize,
     schemas: &mut BTreeMap<u16, (String, Vec<u8>)>,
-    channels: &mut BTreeMap<u16, Chan>,
+    channels: &mut BTreeMap<u16, Arc<Chan>>,
     pending: &mut Pending,
     opts: &LoadOptions,
     report: &mut FileReport,
@@ -1018,10 +1123,10 @@ fn route(
             });
             channels.insert(
                 ch.id,
-                Chan {
+                Arc::new(Chan {
                     topic: ch.topic.as_str().into(),
                     cols,
-                },
+                }),
             );
         }
         Record::Message { header, data } => {
@@ -1044,7 +1149,8 @@ fn route(
             pending
                 .by_channel
                 .entry(header.channel_id)
-                .or_default()
+                .or_insert_with(|| (ch.clone(), Vec::new()))
+                .1
                 .push(MsgRef {
                     log_time: header.log_time,
                     sequence: header.sequence,
@@ -1060,17 +1166,14 @@ fn route(
     Ok(())
 }
 
-/// Parses every pending message into one frame per channel and hands them to the sink.
-fn flush(
+/// Parses a batch of pending messages into one frame per channel, handed to `out`.
+fn parse_pending(
     path: &str,
-    channels: &BTreeMap<u16, Chan>,
-    pending: &mut Pending,
+    p: &Pending,
     file: &[u8],
-    sink: &mut impl FnMut(&str, DataFrame) -> Result<(), String>,
-) -> Result<(), LoadError> {
-    let p = &*pending;
-    for (id, msgs) in &p.by_channel {
-        let ch = &channels[id];
+    out: &mut impl FnMut(Arc<str>, DataFrame) -> bool,
+) -> Result<bool, LoadError> {
+    for (ch, msgs) in p.by_channel.values() {
         let (specs, tree) = ch.cols.as_ref().expect("only JSON channels are queued");
         let bytes = |m: &MsgRef| -> &[u8] {
             let b: &[u8] = if m.buf == usize::MAX {
@@ -1081,13 +1184,11 @@ fn flush(
             &b[m.start..m.end]
         };
         let df = build(path, &ch.topic, specs, tree, msgs, &bytes)?;
-        sink(&ch.topic, df).map_err(LoadError::Sink)?;
+        if !out(ch.topic.clone(), df) {
+            return Ok(false);
+        }
     }
-    pending.by_channel.clear();
-    pending.rows = 0;
-    let used = std::mem::take(&mut pending.bufs);
-    pending.spare.extend(used);
-    Ok(())
+    Ok(true)
 }
 
 /// One message into the current row of `cols` (slots already pushed as null): the fast
