@@ -611,20 +611,10 @@ fn write_sweep(
     let mut w = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .compression_level(opts.zstd_level)
-        // zstd's own worker threads: compression, not solving, bounds a sweep.
-        .compression_threads(
-            std::env::var("XT")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(rayon::current_num_threads() as u32),
-        )
-        .chunk_size(Some(
-            std::env::var("XC")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(4)
-                << 20,
-        ))
+        // By default the writer thread compresses (zstd's worker threads: `compression_threads`);
+        // see the sweep bench for the comparison.
+        .compression_threads(opts.compression_threads)
+        .chunk_size(Some(4 << 20))
         .profile("")
         .create(BufWriter::with_capacity(1 << 20, file))
         .map_err(mc)?;
