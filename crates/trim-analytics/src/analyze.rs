@@ -268,6 +268,14 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
             LoadOptions::default().batch_rows
         },
         topics: None,
+        // Without output files only the columns the summary reads are converted.
+        columns: opts.out_dir.is_none().then(|| {
+            REQUIRED
+                .iter()
+                .chain(&["grid_index", "no_real_trim"])
+                .map(|c| c.to_string())
+                .collect()
+        }),
     };
     let result = for_each_batch(files, &load, |topic, df| {
         if topic == "/trim/points" {

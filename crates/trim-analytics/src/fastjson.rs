@@ -81,6 +81,16 @@ impl<'a> P<'a> {
     /// would deliver it.
     #[inline]
     fn number(&mut self) -> R<Jv<'a>> {
+        let (start, float, neg) = self.scan_number()?;
+        let b = self.b;
+        let i = self.i;
+        self.convert(&b[start..i], float, neg)
+    }
+
+    /// Moves past a number, checking the grammar: (start, has a fraction or exponent,
+    /// negative).
+    #[inline]
+    fn scan_number(&mut self) -> R<(usize, bool, bool)> {
         let start = self.i;
         let b = self.b;
         let digits = |i: &mut usize| {
@@ -121,7 +131,12 @@ impl<'a> P<'a> {
             float = true;
         }
         self.i = i;
-        let text = &b[start..i];
+        Ok((start, float, neg))
+    }
+
+    /// A number's text as serde_json would deliver it.
+    #[inline]
+    fn convert(&self, text: &[u8], float: bool, neg: bool) -> R<Jv<'a>> {
         if !float && text.len() <= 18 {
             // At most 18 digits: fits an i64 whatever the digits.
             let mut v: i64 = 0;
@@ -202,7 +217,8 @@ impl<'a> P<'a> {
             b't' => self.literal(b"true"),
             b'f' => self.literal(b"false"),
             b'n' => self.literal(b"null"),
-            _ => self.number().map(|_| ()),
+            // Scanned, not converted: serde_json does not convert ignored numbers either.
+            _ => self.scan_number().map(|_| ()),
         }
     }
 

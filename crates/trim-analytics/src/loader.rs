@@ -507,6 +507,9 @@ pub struct LoadOptions {
     pub batch_rows: usize,
     /// Only these topics (all JSON topics when `None`).
     pub topics: Option<Vec<String>>,
+    /// Only these schema columns (flattened names; all when `None`). The others are skipped
+    /// while parsing, not converted: a summary that needs a few columns reads faster.
+    pub columns: Option<Vec<String>>,
 }
 
 impl Default for LoadOptions {
@@ -514,6 +517,7 @@ impl Default for LoadOptions {
         Self {
             batch_rows: 65_536,
             topics: None,
+            columns: None,
         }
     }
 }
@@ -1117,7 +1121,10 @@ fn route(
                 let value: Value = schema
                     .and_then(|(_, d)| serde_json::from_slice(d).ok())
                     .unwrap_or(Value::Null);
-                let specs = columns_from_schema(&value);
+                let mut specs = columns_from_schema(&value);
+                if let Some(keep) = &opts.columns {
+                    specs.retain(|s| keep.contains(&s.name));
+                }
                 let tree = tree(&specs);
                 (Arc::new(specs), Arc::new(tree))
             });
