@@ -119,6 +119,55 @@ struct Setup {
     g_pinv: SMatrix<f64, 4, 6>,
 }
 
+/// Up to eight values on the stack (a point's roots), so that a solve allocates nothing.
+#[derive(Debug, Clone, Copy)]
+struct Stack8<T: Copy> {
+    items: [T; 8],
+    len: usize,
+}
+
+impl<T: Copy + Default> Stack8<T> {
+    fn new() -> Self {
+        Self {
+            items: [T::default(); 8],
+            len: 0,
+        }
+    }
+
+    /// Drops values beyond the eighth: no system here has more than eight roots.
+    fn push(&mut self, v: T) {
+        if self.len < 8 {
+            self.items[self.len] = v;
+            self.len += 1;
+        }
+    }
+}
+
+impl<T: Copy> std::ops::Deref for Stack8<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.items[..self.len]
+    }
+}
+
+impl<T: Copy> std::ops::DerefMut for Stack8<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.items[..self.len]
+    }
+}
+
+impl<T: Copy + Default> FromIterator<T> for Stack8<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
+        let mut s = Self::new();
+        for v in iter {
+            s.push(v);
+        }
+        s
+    }
+}
+
+type Cands = Stack8<[C; 3]>;
+
 fn monomials<T: Copy + std::ops::Mul<Output = T>>(one: T, p: [T; 3]) -> [T; 7] {
     [one, p[0], p[1], p[2], p[1] * p[2], p[0] * p[2], p[0] * p[1]]
 }
@@ -237,26 +286,35 @@ impl<'a> MachSolver<'a> {
         let lin_norm = km.fixed_view::<2, 4>(0, 0).norm();
         let quad = km.fixed_view::<2, 3>(0, 4).into_owned();
         let quad_norm = quad.norm();
-        let mut cands: Vec<[C; 3]> = Vec::with_capacity(8);
+        let mut cands;
         if !(quad_norm > self.params.small_turn_tol * lin_norm) {
             out.case = MachCase::SmallTurnRate;
-            cands.extend(small_turn_roots(&km));
+            cands = small_turn_roots(&km);
         } else {
             let sv = quad.singular_values();
             let (s1, s2) = (sv[0].max(sv[1]), sv[0].min(sv[1]));
             if !(s2 > self.params.quad_rank_tol * s1) {
                 out.case = MachCase::RankOne;
-                cands.extend(rank_one_roots(&km, &mut self.ws));
+                match rank_one_roots(&km, &mut self.ws) {
+                    Some(c) => cands = c,
+                    None => {
+                        out.roots = [undefined(RootStatus::NoConvergence); 8];
+                        return out;
+                    }
+                }
             } else {
                 out.case = MachCase::Generic;
-                let (roots, dropped) = generic_roots(&km, &mut self.ws);
+                let Some((roots, dropped)) = generic_roots(&km, &mut self.ws) else {
+                    out.roots = [undefined(RootStatus::NoConvergence); 8];
+                    return out;
+                };
                 out.dropped_leading = dropped;
-                cands.extend(roots);
+                cands = roots;
                 // Between the regimes eq (43)'s estimates are better than the polynomial's
                 // finite roots: polish them and let them replace the nearest polynomial roots.
                 if quad_norm < 1e-2 * lin_norm {
                     let mut claimed = [false; 8];
-                    for est in small_turn_roots(&km) {
+                    for &est in small_turn_roots(&km).iter() {
                         let pol = newton(&km, est);
                         if residual(&km, &pol) < 1e-12 {
                             if let Some(j) = nearest(&cands, &pol, &claimed) {
@@ -268,16 +326,16 @@ impl<'a> MachSolver<'a> {
                 }
             }
         }
-        let mut roots: Vec<Root> = Vec::with_capacity(8);
-        for cand in &cands {
-            roots.push(self.finish(
+        let mut roots = [undefined(RootStatus::AtInfinity); 8];
+        for (slot, cand) in roots.iter_mut().zip(cands.iter()) {
+            *slot = self.finish(
                 &st,
                 &newton(&km, *cand),
                 airspeed_mps,
                 alpha,
                 beta,
                 turn_rate_radps,
-            ));
+            );
         }
         // Newton may pull two estimates onto one root: keep the duplicate as NoConvergence
         // rather than reporting one trim twice.
@@ -293,9 +351,6 @@ impl<'a> MachSolver<'a> {
                 }
             }
         }
-        while roots.len() < 8 {
-            roots.push(undefined(RootStatus::AtInfinity));
-        }
         // Real trims first, then by status, each group in a deterministic order.
         roots.sort_by(|a, b| {
             a.status
@@ -303,9 +358,7 @@ impl<'a> MachSolver<'a> {
                 .then(a.e3[0].total_cmp(&b.e3[0]))
                 .then(a.e3[1].total_cmp(&b.e3[1]))
         });
-        for (k, r) in roots.into_iter().enumerate().take(8) {
-            out.roots[k] = r;
-        }
+        out.roots = roots;
         out
     }
 
@@ -452,7 +505,7 @@ fn nearest(cands: &[[C; 3]], p: &[C; 3], claimed: &[bool; 8]) -> Option<usize> {
 }
 
 /// Eq (43): [K_m2, K_m3, K_m4] = UΣVᵀ, e3 = V [−Σ⁻¹UᵀK_m1; ±sqrt(1 − ‖Σ⁻¹UᵀK_m1‖²)].
-fn small_turn_roots(km: &K7) -> Vec<[C; 3]> {
+fn small_turn_roots(km: &K7) -> Cands {
     let a = km.fixed_view::<2, 3>(0, 1).into_owned();
     let k1 = km.column(0).into_owned();
     // V's third column spans the kernel of the 2×3 block: the cross product of its rows.
@@ -460,7 +513,7 @@ fn small_turn_roots(km: &K7) -> Vec<[C; 3]> {
     let r1 = Vector3::new(a[(1, 0)], a[(1, 1)], a[(1, 2)]);
     let n = r0.cross(&r1);
     if n.norm() == 0.0 {
-        return Vec::new();
+        return Cands::new();
     }
     let n = n.normalize();
     // The minimum-norm solution of a p = −k1 lies in the row space.
@@ -481,10 +534,12 @@ fn small_turn_roots(km: &K7) -> Vec<[C; 3]> {
 
 /// rank [K_m5..K_m7] = 1: rotate the rows so that row 2 is linear, cut the sphere with that
 /// plane, and solve the remaining quadratic on the circle as a quartic in tan(ϑ/2).
-fn rank_one_roots(km: &K7, ws: &mut Workspace) -> Vec<[C; 3]> {
+fn rank_one_roots(km: &K7, ws: &mut Workspace) -> Option<Cands> {
     let quad = km.fixed_view::<2, 3>(0, 4).into_owned();
     let svd = quad.svd(true, false);
-    let Some(u) = svd.u else { return Vec::new() };
+    let Some(u) = svd.u else {
+        return Some(Cands::new());
+    };
     let (i1, i2) = if svd.singular_values[0] >= svd.singular_values[1] {
         (0, 1)
     } else {
@@ -497,7 +552,7 @@ fn rank_one_roots(km: &K7, ws: &mut Workspace) -> Vec<[C; 3]> {
     let l = Vector3::new(k2[(1, 1)], k2[(1, 2)], k2[(1, 3)]);
     let ln = l.norm();
     if ln == 0.0 {
-        return Vec::new();
+        return Some(Cands::new());
     }
     let nrm = l / ln;
     let d = -k2[(1, 0)] / ln;
@@ -525,12 +580,9 @@ fn rank_one_roots(km: &K7, ws: &mut Workspace) -> Vec<[C; 3]> {
         [0, 1, 2].map(|k| C::new(center[k], 0.0) + rad * (c * e1[k] + s * e2[k]))
     };
     let ts = [-2.0, -1.0, 0.0, 1.0, 2.0];
-    let vals: Vec<C> = ts
-        .iter()
-        .map(|&t| row0(point(t)) * (1.0 + t * t) * (1.0 + t * t))
-        .collect();
+    let vals: [C; 5] = ts.map(|t| row0(point(t)) * (1.0 + t * t) * (1.0 + t * t));
     // Newton divided differences → monomial coefficients.
-    let mut coef = vals.clone();
+    let mut coef = vals;
     for j in 1..5 {
         for i in (j..5).rev() {
             coef[i] = (coef[i] - coef[i - 1]) / (ts[i] - ts[i - j]);
@@ -549,31 +601,33 @@ fn rank_one_roots(km: &K7, ws: &mut Workspace) -> Vec<[C; 3]> {
     }
     // ρ real: the coefficients are real. ρ imaginary: no real point on the circle; the
     // roots are complex anyway and Newton polishes whatever estimate we give.
-    let real: Vec<f64> = poly.iter().map(|c| c.re).collect();
-    poly_roots(&real, ws)
-        .into_iter()
-        .map(|t| {
-            let den = C::new(1.0, 0.0) + t * t;
-            let (c, s) = ((C::new(1.0, 0.0) - t * t) / den, t * 2.0 / den);
-            [0, 1, 2].map(|k| C::new(center[k], 0.0) + rad * (c * e1[k] + s * e2[k]))
-        })
-        .collect()
+    let real: [f64; 5] = poly.map(|c| c.re);
+    Some(
+        poly_roots(&real, ws)?
+            .iter()
+            .map(|&t| {
+                let den = C::new(1.0, 0.0) + t * t;
+                let (c, s) = ((C::new(1.0, 0.0) - t * t) / den, t * 2.0 / den);
+                [0, 1, 2].map(|k| C::new(center[k], 0.0) + rad * (c * e1[k] + s * e2[k]))
+            })
+            .collect(),
+    )
 }
 
-/// Roots of Σ c_k tᵏ (c ascending) from the eigenvalues of its companion matrix, after
-/// scaling t so the coefficients are balanced. Leading coefficients at rounding level
-/// are dropped (roots at infinity).
-fn poly_roots(c: &[f64], ws: &mut Workspace) -> Vec<C> {
+/// Roots of Σ c_k tᵏ (c ascending, degree ≤ 8) from the eigenvalues of its companion
+/// matrix, after scaling t so the coefficients are balanced. Leading coefficients at rounding
+/// level are dropped (roots at infinity). `None`: the eigenvalue solve did not converge.
+fn poly_roots(c: &[f64], ws: &mut Workspace) -> Option<Stack8<C>> {
     let cmax = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if cmax == 0.0 {
-        return Vec::new();
+        return Some(Stack8::new());
     }
     let mut deg = c.len() - 1;
     while deg > 0 && c[deg].abs() <= 1e-14 * cmax {
         deg -= 1;
     }
     if deg == 0 {
-        return Vec::new();
+        return Some(Stack8::new());
     }
     // t = σ u with σ = |c₀/c_d|^{1/d} (when c₀ ≠ 0) makes the end coefficients equal in size.
     let sigma = if c[0] != 0.0 {
@@ -586,26 +640,30 @@ fn poly_roots(c: &[f64], ws: &mut Workspace) -> Vec<C> {
     } else {
         1.0
     };
-    let scaled: Vec<f64> = (0..=deg)
-        .map(|k| c[k] * sigma.powi(k as i32) / (c[deg] * sigma.powi(deg as i32)))
-        .collect();
+    let mut scaled = [0.0; 9];
+    for (k, x) in scaled.iter_mut().enumerate().take(deg + 1) {
+        *x = c[k] * sigma.powi(k as i32) / (c[deg] * sigma.powi(deg as i32));
+    }
     let n = deg;
     let (mut re, mut im) = ([0.0; 8], [0.0; 8]);
     if ws
         .companion_eigenvalues(&scaled[..n], &mut re[..n], &mut im[..n])
         .is_err()
     {
-        return Vec::new();
+        // Both the QR and faer's fallback hit their iteration caps.
+        return None;
     }
-    (0..n)
-        .map(|k| C::new(re[k] * sigma, im[k] * sigma))
-        .collect()
+    Some(
+        (0..n)
+            .map(|k| C::new(re[k] * sigma, im[k] * sigma))
+            .collect(),
+    )
 }
 
 /// The generic case: eqs (44)–(57) and back-substitution. Returns the root estimates (in p),
 /// and the relative size of the dropped w⁹, w¹⁰ coefficients. Fewer than eight estimates
-/// means roots at infinity.
-fn generic_roots(km: &K7, ws: &mut Workspace) -> (Vec<[C; 3]>, f64) {
+/// means roots at infinity; `None`, that the eigenvalue solve did not converge.
+fn generic_roots(km: &K7, ws: &mut Workspace) -> Option<(Cands, f64)> {
     // Pick the best-conditioned pair of the quadratic columns: (xz, xy) share x, (yz, xy)
     // share y, (yz, xz) share z. The shared variable becomes the new "x".
     let col = |k: usize| Vector3::new(0.0, km[(0, k)], km[(1, k)]);
@@ -635,7 +693,7 @@ fn generic_roots(km: &K7, ws: &mut Workspace) -> (Vec<[C; 3]>, f64) {
     // Eq (44).
     let m2 = SMatrix::<f64, 2, 2>::new(kq[(0, 5)], kq[(0, 6)], kq[(1, 5)], kq[(1, 6)]);
     let Some(inv) = m2.try_inverse() else {
-        return (Vec::new(), 0.0);
+        return Some((Cands::new(), 0.0));
     };
     let left = inv * kq.fixed_view::<2, 5>(0, 0);
     let (a1, f1, b1, c1, d1) = (
@@ -714,14 +772,14 @@ fn generic_roots(km: &K7, ws: &mut Workspace) -> (Vec<[C; 3]>, f64) {
     }
     let kept_max = det[..9].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let dropped = det[9].abs().max(det[10].abs()) / kept_max.max(1e-300);
-    let roots_w = poly_roots(&det[..9], ws);
+    let roots_w = poly_roots(&det[..9], ws)?;
     let ev = |a: &P, x: C| {
         (0..11)
             .rev()
             .fold(C::new(0.0, 0.0), |acc, k| acc * x + a[k])
     };
-    let mut out = Vec::with_capacity(8);
-    for wr in roots_w {
+    let mut out = Cands::new();
+    for &wr in roots_w.iter() {
         if wr.norm() == 0.0 {
             continue;
         }
@@ -753,5 +811,5 @@ fn generic_roots(km: &K7, ws: &mut Workspace) -> (Vec<[C; 3]>, f64) {
         }
         out.push(pv);
     }
-    (out, dropped)
+    Some((out, dropped))
 }
