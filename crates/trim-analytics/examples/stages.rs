@@ -1,4 +1,6 @@
-//! Memory and time of the loader's stages on a file: `cargo run --release -p trim-analytics --example stages FILE [stream|summary|load]`.
+//! Memory and time of reading a file three ways, to compare: `stream` (the mcap crate's
+//! `MessageStream`), `summary` (its summary section only), `load` (our loader).
+//! `cargo run --release -p trim-analytics --example stages FILE [stream|summary|load]`
 fn main() {
     let path = std::env::args().nth(1).expect("file");
     let what = std::env::args().nth(2).unwrap_or_else(|| "load".into());

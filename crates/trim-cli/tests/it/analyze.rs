@@ -170,6 +170,18 @@ fn classes_and_saturation_agree_with_a_hand_computation() {
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
             .unwrap();
     assert_eq!(saved, summary);
+    // Without --out only the columns the summary reads are converted: the same summary.
+    let quick = bin()
+        .arg("analyze")
+        .arg(&file)
+        .arg("--saturation")
+        .arg(limits())
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(quick.status.success());
+    let quick: serde_json::Value = serde_json::from_slice(&quick.stdout).unwrap();
+    assert_eq!(quick, summary);
 }
 
 /// WIDE with a seven times finer φ: several 4 MB chunks, so a cut or a flipped byte leaves
