@@ -225,6 +225,9 @@ impl<'a> P<'a> {
     /// A scalar for a column (null, and objects or arrays where a scalar is expected, leave
     /// it null, as on the serde path).
     fn leaf(&mut self, col: &mut ColData) -> R<()> {
+        if matches!(col, ColData::Skip) {
+            return self.skip(0);
+        }
         match self.peek()? {
             b'"' => {
                 let s = self.raw_str()?;

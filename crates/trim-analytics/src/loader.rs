@@ -36,6 +36,8 @@ pub enum ColKind {
     Str,
     /// String holding JSON text.
     Json,
+    /// Left out by [`LoadOptions::columns`]: scanned past, not converted, no column.
+    Skip,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -392,6 +394,8 @@ pub(crate) enum ColData {
     I64(Vec<Option<i64>>),
     Bool(Vec<Option<bool>>),
     Str(Vec<Option<String>>),
+    /// A column left out: values are scanned past.
+    Skip,
 }
 
 impl ColData {
@@ -401,6 +405,7 @@ impl ColData {
             ColKind::I64 => ColData::I64(Vec::with_capacity(cap)),
             ColKind::Bool => ColData::Bool(Vec::with_capacity(cap)),
             ColKind::Str | ColKind::Json => ColData::Str(Vec::with_capacity(cap)),
+            ColKind::Skip => ColData::Skip,
         }
     }
 
@@ -410,6 +415,7 @@ impl ColData {
             ColData::I64(c) => c.push(None),
             ColData::Bool(c) => c.push(None),
             ColData::Str(c) => c.push(None),
+            ColData::Skip => {}
         }
     }
 
@@ -420,6 +426,7 @@ impl ColData {
             ColData::I64(c) => c.last_mut().map(|x| *x = None),
             ColData::Bool(c) => c.last_mut().map(|x| *x = None),
             ColData::Str(c) => c.last_mut().map(|x| *x = None),
+            ColData::Skip => None,
         };
     }
 
@@ -450,6 +457,7 @@ impl ColData {
             ColData::I64(v) => Series::new(n, v).into(),
             ColData::Bool(v) => Series::new(n, v).into(),
             ColData::Str(v) => Series::new(n, v).into(),
+            ColData::Skip => unreachable!("skipped columns are not built"),
         }
     }
 }
@@ -914,6 +922,20 @@ impl<'a> Iterator for Records<'a> {
         if op == mcap::records::op::DATA_END || op == mcap::records::op::FOOTER {
             self.pos = self.buf.len();
         }
+        // Messages, nearly every record, parsed by hand: channel u16, sequence u32, log and
+        // publish time u64, then the data (the spec's layout).
+        if op == mcap::records::op::MESSAGE && body.len() >= 22 {
+            let u64_at = |i: usize| u64::from_le_bytes(body[i..i + 8].try_into().expect("8 bytes"));
+            return Some(Ok(mcap::records::Record::Message {
+                header: mcap::records::MessageHeader {
+                    channel_id: u16::from_le_bytes([body[0], body[1]]),
+                    sequence: u32::from_le_bytes(body[2..6].try_into().expect("4 bytes")),
+                    log_time: u64_at(6),
+                    publish_time: u64_at(14),
+                },
+                data: std::borrow::Cow::Borrowed(&body[22..]),
+            }));
+        }
         Some(
             mcap::parse_record(op, body)
                 .map_err(|e| format!("record at byte {}: {e}", self.pos - 9 - len as usize)),
@@ -1123,7 +1145,10 @@ fn route(
                     .unwrap_or(Value::Null);
                 let mut specs = columns_from_schema(&value);
                 if let Some(keep) = &opts.columns {
-                    specs.retain(|s| keep.contains(&s.name));
+                    // Left in the tree (so keys still match in schema order) but not read.
+                    for s in specs.iter_mut().filter(|s| !keep.contains(&s.name)) {
+                        s.kind = ColKind::Skip;
+                    }
                 }
                 let tree = tree(&specs);
                 (Arc::new(specs), Arc::new(tree))
@@ -1266,7 +1291,9 @@ fn build<'b>(
             columns.push(Series::new("log_time".into(), times).into());
             columns.push(Series::new("sequence".into(), seqs).into());
             for (c, s) in cols.into_iter().zip(specs.iter()) {
-                columns.push(c.into_column(&s.name));
+                if s.kind != ColKind::Skip {
+                    columns.push(c.into_column(&s.name));
+                }
             }
             Ok(DataFrame::new(n, columns)?)
         })
