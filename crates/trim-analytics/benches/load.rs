@@ -93,15 +93,31 @@ fn main() {
         g.messages,
         g.bytes as f64 / 1e6
     );
+    // Three fresh processes per case (this machine's timings vary from run to run), each
+    // printing its own line; the median is the figure to quote.
     for out in [None, Some(dir.join("out"))] {
-        let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
-        cmd.env("TRIM_BENCH_FILE", &file);
-        if let Some(o) = &out {
-            cmd.env("TRIM_BENCH_OUT", o);
+        let mut lines = Vec::new();
+        for _ in 0..3 {
+            let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
+            cmd.env("TRIM_BENCH_FILE", &file);
+            if let Some(o) = &out {
+                cmd.env("TRIM_BENCH_OUT", o);
+            }
+            let o = cmd.output().unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let line = String::from_utf8_lossy(&o.stdout).trim().to_string();
+            print!("{line}\n");
+            lines.push(line);
         }
-        let o = cmd.output().unwrap();
-        print!("{}", String::from_utf8_lossy(&o.stdout));
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rate = |l: &String| -> f64 {
+            l.split(" rows/s")
+                .next()
+                .and_then(|h| h.rsplit(' ').next())
+                .and_then(|x| x.parse().ok())
+                .unwrap_or(0.0)
+        };
+        lines.sort_by(|a, b| rate(a).total_cmp(&rate(b)));
+        println!("median: {}", lines[1]);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

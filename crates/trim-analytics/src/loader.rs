@@ -979,7 +979,7 @@ fn take_group(
         let idx = pending.bufs.len();
         for item in items {
             let r = match item {
-                Item::Record(r) => route(r, idx, 0, schemas, channels, pending, opts, report),
+                Item::Record(r) => route(*r, idx, 0, schemas, channels, pending, opts, report),
                 Item::Message(m) => route_message(m, idx, channels, pending, opts, report),
             };
             if let Err(e) = r {
@@ -996,7 +996,9 @@ fn take_group(
 /// other record (schemas, channels), owned.
 enum Item {
     Message(ChunkMessage),
-    Record(mcap::records::Record<'static>),
+    // Boxed: a `Record` is several times the size of a message's entry, and chunks hold
+    // thousands of messages to one channel record.
+    Record(Box<mcap::records::Record<'static>>),
 }
 
 /// A message inside a chunk buffer.
@@ -1012,7 +1014,8 @@ struct ChunkMessage {
 /// need the channel table.
 fn split(data: &[u8]) -> Result<Vec<Item>, String> {
     let base = data.as_ptr() as usize;
-    let mut items = Vec::with_capacity(data.len() / 256);
+    // About one entry per 400 bytes of our sweeps' chunks; more just grows the vector.
+    let mut items = Vec::with_capacity(data.len() / 400);
     for rec in (Records { buf: data, pos: 0 }) {
         match rec? {
             mcap::records::Record::Message { header, data: d } => {
@@ -1026,7 +1029,7 @@ fn split(data: &[u8]) -> Result<Vec<Item>, String> {
                 }));
             }
             r @ (mcap::records::Record::Schema { .. } | mcap::records::Record::Channel(_)) => {
-                items.push(Item::Record(r.into_owned()));
+                items.push(Item::Record(Box::new(r.into_owned())));
             }
             _ => {}
         }
