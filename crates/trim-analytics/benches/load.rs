@@ -106,7 +106,7 @@ fn main() {
             let o = cmd.output().unwrap();
             assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
             let line = String::from_utf8_lossy(&o.stdout).trim().to_string();
-            print!("{line}\n");
+            println!("{line}");
             lines.push(line);
         }
         let rate = |l: &String| -> f64 {
