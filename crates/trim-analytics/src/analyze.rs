@@ -225,6 +225,8 @@ pub struct AnalyzeOptions {
     pub out_dir: Option<PathBuf>,
     /// Rows per batch.
     pub batch_rows: usize,
+    /// Write the input with annotation channels here (one input file only).
+    pub annotate: Option<PathBuf>,
 }
 
 struct Writers {
@@ -259,6 +261,20 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
             )
         })
     };
+    if opts.annotate.is_some() && files.len() != 1 {
+        return Err(AnalyzeError::Output {
+            path: opts
+                .annotate
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            message: format!(
+                "--annotate takes exactly one input file, got {}",
+                files.len()
+            ),
+        });
+    }
+    let mut spill = opts.annotate.as_deref().map(crate::annotate::Spill::new);
     let parquet_path = tmp("trims.parquet");
     let csv_path = tmp("trims.csv");
     let load = LoadOptions {
@@ -306,6 +322,27 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
                 ..Default::default()
             });
         accumulate(b, &df, &derived).map_err(|e| e.to_string())?;
+        if let Some(sp) = spill.as_mut() {
+            let times: Vec<i64> = df
+                .column("log_time")
+                .and_then(|c| c.i64().cloned())
+                .map_err(|e| e.to_string())?
+                .iter()
+                .map(|t| t.unwrap_or(0))
+                .collect();
+            let grid: Vec<Option<i64>> =
+                match df.column("grid_index").and_then(|c| c.i64().cloned()) {
+                    Ok(c) => c.iter().collect(),
+                    Err(_) => vec![None; df.height()],
+                };
+            let status = df
+                .column("status")
+                .and_then(|c| c.str().cloned())
+                .map_err(|e| e.to_string())?;
+            let real: Vec<bool> = status.iter().map(|s| s == Some("real")).collect();
+            sp.push(topic, &times, &grid, &real, &derived)
+                .map_err(|e| format!("annotation spill file: {e}"))?;
+        }
         let (p_speed, p_turn) = plots.entry(topic.to_string()).or_insert_with(|| {
             (
                 Plot::new(
@@ -401,6 +438,29 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
         finish_branch(&mut b, opts.limits.is_some());
         summary.branches.push(b);
     }
+    if let (Some(sp), Some(out)) = (spill, &opts.annotate) {
+        let mut meta = BTreeMap::new();
+        meta.insert("tool".to_string(), "trim-mcap analyze".to_string());
+        meta.insert(
+            "tool_version".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        );
+        meta.insert(
+            "classify".to_string(),
+            serde_json::to_string(&summary.classify).expect("classify JSON"),
+        );
+        meta.insert("saturation".to_string(), opts.limits.is_some().to_string());
+        meta.insert(
+            "channels".to_string(),
+            "each /…/branch_K/analysis message annotates the branch_K trim with the same log_time"
+                .into(),
+        );
+        sp.write(&files[0], meta)
+            .map_err(|message| AnalyzeError::Output {
+                path: out.display().to_string(),
+                message,
+            })?;
+    }
     if let Some(dir) = &opts.out_dir {
         let out_err = |p: &Path, e: String| AnalyzeError::Output {
             path: p.display().to_string(),
@@ -454,7 +514,7 @@ pub struct Derived {
     pub binding: Vec<Option<usize>>,
     /// Outside the α/β envelope.
     pub outside_envelope: Vec<bool>,
-    with_limits: bool,
+    pub(crate) with_limits: bool,
 }
 
 fn derive(df: &DataFrame, c: &Classify, limits: Option<&Limits>) -> PolarsResult<Derived> {

@@ -15,6 +15,7 @@
 //! ```
 
 pub mod analyze;
+pub mod annotate;
 mod fastjson;
 pub mod limits;
 pub mod loader;

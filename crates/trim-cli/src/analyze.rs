@@ -28,6 +28,11 @@ pub struct AnalyzeArgs {
     /// Write trims.parquet, trims.csv, summary.json and plots/*.svg here.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also write the input (one file) with a `/…/branch_K/analysis` channel beside each
+    /// branch: class and saturation of each trim at its log time, for Foxglove's State
+    /// Transitions and Plot panels.
+    #[arg(long, value_name = "OUT.mcap")]
+    annotate: Option<PathBuf>,
     /// Output on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -49,6 +54,7 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
     let opts = AnalyzeOptions {
         limits,
         out_dir: a.out.clone(),
+        annotate: a.annotate.clone(),
         ..Default::default()
     };
     let summary = analyze(&files, &opts)?;

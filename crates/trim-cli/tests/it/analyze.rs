@@ -374,3 +374,119 @@ fn python_polars_reads_the_same_values() {
     let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
     assert!(v["rows"].as_u64().unwrap() > 100);
 }
+
+/// `--annotate`: the input's messages plus one analysis message per real trim, at the trim's
+/// log time, with the class the Parquet output gives; accepted by the Python reader (CRCs,
+/// schemas, order) when it is installed.
+#[test]
+fn annotated_file_holds_the_input_and_the_classes() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(gen(dir.path(), WIDE, "w.mcap", &["-q"]).status.success());
+    let file = dir.path().join("w.mcap");
+    let ann = dir.path().join("annotated.mcap");
+    let out_dir = dir.path().join("out");
+    let out = bin()
+        .arg("analyze")
+        .arg(&file)
+        .arg("--saturation")
+        .arg(limits())
+        .arg("--out")
+        .arg(&out_dir)
+        .arg("--annotate")
+        .arg(&ann)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let input = messages(&file);
+    let got = messages(&ann);
+    let analysis: Vec<_> = got.iter().filter(|m| m.0.ends_with("/analysis")).collect();
+    let trims = input.iter().filter(|m| m.0.contains("/branch_")).count();
+    assert_eq!(analysis.len(), trims);
+    assert_eq!(got.len(), input.len() + trims);
+    // Log times never go back.
+    assert!(got.windows(2).all(|w| w[0].1 <= w[1].1));
+    // Every input message is there, unchanged, in order.
+    let kept: Vec<_> = got.iter().filter(|m| !m.0.ends_with("/analysis")).collect();
+    assert!(kept.iter().zip(&input).all(|(a, b)| *a == b));
+    // Classes equal the Parquet frame's, matched on (topic, log_time).
+    let df = read_parquet(&out_dir.join("trims.parquet"));
+    let topic = df.column("topic").unwrap().str().unwrap().clone();
+    let time = df.column("log_time").unwrap().i64().unwrap().clone();
+    let class = df.column("class").unwrap().str().unwrap().clone();
+    let sat = df.column("any_saturated").unwrap().bool().unwrap().clone();
+    let mut want = std::collections::BTreeMap::new();
+    for i in 0..df.height() {
+        want.insert(
+            (
+                format!("{}/analysis", topic.get(i).unwrap()),
+                time.get(i).unwrap() as u64,
+            ),
+            (class.get(i).unwrap().to_string(), sat.get(i)),
+        );
+    }
+    for (t, lt, data) in &analysis {
+        let v: serde_json::Value = serde_json::from_slice(data).unwrap();
+        let (c, s) = &want[&(t.clone(), *lt)];
+        assert_eq!(v["class"].as_str().unwrap(), c);
+        assert_eq!(v["any_saturated"].as_bool(), *s);
+    }
+    // Third-party readers, when present (required in CI).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
+    let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
+    let have_py = Command::new("python3")
+        .args(["-c", "import mcap, jsonschema"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if have_py {
+        let o = Command::new("python3")
+            .arg(root.join("check_python.py"))
+            .arg(&ann)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    } else {
+        assert!(!required, "python mcap missing");
+    }
+    let have_doctor = Command::new("pymcap-cli")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if have_doctor {
+        let o = Command::new("pymcap-cli")
+            .args(["doctor", "--strict-message-order"])
+            .arg(&ann)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "doctor: {}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+    } else {
+        assert!(!required, "pymcap-cli missing");
+    }
+    // Two inputs: a clear error, no output.
+    let two = bin()
+        .arg("analyze")
+        .arg(&file)
+        .arg(&file)
+        .arg("--annotate")
+        .arg(dir.path().join("two.mcap"))
+        .output()
+        .unwrap();
+    assert_eq!(two.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&two.stderr).contains("exactly one input"));
+    assert!(!dir.path().join("two.mcap").exists());
+    // No spill or temporary file is left behind.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
