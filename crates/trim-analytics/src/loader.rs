@@ -862,6 +862,10 @@ fn read_file(
                     stopped = true;
                     break;
                 }
+                // An unchunked file is all top-level messages: batch them too.
+                if pending.rows >= batch_rows {
+                    send(&mut pending)?;
+                }
             }
             // Message indexes, the summary section, attachments, metadata: not needed here.
             _ => {}
@@ -1443,6 +1447,98 @@ mod tests {
             );
             assert!(run(text, &both).is_err(), "{text}");
         }
+    }
+
+    /// Files not written by trim-mcap: unchunked (every message a top-level record) and
+    /// chunked without compression, with a nested object, a non-JSON channel (skipped) and
+    /// batches smaller than the file.
+    #[test]
+    fn general_files_load() {
+        let dir = std::env::temp_dir().join(format!("trim-loader-general-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let schema = serde_json::json!({
+            "type": "object",
+            "properties": {
+                "x": {"type": "number"},
+                "pose": {"type": "object", "properties": {"k": {"type": "integer"}}}
+            }
+        });
+        for (name, chunked) in [("unchunked.mcap", false), ("plain-chunks.mcap", true)] {
+            let path = dir.join(name);
+            let mut w = mcap::WriteOptions::new()
+                .use_chunks(chunked)
+                .compression(None)
+                .chunk_size(Some(200))
+                .create(std::io::BufWriter::new(
+                    std::fs::File::create(&path).unwrap(),
+                ))
+                .unwrap();
+            let sid = w
+                .add_schema("S", "jsonschema", &serde_json::to_vec(&schema).unwrap())
+                .unwrap();
+            let json = w.add_channel(sid, "/a", "json", &BTreeMap::new()).unwrap();
+            let raw = w.add_channel(0, "/raw", "cdr", &BTreeMap::new()).unwrap();
+            for i in 0..10u64 {
+                let msg = format!(r#"{{"x":{}.5,"pose":{{"k":{i}}}}}"#, i);
+                for (ch, data) in [(json, msg.as_bytes()), (raw, &b"\x00\x01"[..])] {
+                    w.write_to_known_channel(
+                        &mcap::records::MessageHeader {
+                            channel_id: ch,
+                            sequence: i as u32,
+                            log_time: i * 10,
+                            publish_time: i * 10,
+                        },
+                        data,
+                    )
+                    .unwrap();
+                }
+            }
+            w.finish().unwrap();
+            drop(w);
+            let opts = LoadOptions {
+                batch_rows: 3,
+                ..Default::default()
+            };
+            let (frames, reports) = load_frames(std::slice::from_ref(&path), &opts).unwrap();
+            assert_eq!(reports[0].lost, None, "{name}");
+            assert_eq!(
+                (reports[0].messages, reports[0].skipped),
+                (10, 10),
+                "{name}"
+            );
+            let df = &frames["/a"];
+            assert_eq!(df.height(), 10, "{name}");
+            let x: Vec<f64> = df
+                .column("x")
+                .unwrap()
+                .f64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect();
+            assert_eq!(
+                x,
+                (0..10).map(|i| i as f64 + 0.5).collect::<Vec<_>>(),
+                "{name}"
+            );
+            let k: Vec<i64> = df
+                .column("pose.k")
+                .unwrap()
+                .i64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect();
+            assert_eq!(k, (0..10).collect::<Vec<_>>(), "{name}");
+            let t: Vec<i64> = df
+                .column("log_time")
+                .unwrap()
+                .i64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect();
+            assert_eq!(t, (0..10).map(|i| i * 10).collect::<Vec<_>>(), "{name}");
+            assert!(!frames.contains_key("/raw"));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
