@@ -672,7 +672,7 @@ fn write_sweep(
     meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
     meta.insert("branch_rule".to_string(), match mode {
         Mode::Subsonic => "branch_0: the root with the larger (‖v‖/v_c)² (high-speed sheet); branch_1: the smaller (low-speed sheet)".into(),
-        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3_x)".to_string(),
+        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0])".to_string(),
     });
     w.write_metadata(&mcap::records::Metadata {
         name: "trim-mcap".into(),
