@@ -1005,7 +1005,7 @@ enum Item {
     Record(Box<mcap::records::Record<'static>>),
 }
 
-/// A message inside a chunk buffer.
+/// A message located in a buffer (a chunk's, or the mapped file for top-level messages).
 struct ChunkMessage {
     channel_id: u16,
     log_time: u64,
@@ -1041,7 +1041,7 @@ fn split(data: &[u8]) -> Result<Vec<Item>, String> {
     Ok(items)
 }
 
-/// Queues a chunk message under its channel.
+/// Queues a message under its channel (`buf`: the buffer it is in, as in [`MsgRef`]).
 fn route_message(
     m: ChunkMessage,
     buf: usize,
@@ -1169,36 +1169,15 @@ fn route(
             );
         }
         Record::Message { header, data } => {
-            let Some(ch) = channels.get(&header.channel_id) else {
-                return Err(format!(
-                    "a message on channel {} before that channel's record",
-                    header.channel_id
-                ));
-            };
-            if let Some(t) = &opts.topics {
-                if !t.iter().any(|x| **x == *ch.topic) {
-                    return Ok(());
-                }
-            }
-            if ch.cols.is_none() {
-                report.skipped += 1;
-                return Ok(());
-            }
             let start = data.as_ptr() as usize - base;
-            pending
-                .by_channel
-                .entry(header.channel_id)
-                .or_insert_with(|| (ch.clone(), Vec::new()))
-                .1
-                .push(MsgRef {
-                    log_time: header.log_time,
-                    sequence: header.sequence,
-                    buf,
-                    start,
-                    end: start + data.len(),
-                });
-            pending.rows += 1;
-            report.messages += 1;
+            let m = ChunkMessage {
+                channel_id: header.channel_id,
+                log_time: header.log_time,
+                sequence: header.sequence,
+                start,
+                end: start + data.len(),
+            };
+            return route_message(m, buf, channels, pending, opts, report);
         }
         _ => {}
     }

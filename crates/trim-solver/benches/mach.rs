@@ -1,31 +1,15 @@
 //! Mach solve throughput on paper-transonic, one core: all eight roots per point, each
 //! polished and every real one checked on the full EOM. Also counts heap allocations.
 //! `cargo bench -p trim-solver --bench mach`
-#![allow(
-    unsafe_code,
-    reason = "a counting global allocator needs unsafe impl GlobalAlloc"
-)]
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
 use std::time::Instant;
 
 use trim_solver::mach::MachSolver;
 use trim_solver::model::Aircraft;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-// Delegates to the system allocator and only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::Counting = common::Counting;
 
 fn main() {
     let ac = Aircraft::paper_transonic();
@@ -33,7 +17,7 @@ fn main() {
     let (vc, g) = (ac.vc_mps(), ac.mass.gravity_mps2);
     let n = 50_000;
     let mut real = 0;
-    let a0 = ALLOCS.load(Ordering::Relaxed);
+    let a0 = common::allocations();
     let t = Instant::now();
     for i in 0..n {
         let f = i as f64 / n as f64;
@@ -46,6 +30,6 @@ fn main() {
         real += sol.real_count();
     }
     let secs = t.elapsed().as_secs_f64();
-    let allocs = ALLOCS.load(Ordering::Relaxed) - a0;
+    let allocs = common::allocations() - a0;
     println!("mach solve, paper-transonic, one core: {n} points in {secs:.2} s: {:.1} µs per point, {:.0} points/s ({real} real trims), {allocs} heap allocations", secs / n as f64 * 1e6, n as f64 / secs);
 }

@@ -1,33 +1,17 @@
 //! Subsonic solve throughput on the paper fighter, one core: isolated points (each pays the
-#![allow(
-    unsafe_code,
-    reason = "a counting global allocator needs unsafe impl GlobalAlloc"
-)]
 //! (α, β) set-up: coefficients, G's SVD in faer) and a sweep that reuses the (α, β) part over
 //! a (θ, φ) grid. Also counts heap allocations in the steady state.
 //!
 //! `cargo bench -p trim-solver --bench subsonic`
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
 use std::time::Instant;
 
 use trim_solver::model::Aircraft;
 use trim_solver::subsonic::SubsonicSolver;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-// SAFETY-free: delegates to the system allocator and only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::Counting = common::Counting;
 
 fn main() {
     let ac = Aircraft::paper_fighter();
@@ -35,7 +19,7 @@ fn main() {
     let mut sink = 0.0;
     // Isolated points.
     let n_iso = 200_000;
-    let a0 = ALLOCS.load(Ordering::Relaxed);
+    let a0 = common::allocations();
     let t = Instant::now();
     for i in 0..n_iso {
         let f = i as f64 / n_iso as f64;
@@ -43,10 +27,10 @@ fn main() {
         sink += sol.roots[0].speed_ratio_sq;
     }
     let iso = t.elapsed().as_secs_f64();
-    let iso_allocs = ALLOCS.load(Ordering::Relaxed) - a0;
+    let iso_allocs = common::allocations() - a0;
     // Sweep: 100 (α, β) × 100×100 (θ, φ).
     let (na, nt) = (100, 100);
-    let a0 = ALLOCS.load(Ordering::Relaxed);
+    let a0 = common::allocations();
     let t = Instant::now();
     let mut real = 0usize;
     for ia in 0..na {
@@ -63,7 +47,7 @@ fn main() {
         }
     }
     let sweep = t.elapsed().as_secs_f64();
-    let sweep_allocs = ALLOCS.load(Ordering::Relaxed) - a0;
+    let sweep_allocs = common::allocations() - a0;
     let n_sweep = na * nt * nt;
     println!("subsonic solve, paper-fighter, one core (every real root checked on the full EOM)");
     println!("| case | points | time per point | points/s | heap allocations |");
