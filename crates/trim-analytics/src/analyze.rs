@@ -274,6 +274,18 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
             ),
         });
     }
+    if let Some(out) = &opts.annotate {
+        let dir = out
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            return Err(AnalyzeError::Output {
+                path: out.display().to_string(),
+                message: format!("--annotate: the folder {} does not exist", dir.display()),
+            });
+        }
+    }
     let mut spill = opts.annotate.as_deref().map(crate::annotate::Spill::new);
     let parquet_path = tmp("trims.parquet");
     let csv_path = tmp("trims.csv");
@@ -341,7 +353,7 @@ pub fn analyze(files: &[PathBuf], opts: &AnalyzeOptions) -> Result<Summary, Anal
                 .map_err(|e| e.to_string())?;
             let real: Vec<bool> = status.iter().map(|s| s == Some("real")).collect();
             sp.push(topic, &times, &grid, &real, &derived)
-                .map_err(|e| format!("annotation spill file: {e}"))?;
+                .map_err(|e| format!("--annotate: {e}"))?;
         }
         let (p_speed, p_turn) = plots.entry(topic.to_string()).or_insert_with(|| {
             (

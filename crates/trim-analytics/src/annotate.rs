@@ -103,7 +103,7 @@ impl Spill {
         grid: &[Option<i64>],
         real: &[bool],
         d: &Derived,
-    ) -> std::io::Result<()> {
+    ) -> Result<(), String> {
         if !self.files.contains_key(topic) {
             let k = self.files.len();
             let name = self
@@ -114,10 +114,11 @@ impl Spill {
             let p = self
                 .out
                 .with_file_name(format!(".{name}.spill-{}-{k}", std::process::id()));
-            let f = BufWriter::new(File::create(&p)?);
-            self.files.insert(topic.to_string(), (p, f));
+            let f = File::create(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            self.files.insert(topic.to_string(), (p, BufWriter::new(f)));
         }
-        let (_, w) = self.files.get_mut(topic).expect("just inserted");
+        let (p, w) = self.files.get_mut(topic).expect("just inserted");
+        let io = |e: std::io::Error| format!("{}: {e}", p.display());
         let mut buf = Vec::with_capacity(512);
         for i in 0..log_times.len() {
             if !real[i] {
@@ -143,10 +144,11 @@ impl Spill {
                 outside_envelope: with.then(|| d.outside_envelope[i]),
             };
             buf.clear();
-            serde_json::to_writer(&mut buf, &a).map_err(std::io::Error::other)?;
-            w.write_all(&(log_times[i] as u64).to_le_bytes())?;
-            w.write_all(&(buf.len() as u32).to_le_bytes())?;
-            w.write_all(&buf)?;
+            serde_json::to_writer(&mut buf, &a).expect("an annotation serialises");
+            w.write_all(&(log_times[i] as u64).to_le_bytes())
+                .and_then(|()| w.write_all(&(buf.len() as u32).to_le_bytes()))
+                .and_then(|()| w.write_all(&buf))
+                .map_err(io)?;
         }
         Ok(())
     }

@@ -482,6 +482,16 @@ fn annotated_file_holds_the_input_and_the_classes() {
     assert_eq!(two.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&two.stderr).contains("exactly one input"));
     assert!(!dir.path().join("two.mcap").exists());
+    // An output folder that does not exist: the error names it.
+    let nowhere = bin()
+        .arg("analyze")
+        .arg(&file)
+        .arg("--annotate")
+        .arg(dir.path().join("missing").join("a.mcap"))
+        .output()
+        .unwrap();
+    assert_eq!(nowhere.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&nowhere.stderr).contains("missing"));
     // No spill or temporary file is left behind.
     let left: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
