@@ -251,6 +251,40 @@ impl Spill {
             r.read_exact(&mut data).map_err(|e| e.to_string())?;
             Ok(Some((t, data)))
         };
+        let mut ids: BTreeMap<u16, u16> = BTreeMap::new();
+        let mut schema_ids: BTreeMap<u16, u16> = BTreeMap::new();
+        // The input's channel in the output, added on first use.
+        let mut register = |w: &mut mcap::Writer<BufWriter<File>>,
+                            ch: &mcap::Channel<'_>|
+         -> Result<u16, String> {
+            if let Some(id) = ids.get(&ch.id) {
+                return Ok(*id);
+            }
+            let sid = match &ch.schema {
+                Some(s) => match schema_ids.get(&s.id) {
+                    Some(x) => *x,
+                    None => {
+                        let x = w.add_schema(&s.name, &s.encoding, &s.data).map_err(mc)?;
+                        schema_ids.insert(s.id, x);
+                        x
+                    }
+                },
+                None => 0,
+            };
+            let id = w
+                .add_channel(sid, &ch.topic, &ch.message_encoding, &ch.metadata)
+                .map_err(mc)?;
+            ids.insert(ch.id, id);
+            Ok(id)
+        };
+        // Every channel of the summary, those without messages included, in id order.
+        if let Some(s) = &summary {
+            let mut chans: Vec<_> = s.channels.values().collect();
+            chans.sort_by_key(|c| c.id);
+            for c in chans {
+                register(&mut w, c)?;
+            }
+        }
         let mut srcs = Vec::new();
         for (topic, (p, _)) in &self.files {
             let channel = w
@@ -295,33 +329,10 @@ impl Spill {
                     s.next = read_one(&mut s.r)?;
                 }
             };
-        let mut ids: BTreeMap<u16, u16> = BTreeMap::new();
-        let mut schema_ids: BTreeMap<u16, u16> = BTreeMap::new();
         for m in mcap::MessageStream::new(bytes).map_err(|e| format!("{inp}: {e}"))? {
             let m = m.map_err(|e| format!("{inp}: {e}"))?;
             written += drain(&mut w, Some(m.log_time))?;
-            let ch = &m.channel;
-            let id = match ids.get(&ch.id) {
-                Some(id) => *id,
-                None => {
-                    let sid = match &ch.schema {
-                        Some(s) => match schema_ids.get(&s.id) {
-                            Some(x) => *x,
-                            None => {
-                                let x = w.add_schema(&s.name, &s.encoding, &s.data).map_err(mc)?;
-                                schema_ids.insert(s.id, x);
-                                x
-                            }
-                        },
-                        None => 0,
-                    };
-                    let id = w
-                        .add_channel(sid, &ch.topic, &ch.message_encoding, &ch.metadata)
-                        .map_err(mc)?;
-                    ids.insert(ch.id, id);
-                    id
-                }
-            };
+            let id = register(&mut w, &m.channel)?;
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: id,

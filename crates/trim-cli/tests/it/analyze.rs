@@ -409,6 +409,20 @@ fn annotated_file_holds_the_input_and_the_classes() {
     assert_eq!(got.len(), input.len() + trims);
     // Log times never go back.
     assert!(got.windows(2).all(|w| w[0].1 <= w[1].1));
+    // Every channel of the input is there, with its id, those without messages included.
+    let chans = |p: &Path| -> BTreeMap<u16, String> {
+        let b = std::fs::read(p).unwrap();
+        let s = mcap::Summary::read(&b).unwrap().unwrap();
+        s.channels
+            .values()
+            .map(|c| (c.id, c.topic.clone()))
+            .collect()
+    };
+    let (cin, cout) = (chans(&file), chans(&ann));
+    assert!(
+        cin.iter().all(|(id, t)| cout.get(id) == Some(t)),
+        "{cin:?} {cout:?}"
+    );
     // Every input message is there, unchanged, in order.
     let kept: Vec<_> = got.iter().filter(|m| !m.0.ends_with("/analysis")).collect();
     assert!(kept.iter().zip(&input).all(|(a, b)| *a == b));
