@@ -289,13 +289,7 @@ impl<'a> P<'a> {
                         return Err(GiveUp);
                     }
                     self.eat(b':')?;
-                    // Keys usually come in schema order: try the next expected one first.
-                    let hit = if children.get(next).is_some_and(|(k, _)| k.as_bytes() == key) {
-                        Some(next)
-                    } else {
-                        children.iter().position(|(k, _)| k.as_bytes() == key)
-                    };
-                    match hit {
+                    match crate::loader::find_key(children, next, key) {
                         Some(i) => {
                             next = i + 1;
                             self.node(&children[i].1, cols, depth + 1)?;

@@ -287,6 +287,17 @@ impl<'de> serde::de::Visitor<'de> for LeafVisitor<'_> {
     }
 }
 
+/// The child named `key`: keys usually come in schema order, so the one after the previous
+/// match (`next`) is tried first. Shared by the serde path and the fast reader.
+#[inline]
+pub(crate) fn find_key(children: &[(String, Node)], next: usize, key: &[u8]) -> Option<usize> {
+    if children.get(next).is_some_and(|(k, _)| k.as_bytes() == key) {
+        Some(next)
+    } else {
+        children.iter().position(|(k, _)| k.as_bytes() == key)
+    }
+}
+
 struct ObjVisitor<'n, 'r, 'c> {
     children: &'n [(String, Node)],
     row: &'r mut Row<'c>,
@@ -298,15 +309,9 @@ impl<'de> serde::de::Visitor<'de> for ObjVisitor<'_, '_, '_> {
         f.write_str("a JSON object")
     }
     fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<(), A::Error> {
-        // Keys usually come in schema order: try the next expected one first.
         let mut next = 0usize;
         while let Some(Key(key)) = m.next_key::<Key<'de>>()? {
-            let hit = if self.children.get(next).is_some_and(|(k, _)| *k == *key) {
-                Some(next)
-            } else {
-                self.children.iter().position(|(k, _)| *k == *key)
-            };
-            match hit {
+            match find_key(self.children, next, key.as_bytes()) {
                 Some(i) => {
                     next = i + 1;
                     m.next_value_seed(NodeSeed {
