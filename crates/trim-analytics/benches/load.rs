@@ -44,7 +44,10 @@ fn peak_rss_mb() -> f64 {
 }
 
 fn run_one(file: &std::path::Path, out: Option<std::path::PathBuf>) {
-    let limits_path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/limits.toml");
+    let limits_path = &format!(
+        "{}/../../fixtures/limits.toml",
+        std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
+    );
     let limits =
         Limits::parse(&std::fs::read_to_string(limits_path).unwrap(), limits_path).unwrap();
     let label = if out.is_some() {

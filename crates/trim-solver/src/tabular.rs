@@ -647,9 +647,9 @@ mod tests {
 
     #[test]
     fn committed_fixture_is_what_the_generator_writes() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../fixtures/aircraft/paper-fighter-tabular.toml"
+        let path = &format!(
+            "{}/../../fixtures/aircraft/paper-fighter-tabular.toml",
+            std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
         );
         let committed = std::fs::read_to_string(path).expect("fixture exists");
         assert!(

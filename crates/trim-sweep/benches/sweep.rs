@@ -1,4 +1,4 @@
-//! A 10⁶-point subsonic sweep of the paper fighter, end to end (solve, JSON, zstd, file):
+//! A 10⁶-point subsonic sweep of the paper fighter, end to end (solve, JSON, zstd, file, fsync):
 //! messages per second and peak memory. `cargo bench -p trim-sweep --bench sweep`
 use std::time::Instant;
 
@@ -52,11 +52,13 @@ fn main() {
     let dir = std::env::temp_dir().join(format!("trim-sweep-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("bench.mcap");
-    // The default (zstd 1, compression on the writer thread), then the alternatives: zstd's
-    // own worker threads, and a higher level. Each three times: this machine is noisy.
-    for (level, workers) in [(1, 0), (1, 2), (3, 0)] {
+    // The default (zstd 1), then a higher level. Each three times: this machine is noisy.
+    for level in [1, 3] {
         let mut runs = Vec::new();
         for _ in 0..3 {
+            // Deleting the previous run's 290 MB file is not the sweep's work (renaming over
+            // it took 75 ms, measured with strace).
+            let _ = std::fs::remove_file(&out);
             let t = Instant::now();
             let r = generate(
                 &spec,
@@ -64,7 +66,6 @@ fn main() {
                 &out,
                 &GenerateOptions {
                     zstd_level: level,
-                    compression_threads: workers,
                     ..Default::default()
                 },
             )
@@ -74,7 +75,7 @@ fn main() {
         runs.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (s, r) = &runs[1];
         println!(
-            "zstd {level}, {workers} zstd workers (median of 3): {} points, {} messages ({} trims) in {s:.2} s: {:.0} messages/s, {:.0} trim messages/s, {:.1} MB file, peak RSS so far {:.0} MB, {} solver threads",
+            "zstd {level} (median of 3): {} points, {} messages ({} trims) in {s:.2} s: {:.0} messages/s, {:.0} trim messages/s, {:.1} MB file, peak RSS so far {:.0} MB, {} solver threads",
             r.points, r.messages, r.real_trims, r.messages as f64 / s, r.real_trims as f64 / s, r.bytes as f64 / 1e6, peak_rss_mb(), rayon::current_num_threads()
         );
     }

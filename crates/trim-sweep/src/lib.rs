@@ -19,7 +19,7 @@
 //! ```
 
 use std::collections::BTreeMap;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{BufWriter, Seek};
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
@@ -33,8 +33,10 @@ mod json;
 pub mod schema;
 pub mod spec;
 pub mod viz;
+pub mod writer;
 
 use spec::{Mode, SweepSpec};
+use writer::{ChunkBuilder, McapFile};
 
 /// Nanoseconds of log_time per grid point.
 pub const NS_PER_POINT: u64 = 1_000_000;
@@ -63,8 +65,6 @@ pub struct GenerateOptions {
     pub progress: Option<Box<dyn Fn(u64) + Sync>>,
     /// zstd level of the chunks.
     pub zstd_level: u32,
-    /// zstd worker threads besides the writer thread (0: the writer compresses).
-    pub compression_threads: u32,
     /// Also write the Foxglove 3D-panel channels ([`viz`]): attitude, helix, log.
     pub viz: bool,
 }
@@ -75,7 +75,6 @@ impl Default for GenerateOptions {
             shard: (0, 1),
             progress: None,
             zstd_level: 1,
-            compression_threads: 0,
             viz: false,
         }
     }
@@ -98,6 +97,17 @@ pub struct GenerateReport {
     pub bytes: u64,
 }
 
+impl GenerateReport {
+    fn add(&mut self, o: &GenerateReport) {
+        self.points += o.points;
+        self.real_trims += o.real_trims;
+        self.points_without_trim += o.points_without_trim;
+        self.failed_points += o.failed_points;
+        self.messages += o.messages;
+        self.bytes += o.bytes;
+    }
+}
+
 /// Why a sweep could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
@@ -108,14 +118,6 @@ pub enum SweepError {
         path: String,
         /// The OS error.
         source: std::io::Error,
-    },
-    /// The MCAP writer failed.
-    #[error("{path}: writing MCAP: {source}")]
-    Mcap {
-        /// The file.
-        path: String,
-        /// The writer's error.
-        source: mcap::McapError,
     },
     /// A bad setting.
     #[error("{0}")]
@@ -323,9 +325,9 @@ impl PointMessage<'_> {
 }
 
 struct Encoded {
-    /// (channel slot: 0 = points, 1 + k = branch k; log_time; byte range)
-    index: Vec<(usize, u64, usize, usize)>,
-    bytes: Vec<u8>,
+    /// The task's messages in chunks.
+    chunks: Vec<ChunkBuilder>,
+    messages: u64,
     points: u64,
     real: u64,
     without: u64,
@@ -405,6 +407,7 @@ fn encode_lines(
     axes: &[Vec<f64>; 4],
     lines: std::ops::Range<u64>,
     viz: bool,
+    channels: &[u16],
 ) -> Encoded {
     let n_last = axes[3].len() as u64;
     let dims = [
@@ -412,22 +415,20 @@ fn encode_lines(
         axes[1].len() as u64,
         axes[2].len() as u64,
     ];
-    // Sized for the whole range up front (a point with all its messages is under 2 KB
-    // without viz), so the buffer is not regrown and copied while it fills.
-    let points = (lines.end - lines.start) * n_last;
-    let per_point = if viz { 4 << 10 } else { 2 << 10 };
     let mut enc = Encoded {
-        index: Vec::with_capacity((points * 3) as usize),
-        bytes: Vec::with_capacity((points * per_point) as usize),
+        chunks: Vec::new(),
+        messages: 0,
         points: 0,
         real: 0,
         without: 0,
         failed: 0,
     };
-    let push = |enc: &mut Encoded, slot: usize, t: u64, write: &dyn Fn(&mut Vec<u8>)| {
-        let start = enc.bytes.len();
-        write(&mut enc.bytes);
-        enc.index.push((slot, t, start, enc.bytes.len()));
+    // Message records go straight into the chunk's buffer (allocated once per chunk).
+    // Channel slots: 0 = points, 1 + k = branch k, then the viz channels.
+    let ids = channels.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
+    let mut chunk = ChunkBuilder::new(ids);
+    let push = |chunk: &mut ChunkBuilder, slot: usize, t: u64, write: &dyn Fn(&mut Vec<u8>)| {
+        chunk.message(channels[slot], t, write);
     };
     let mut sub = match mode {
         Mode::Subsonic => Some(SubsonicSolver::new(ac).expect("checked before the sweep")),
@@ -490,7 +491,7 @@ fn encode_lines(
                 params: p,
                 roots: &roots[..n],
             };
-            push(&mut enc, 0, t, &|out| point.write_json(out));
+            push(&mut chunk, 0, t, &|out| point.write_json(out));
             for (k, r) in roots[..n].iter().enumerate() {
                 if r.is_real() {
                     let m = if mode == Mode::Mach {
@@ -499,12 +500,12 @@ fn encode_lines(
                         ac.mach(r.airspeed_mps)
                     };
                     let msg = TrimMessage::new(gi, k as u32, mode, r, m);
-                    push(&mut enc, 1 + k, t, &|out| msg.write_json(out));
+                    push(&mut chunk, 1 + k, t, &|out| msg.write_json(out));
                     if viz {
                         let tf = viz::frame_transform(t, k, r);
-                        push(&mut enc, 1 + n + k, t, &|out| serde_write(&tf, out));
+                        push(&mut chunk, 1 + n + k, t, &|out| serde_write(&tf, out));
                         let sc = viz::scene_update(t, k, r);
-                        push(&mut enc, 1 + 2 * n + k, t, &|out| serde_write(&sc, out));
+                        push(&mut chunk, 1 + 2 * n + k, t, &|out| serde_write(&sc, out));
                     }
                 }
             }
@@ -517,15 +518,27 @@ fn encode_lines(
                         names.join(", ")
                     );
                     let log = viz::log(t, level, &text);
-                    push(&mut enc, 1 + 3 * n, t, &|out| serde_write(&log, out));
+                    push(&mut chunk, 1 + 3 * n, t, &|out| serde_write(&log, out));
                 }
             }
             enc.points += 1;
+            if chunk.len() >= writer::CHUNK_BYTES {
+                enc.chunks
+                    .push(std::mem::replace(&mut chunk, ChunkBuilder::new(ids)));
+            }
             enc.real += real as u64;
             enc.without += (real == 0) as u64;
             enc.failed += roots[..n].iter().any(|r| is_failure(r.status)) as u64;
         }
     }
+    if !chunk.is_empty() {
+        enc.chunks.push(chunk);
+    }
+    enc.messages = enc
+        .chunks
+        .iter()
+        .map(|c| c.counts().map(u64::from).sum::<u64>())
+        .sum();
     enc
 }
 
@@ -603,21 +616,14 @@ fn write_sweep(
         path: tpath.clone(),
         source,
     };
-    let mc = |source| SweepError::Mcap {
-        path: tpath.clone(),
-        source,
-    };
     let file = std::fs::File::create(tmp).map_err(io)?;
-    let mut w = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(opts.zstd_level)
-        // By default the writer thread compresses (zstd's worker threads: `compression_threads`);
-        // see the sweep bench for the comparison.
-        .compression_threads(opts.compression_threads)
-        .chunk_size(Some(4 << 20))
-        .profile("")
-        .create(BufWriter::with_capacity(1 << 20, file))
-        .map_err(mc)?;
+    let library = concat!("trim-mcap ", env!("CARGO_PKG_VERSION"));
+    let mut w = McapFile::new(
+        BufWriter::with_capacity(1 << 20, file.try_clone().map_err(io)?),
+        "",
+        library,
+    )
+    .map_err(io)?;
     let mode = spec.mode;
     let axes = spec.resolve(ac.vc_mps(), ac.mass.gravity_mps2);
     let total = spec.len();
@@ -678,31 +684,19 @@ fn write_sweep(
         name: "trim-mcap".into(),
         metadata: meta,
     })
-    .map_err(mc)?;
+    .map_err(io)?;
     let mut sweep_meta = BTreeMap::new();
     sweep_meta.insert("sweep_toml".to_string(), spec.text.clone());
     w.write_metadata(&mcap::records::Metadata {
         name: "trim-mcap.sweep".into(),
         metadata: sweep_meta,
     })
-    .map_err(mc)?;
-    w.attach(&mcap::Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "sweep.toml".into(),
-        media_type: "application/toml".into(),
-        data: std::borrow::Cow::Borrowed(spec.text.as_bytes()),
-    })
-    .map_err(mc)?;
+    .map_err(io)?;
+    w.attach("sweep.toml", "application/toml", spec.text.as_bytes())
+        .map_err(io)?;
     if let Some(text) = &ac.source_text {
-        w.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: "model.toml".into(),
-            media_type: "application/toml".into(),
-            data: std::borrow::Cow::Borrowed(text.as_bytes()),
-        })
-        .map_err(mc)?;
+        w.attach("model.toml", "application/toml", text.as_bytes())
+            .map_err(io)?;
     }
 
     // Channels.
@@ -714,25 +708,25 @@ fn write_sweep(
             "jsonschema",
             &point_schema,
         )
-        .map_err(mc)?;
+        .map_err(io)?;
     let ts = w
         .add_schema(schema::TRIM_SCHEMA_NAME, "jsonschema", &trim_schema)
-        .map_err(mc)?;
+        .map_err(io)?;
     let mut channels = vec![w
-        .add_channel(ps, POINTS_TOPIC, "json", &BTreeMap::new())
-        .map_err(mc)?];
+        .add_channel(ps, POINTS_TOPIC, "json", BTreeMap::new())
+        .map_err(io)?];
     for b in 0..branch_count(mode) {
         let mut md = BTreeMap::new();
         md.insert("branch".to_string(), b.to_string());
         channels.push(
-            w.add_channel(ts, &branch_topic(mode, b), "json", &md)
-                .map_err(mc)?,
+            w.add_channel(ts, &branch_topic(mode, b), "json", md)
+                .map_err(io)?,
         );
     }
     if opts.viz {
         let mut add = |name: &str| -> Result<u16, SweepError> {
             let data = serde_json::to_vec(&viz::schema(name)).expect("schema JSON");
-            w.add_schema(name, "jsonschema", &data).map_err(mc)
+            w.add_schema(name, "jsonschema", &data).map_err(io)
         };
         let (tf, sc, lg) = (
             add("foxglove.FrameTransform")?,
@@ -746,9 +740,9 @@ fn write_sweep(
                     tf,
                     &format!("/viz/branch_{b}/attitude"),
                     "json",
-                    &BTreeMap::new(),
+                    BTreeMap::new(),
                 )
-                .map_err(mc)?,
+                .map_err(io)?,
             );
         }
         for b in 0..nb {
@@ -757,24 +751,29 @@ fn write_sweep(
                     sc,
                     &format!("/viz/branch_{b}/helix"),
                     "json",
-                    &BTreeMap::new(),
+                    BTreeMap::new(),
                 )
-                .map_err(mc)?,
+                .map_err(io)?,
             );
         }
         channels.push(
-            w.add_channel(lg, "/viz/log", "json", &BTreeMap::new())
-                .map_err(mc)?,
+            w.add_channel(lg, "/viz/log", "json", BTreeMap::new())
+                .map_err(io)?,
         );
     }
-    let mut seq = vec![0u32; channels.len()];
+    // Per channel id, the messages in the chunks handed out so far (the next sequence number).
+    let mut seq = vec![0u32; channels.iter().map(|&c| c as usize + 1).max().unwrap_or(0)];
+    let level = opts.zstd_level as i32;
 
-    // Batches of whole lines, a few per thread, solved in parallel, written in order.
+    // Batches of whole lines, a few tasks per thread. A task solves its lines and lays out
+    // their Message records in chunks; once a batch's chunks have their sequence numbers
+    // (known only in grid order, so on this thread), they are compressed in parallel.
+    // Chunk boundaries depend on the lines alone, not on the thread count, so the file does
+    // not either.
     let threads = rayon::current_num_threads().max(1) as u64;
     let lines_per_task = (4_096 / n_last).max(1);
     let batch_lines = lines_per_task * threads * 4;
-    let mut report = GenerateReport::default();
-    let encode_batch = |start: u64| -> Vec<Encoded> {
+    let encode = |start: u64| -> Vec<Encoded> {
         let end = (start + batch_lines).min(lines.end);
         let tasks: Vec<std::ops::Range<u64>> = (start..end)
             .step_by(lines_per_task as usize)
@@ -782,61 +781,142 @@ fn write_sweep(
             .collect();
         tasks
             .into_par_iter()
-            .map(|r| encode_lines(ac, mode, &axes, r, opts.viz))
+            .map(|r| encode_lines(ac, mode, &axes, r, opts.viz, &channels))
             .collect()
     };
-    // Pipeline: while one batch is compressed and written, the next is solved.
-    let mut start = lines.start;
-    let mut current = encode_batch(start);
-    while start < lines.end {
-        let next_start = (start + batch_lines).min(lines.end);
-        let (written, next) = rayon::join(
+    let compress = |jobs: Vec<(ChunkBuilder, Vec<u32>)>| {
+        jobs.into_par_iter()
+            .map(|(chunk, base)| chunk.finish(&base, level))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(io)
+    };
+    // Three batches in flight: one written, one compressed, one solved. The pool takes both
+    // kinds of task at once, so neither phase's tail leaves a core idle.
+    let mut report = GenerateReport::default();
+    let (mut jobs, mut jobs_report) = sequence_chunks(encode(lines.start), &mut seq);
+    let mut start = (lines.start + batch_lines).min(lines.end);
+    let mut to_write: Vec<writer::FinishedChunk> = Vec::new();
+    let mut to_write_report = GenerateReport::default();
+    let mut sync = Syncer::new(&file).map_err(io)?;
+    loop {
+        if jobs.is_empty() && to_write.is_empty() && start >= lines.end {
+            break;
+        }
+        let (written, (compressed, encoded)) = rayon::join(
             || -> Result<(), SweepError> {
-                for enc in &current {
-                    for &(slot, t, a, b) in &enc.index {
-                        let header = mcap::records::MessageHeader {
-                            channel_id: channels[slot],
-                            sequence: seq[slot],
-                            log_time: t,
-                            publish_time: t,
-                        };
-                        seq[slot] = seq[slot].wrapping_add(1);
-                        w.write_to_known_channel(&header, &enc.bytes[a..b])
-                            .map_err(mc)?;
-                    }
+                for chunk in &to_write {
+                    w.write_chunk(chunk).map_err(io)?;
                 }
                 Ok(())
             },
             || {
-                if next_start < lines.end {
-                    encode_batch(next_start)
-                } else {
-                    Vec::new()
-                }
+                rayon::join(
+                    || compress(std::mem::take(&mut jobs)),
+                    || {
+                        if start < lines.end {
+                            encode(start)
+                        } else {
+                            Vec::new()
+                        }
+                    },
+                )
             },
         );
         written?;
-        for enc in &current {
-            report.messages += enc.index.len() as u64;
-            report.points += enc.points;
-            report.real_trims += enc.real;
-            report.points_without_trim += enc.without;
-            report.failed_points += enc.failed;
-        }
+        report.add(&to_write_report);
         if let Some(p) = &opts.progress {
             p(report.points);
         }
-        current = next;
-        start = next_start;
+        sync.written(w.position());
+        to_write = compressed?;
+        to_write_report = jobs_report;
+        (jobs, jobs_report) = sequence_chunks(encoded, &mut seq);
+        start = (start + batch_lines).min(lines.end);
     }
-    w.finish().map_err(mc)?;
-    let mut inner = w.into_inner();
-    inner.flush().map_err(io)?;
-    let file = inner.into_inner().map_err(|e| io(e.into_error()))?;
-    let mut file = file;
+    let (inner, _) = w.finish().map_err(io)?;
+    let mut file = inner.into_inner().map_err(|e| io(e.into_error()))?;
+    sync.finish().map_err(io)?;
     file.seek(std::io::SeekFrom::End(0)).map_err(io)?;
     file.sync_all().map_err(io)?;
     Ok(report)
+}
+
+/// Gives each chunk of a batch, in grid order, the per-channel sequence numbers of the
+/// messages before it; returns the chunks with their bases and the batch's counts.
+fn sequence_chunks(
+    encoded: Vec<Encoded>,
+    seq: &mut [u32],
+) -> (Vec<(ChunkBuilder, Vec<u32>)>, GenerateReport) {
+    let mut part = GenerateReport::default();
+    let mut jobs = Vec::new();
+    for enc in encoded {
+        part.messages += enc.messages;
+        part.points += enc.points;
+        part.real_trims += enc.real;
+        part.points_without_trim += enc.without;
+        part.failed_points += enc.failed;
+        for chunk in enc.chunks {
+            let base = seq.to_vec();
+            for (s, c) in seq.iter_mut().zip(chunk.counts()) {
+                *s = s.wrapping_add(c);
+            }
+            jobs.push((chunk, base));
+        }
+    }
+    (jobs, part)
+}
+
+/// Flushes the file to disk on a thread of its own while the sweep goes on, so the final
+/// `sync_all` before the rename has little left to do (it was 0.3 s of a 3 s sweep).
+struct Syncer {
+    tx: Option<std::sync::mpsc::SyncSender<()>>,
+    thread: Option<std::thread::JoinHandle<std::io::Result<()>>>,
+    synced_at: u64,
+}
+
+impl Syncer {
+    /// Bytes written between two background flushes.
+    const EVERY: u64 = 64 << 20;
+
+    fn new(file: &std::fs::File) -> std::io::Result<Self> {
+        let f = file.try_clone()?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<()>(1);
+        let thread = std::thread::Builder::new()
+            .name("trim-mcap-sync".into())
+            .spawn(move || {
+                while rx.recv().is_ok() {
+                    f.sync_data()?;
+                }
+                Ok(())
+            })?;
+        Ok(Self {
+            tx: Some(tx),
+            thread: Some(thread),
+            synced_at: 0,
+        })
+    }
+
+    /// `pos` bytes have been handed to the file; ask for a flush every [`Self::EVERY`].
+    fn written(&mut self, pos: u64) {
+        if pos >= self.synced_at + Self::EVERY {
+            if let Some(tx) = &self.tx {
+                // A flush still running covers this one too: never wait for it.
+                if tx.try_send(()).is_ok() {
+                    self.synced_at = pos;
+                }
+            }
+        }
+    }
+
+    /// Waits for the background flushes; returns the first error.
+    fn finish(mut self) -> std::io::Result<()> {
+        self.tx = None;
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(std::io::Error::other("the file-sync thread panicked")),
+            None => Ok(()),
+        }
+    }
 }
 
 #[cfg(test)]

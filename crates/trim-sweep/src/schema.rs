@@ -167,7 +167,10 @@ mod tests {
 
     #[test]
     fn committed_schemas_match_the_code() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../schemas");
+        let dir = &format!(
+            "{}/../../schemas",
+            std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
+        );
         for (name, schema) in all_schemas() {
             let want = serde_json::to_string_pretty(&schema).unwrap() + "\n";
             let got = std::fs::read_to_string(format!("{dir}/{name}")).unwrap_or_default();

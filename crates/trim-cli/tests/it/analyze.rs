@@ -10,7 +10,8 @@ use trim_solver::Aircraft;
 use crate::generate::{gen, messages, SMALL};
 
 fn limits() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits.toml")
+    Path::new(&std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/limits.toml")
 }
 
 /// A wider sweep than SMALL, so that every class and some saturation occur.
@@ -337,7 +338,9 @@ fn shards_analyse_like_the_whole_sweep() {
 /// as our loader wrote to Parquet.
 #[test]
 fn python_polars_reads_the_same_values() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
+    let root =
+        Path::new(&std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+            .join("../../tests/readers");
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
     let have = Command::new("python3")
         .arg("-c")
@@ -449,7 +452,9 @@ fn annotated_file_holds_the_input_and_the_classes() {
         assert_eq!(v["any_saturated"].as_bool(), *s);
     }
     // Third-party readers, when present (required in CI).
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
+    let root =
+        Path::new(&std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+            .join("../../tests/readers");
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
     let have_py = Command::new("python3")
         .args(["-c", "import mcap, jsonschema"])

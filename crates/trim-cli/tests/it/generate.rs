@@ -231,7 +231,9 @@ count = 41
 /// (TRIM_MCAP_REQUIRE_READERS=1), skipped with a note elsewhere when they are not installed.
 #[test]
 fn third_party_readers_accept_the_file() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
+    let root =
+        Path::new(&std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+            .join("../../tests/readers");
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
     let have_py = Command::new("python3")
         .arg("-c")

@@ -90,7 +90,9 @@ fn info_on_truncated_or_foreign_files_fails_clearly() {
 /// names is one that `generate --viz` writes for a subsonic sweep.
 #[test]
 fn shipped_layout_names_only_written_topics() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../layouts/trim-sweep.json");
+    let path =
+        Path::new(&std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+            .join("../../layouts/trim-sweep.json");
     let layout: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     fn leaves(v: &serde_json::Value, out: &mut Vec<String>) {

@@ -43,9 +43,9 @@ fn fig1_slice_speed_decreases_and_residuals_are_tiny() {
 
 #[test]
 fn tabular_model_gives_the_analytic_trims_to_interpolation_accuracy() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../fixtures/aircraft/paper-fighter-tabular.toml"
+    let path = &format!(
+        "{}/../../fixtures/aircraft/paper-fighter-tabular.toml",
+        std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
     );
     let tab = load_model_file(std::path::Path::new(path)).unwrap();
     let ana = Aircraft::paper_fighter();
@@ -101,9 +101,9 @@ fn non_finite_inputs_get_a_status() {
 
 #[test]
 fn out_of_table_range_gets_a_status() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../fixtures/aircraft/paper-fighter-tabular.toml"
+    let path = &format!(
+        "{}/../../fixtures/aircraft/paper-fighter-tabular.toml",
+        std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
     );
     let tab = load_model_file(std::path::Path::new(path)).unwrap();
     let mut s = SubsonicSolver::new(&tab).unwrap();
