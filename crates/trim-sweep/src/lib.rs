@@ -408,6 +408,7 @@ fn encode_lines(
     lines: std::ops::Range<u64>,
     viz: bool,
     channels: &[u16],
+    spare: &writer::Spare,
 ) -> Encoded {
     let n_last = axes[3].len() as u64;
     let dims = [
@@ -426,7 +427,7 @@ fn encode_lines(
     // Message records go straight into the chunk's buffer (allocated once per chunk).
     // Channel slots: 0 = points, 1 + k = branch k, then the viz channels.
     let ids = channels.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
-    let mut chunk = ChunkBuilder::new(ids);
+    let mut chunk = ChunkBuilder::new(ids, spare);
     let push = |chunk: &mut ChunkBuilder, slot: usize, t: u64, write: &dyn Fn(&mut Vec<u8>)| {
         chunk.message(channels[slot], t, write);
     };
@@ -524,7 +525,7 @@ fn encode_lines(
             enc.points += 1;
             if chunk.len() >= writer::CHUNK_BYTES {
                 enc.chunks
-                    .push(std::mem::replace(&mut chunk, ChunkBuilder::new(ids)));
+                    .push(std::mem::replace(&mut chunk, ChunkBuilder::new(ids, spare)));
             }
             enc.real += real as u64;
             enc.without += (real == 0) as u64;
@@ -764,6 +765,8 @@ fn write_sweep(
     // Per channel id, the messages in the chunks handed out so far (the next sequence number).
     let mut seq = vec![0u32; channels.iter().map(|&c| c as usize + 1).max().unwrap_or(0)];
     let level = opts.zstd_level as i32;
+    // Chunk buffers (records, compressed) go round instead of being allocated per chunk.
+    let (spare_in, spare_out) = (writer::Spare::default(), writer::Spare::default());
 
     // Batches of whole lines, a few tasks per thread. A task solves its lines and lays out
     // their Message records in chunks; once a batch's chunks have their sequence numbers
@@ -781,12 +784,12 @@ fn write_sweep(
             .collect();
         tasks
             .into_par_iter()
-            .map(|r| encode_lines(ac, mode, &axes, r, opts.viz, &channels))
+            .map(|r| encode_lines(ac, mode, &axes, r, opts.viz, &channels, &spare_in))
             .collect()
     };
     let compress = |jobs: Vec<(ChunkBuilder, Vec<u32>)>| {
         jobs.into_par_iter()
-            .map(|(chunk, base)| chunk.finish(&base, level))
+            .map(|(chunk, base)| chunk.finish(&base, level, &spare_in, &spare_out))
             .collect::<Result<Vec<_>, _>>()
             .map_err(io)
     };
@@ -804,8 +807,8 @@ fn write_sweep(
         }
         let (written, (compressed, encoded)) = rayon::join(
             || -> Result<(), SweepError> {
-                for chunk in &to_write {
-                    w.write_chunk(chunk).map_err(io)?;
+                for chunk in std::mem::take(&mut to_write) {
+                    spare_out.put(w.write_chunk(chunk).map_err(io)?);
                 }
                 Ok(())
             },

@@ -43,11 +43,36 @@ pub struct ChunkBuilder {
     bounds: Option<(u64, u64)>,
 }
 
+/// Buffers handed back after use: without them a sweep faults in fresh pages for every chunk
+/// (two buffers of a few MB each).
+#[derive(Default)]
+pub struct Spare(std::sync::Mutex<Vec<Vec<u8>>>);
+
+impl Spare {
+    /// A cleared buffer of at least `capacity` bytes.
+    pub fn take(&self, capacity: usize) -> Vec<u8> {
+        let got = self.0.lock().map(|mut v| v.pop()).unwrap_or(None);
+        let mut buf = got.unwrap_or_default();
+        buf.reserve(capacity);
+        buf
+    }
+
+    /// Keeps `buf` for a later [`Spare::take`] (a bounded number of them).
+    pub fn put(&self, mut buf: Vec<u8>) {
+        buf.clear();
+        if let Ok(mut v) = self.0.lock() {
+            if v.len() < 64 {
+                v.push(buf);
+            }
+        }
+    }
+}
+
 impl ChunkBuilder {
-    /// An empty chunk for channel ids below `ids`.
-    pub fn new(ids: usize) -> Self {
+    /// An empty chunk for channel ids below `ids`, its buffer from `spare`.
+    pub fn new(ids: usize, spare: &Spare) -> Self {
         Self {
-            buf: Vec::with_capacity(CHUNK_BYTES + (64 << 10)),
+            buf: spare.take(CHUNK_BYTES + (64 << 10)),
             entries: vec![Vec::new(); ids],
             bounds: None,
         }
@@ -93,8 +118,15 @@ impl ChunkBuilder {
     }
 
     /// Rebases the sequence numbers (`seq_base[c]` = messages on channel `c` in all earlier
-    /// chunks), takes the CRC and compresses the records with zstd at `level`.
-    pub fn finish(mut self, seq_base: &[u32], level: i32) -> io::Result<FinishedChunk> {
+    /// chunks), takes the CRC and compresses the records with zstd at `level` into a buffer
+    /// from `spare_out`; the records' buffer goes back to `spare_in`.
+    pub fn finish(
+        mut self,
+        seq_base: &[u32],
+        level: i32,
+        spare_in: &Spare,
+        spare_out: &Spare,
+    ) -> io::Result<FinishedChunk> {
         for (entries, &base) in self.entries.iter().zip(seq_base) {
             if base == 0 {
                 continue;
@@ -106,13 +138,16 @@ impl ChunkBuilder {
             }
         }
         let uncompressed_crc = crc32fast::hash(&self.buf);
-        let data = compress(&self.buf, level)?;
+        let mut data = spare_out.take(zstd::zstd_safe::compress_bound(self.buf.len()));
+        compress(&self.buf, level, &mut data)?;
         let (start, end) = self.bounds.unwrap_or((0, 0));
+        let uncompressed_size = self.buf.len() as u64;
+        spare_in.put(std::mem::take(&mut self.buf));
         Ok(FinishedChunk {
             header: records::ChunkHeader {
                 message_start_time: start,
                 message_end_time: end,
-                uncompressed_size: self.buf.len() as u64,
+                uncompressed_size,
                 uncompressed_crc,
                 compression: "zstd".into(),
                 compressed_size: data.len() as u64,
@@ -133,7 +168,8 @@ impl ChunkBuilder {
 }
 
 /// One zstd context per pool thread, kept across chunks (a context is a few MB to set up).
-fn compress(data: &[u8], level: i32) -> io::Result<Vec<u8>> {
+/// `out` has room for zstd's bound on the compressed size.
+fn compress(data: &[u8], level: i32, out: &mut Vec<u8>) -> io::Result<()> {
     thread_local! {
         static CTX: std::cell::RefCell<Option<(i32, zstd::bulk::Compressor<'static>)>> =
             const { std::cell::RefCell::new(None) };
@@ -144,7 +180,7 @@ fn compress(data: &[u8], level: i32) -> io::Result<Vec<u8>> {
             *slot = Some((level, zstd::bulk::Compressor::new(level)?));
         }
         let (_, ctx) = slot.as_mut().expect("just set");
-        ctx.compress(data)
+        ctx.compress_to_buffer(data, out).map(|_| ())
     })
 }
 
@@ -331,8 +367,9 @@ impl<W: Write> McapFile<W> {
         Ok(())
     }
 
-    /// Appends a finished chunk and its Message Index records.
-    pub fn write_chunk(&mut self, c: &FinishedChunk) -> io::Result<()> {
+    /// Appends a finished chunk and its Message Index records; hands back the chunk's buffer
+    /// for reuse.
+    pub fn write_chunk(&mut self, c: FinishedChunk) -> io::Result<Vec<u8>> {
         let chunk_start = self.pos;
         let mut head = Vec::with_capacity(64);
         c.header
@@ -380,7 +417,7 @@ impl<W: Write> McapFile<W> {
             compressed_size: c.header.compressed_size,
             uncompressed_size: c.header.uncompressed_size,
         });
-        Ok(())
+        Ok(c.data)
     }
 
     /// Writes DataEnd, the summary section, the Footer and the closing magic; flushes.
@@ -460,7 +497,7 @@ mod tests {
     /// The hand-laid Message record is the one the mcap crate's types describe.
     #[test]
     fn message_record_matches_the_crate_layout() {
-        let mut b = ChunkBuilder::new(3);
+        let mut b = ChunkBuilder::new(3, &Spare::default());
         b.message(2, 7_000_000, |out| out.extend_from_slice(b"{\"a\":1}"));
         b.message(2, 8_000_000, |out| out.extend_from_slice(b"{}"));
         let header = records::MessageHeader {
