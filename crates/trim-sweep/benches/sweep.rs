@@ -73,6 +73,8 @@ fn main() {
             runs.push((t.elapsed().as_secs_f64(), r));
         }
         runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let times: Vec<String> = runs.iter().map(|r| format!("{:.2}", r.0)).collect();
+        println!("zstd {level}: runs {} s", times.join(" / "));
         let (s, r) = &runs[1];
         println!(
             "zstd {level} (median of 3): {} points, {} messages ({} trims) in {s:.2} s: {:.0} messages/s, {:.0} trim messages/s, {:.1} MB file, peak RSS so far {:.0} MB, {} solver threads",
