@@ -68,6 +68,26 @@ impl<'a> P<'a> {
         Err(GiveUp)
     }
 
+    /// Moves past `"key":` if that is what comes next (no whitespace inside; the general
+    /// path handles the rest).
+    #[inline]
+    fn expect_key(&mut self, key: &[u8]) -> bool {
+        self.ws();
+        let b = &self.b[self.i..];
+        let n = key.len();
+        if b.len() >= n + 3
+            && b[0] == b'"'
+            && &b[1..=n] == key
+            && b[n + 1] == b'"'
+            && b[n + 2] == b':'
+        {
+            self.i += n + 3;
+            true
+        } else {
+            false
+        }
+    }
+
     fn literal(&mut self, lit: &[u8]) -> R<()> {
         if self.b[self.i..].starts_with(lit) {
             self.i += lit.len();
@@ -95,6 +115,13 @@ impl<'a> P<'a> {
         let b = self.b;
         let digits = |i: &mut usize| {
             let s = *i;
+            // Eight at a time while all eight are digits (a float of ours has 15 to 17).
+            while let Some(w) = b.get(*i..*i + 8) {
+                if !all_digits(u64::from_le_bytes(w.try_into().expect("8 bytes"))) {
+                    break;
+                }
+                *i += 8;
+            }
             while b.get(*i).is_some_and(|c| c.is_ascii_digit()) {
                 *i += 1;
             }
@@ -284,6 +311,25 @@ impl<'a> P<'a> {
                 }
                 let mut next = 0usize;
                 loop {
+                    // Keys usually come in schema order: try the expected one as a literal
+                    // first (`"key"` matched byte for byte cannot hide an escape).
+                    if let Some((k, child)) = children.get(next) {
+                        if self.expect_key(k.as_bytes()) {
+                            next += 1;
+                            self.node(child, cols, depth + 1)?;
+                            match self.peek()? {
+                                b',' => {
+                                    self.i += 1;
+                                    continue;
+                                }
+                                b'}' => {
+                                    self.i += 1;
+                                    return Ok(());
+                                }
+                                _ => return Err(GiveUp),
+                            }
+                        }
+                    }
                     let key = self.raw_str()?;
                     if !key.is_ascii() {
                         return Err(GiveUp);
@@ -337,6 +383,16 @@ impl<'a> P<'a> {
     }
 }
 
+/// Whether all eight bytes of `w` are ASCII digits: each byte's high nibble is 3, and adding
+/// 6 to each byte does not carry into that nibble (so the low nibble is at most 9).
+#[inline]
+fn all_digits(w: u64) -> bool {
+    const HI: u64 = 0xF0F0_F0F0_F0F0_F0F0;
+    const THREES: u64 = 0x3030_3030_3030_3030;
+    const SIXES: u64 = 0x0606_0606_0606_0606;
+    (w & HI) == THREES && (w.wrapping_add(SIXES) & HI) == THREES
+}
+
 /// Reads one message into the current row of `cols` (whose slots the caller has pushed as
 /// null). On `GiveUp` the row may be partly set; the caller resets it.
 pub(crate) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()> {
@@ -347,5 +403,26 @@ pub(crate) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()>
         Ok(())
     } else {
         Err(GiveUp)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_digits;
+
+    /// Every byte value in every position of an otherwise all-digit word.
+    #[test]
+    fn all_digits_is_exact() {
+        for pos in 0..8 {
+            for c in 0..=255u8 {
+                let mut w = *b"01234567";
+                w[pos] = c;
+                assert_eq!(
+                    all_digits(u64::from_le_bytes(w)),
+                    c.is_ascii_digit(),
+                    "byte {c:#04x} at {pos}"
+                );
+            }
+        }
     }
 }

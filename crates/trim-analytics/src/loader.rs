@@ -528,7 +528,7 @@ pub struct LoadOptions {
 impl Default for LoadOptions {
     fn default() -> Self {
         Self {
-            batch_rows: 65_536,
+            batch_rows: 16_384,
             topics: None,
             columns: None,
         }
@@ -563,6 +563,30 @@ struct Pending {
     spare: Vec<Vec<u8>>,
     by_channel: BTreeMap<u16, (Arc<Chan>, Vec<MsgRef>)>,
     rows: usize,
+}
+
+impl Pending {
+    /// The spare buffer that fits `size` most closely: chunks differ in size (a writer may
+    /// cut a short one now and then), and a large buffer reused for a small chunk would keep
+    /// its pages resident for nothing.
+    fn take_spare(&mut self, size: u64) -> Vec<u8> {
+        let size = size as usize;
+        let fits = |b: &Vec<u8>| b.capacity() >= size;
+        let best = self
+            .spare
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| fits(b))
+            .min_by_key(|(_, b)| b.capacity())
+            .or_else(|| {
+                self.spare
+                    .iter()
+                    .enumerate()
+                    .max_by_key(|(_, b)| b.capacity())
+            })
+            .map(|(i, _)| i);
+        best.map(|i| self.spare.swap_remove(i)).unwrap_or_default()
+    }
 }
 
 /// A chunk as found in the file: header and compressed bytes (borrowed from the mapping).
@@ -945,6 +969,15 @@ impl<'a> Iterator for Records<'a> {
                 data: std::borrow::Cow::Borrowed(&body[22..]),
             }));
         }
+        // Only chunks, schemas and channels are used: the rest (message indexes above all,
+        // which the crate would parse into vectors) is passed on unparsed.
+        use mcap::records::op;
+        if !matches!(op, op::CHUNK | op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+            return Some(Ok(mcap::records::Record::Unknown {
+                opcode: op,
+                data: std::borrow::Cow::Borrowed(body),
+            }));
+        }
         Some(
             mcap::parse_record(op, body)
                 .map_err(|e| format!("record at byte {}: {e}", self.pos - 9 - len as usize)),
@@ -967,7 +1000,12 @@ fn take_group(
     type Split = (Vec<u8>, Result<Vec<Item>, String>);
     let mut out: Vec<Split> = group
         .iter()
-        .map(|_| (pending.spare.pop().unwrap_or_default(), Ok(Vec::new())))
+        .map(|c| {
+            (
+                pending.take_spare(c.header.uncompressed_size),
+                Ok(Vec::new()),
+            )
+        })
         .collect();
     out.par_iter_mut()
         .zip(group.par_iter())
@@ -1025,7 +1063,28 @@ fn split(data: &[u8]) -> Result<Vec<Item>, String> {
     let base = data.as_ptr() as usize;
     // About one entry per 400 bytes of our sweeps' chunks; more just grows the vector.
     let mut items = Vec::with_capacity(data.len() / 400);
-    for rec in (Records { buf: data, pos: 0 }) {
+    let mut records = Records { buf: data, pos: 0 };
+    loop {
+        // Message records, nearly all of a chunk, straight from their header bytes (the
+        // general path builds and moves a whole `Record` for each).
+        let rest = &data[records.pos.min(data.len())..];
+        if rest.len() >= 9 + 22 && rest[0] == mcap::records::op::MESSAGE {
+            let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes"));
+            if len >= 22 && len <= (rest.len() - 9) as u64 {
+                let h = &rest[9..];
+                let start = records.pos + 9 + 22;
+                items.push(Item::Message(ChunkMessage {
+                    channel_id: u16::from_le_bytes([h[0], h[1]]),
+                    sequence: u32::from_le_bytes(h[2..6].try_into().expect("4 bytes")),
+                    log_time: u64::from_le_bytes(h[6..14].try_into().expect("8 bytes")),
+                    start,
+                    end: records.pos + 9 + len as usize,
+                }));
+                records.pos += 9 + len as usize;
+                continue;
+            }
+        }
+        let Some(rec) = records.next() else { break };
         match rec? {
             mcap::records::Record::Message { header, data: d } => {
                 let start = d.as_ptr() as usize - base;
