@@ -1255,23 +1255,53 @@ fn parse_pending(
     file: &[u8],
     out: &mut impl FnMut(Arc<str>, DataFrame) -> bool,
 ) -> Result<bool, LoadError> {
-    for (ch, msgs) in p.by_channel.values() {
-        let (specs, tree) = ch.cols.as_ref().expect("only JSON channels are queued");
-        let bytes = |m: &MsgRef| -> &[u8] {
-            let b: &[u8] = if m.buf == usize::MAX {
-                file
-            } else {
-                &p.bufs[m.buf]
-            };
-            &b[m.start..m.end]
+    let bytes = |m: &MsgRef| -> &[u8] {
+        let b: &[u8] = if m.buf == usize::MAX {
+            file
+        } else {
+            &p.bufs[m.buf]
         };
-        let df = build(path, &ch.topic, specs, tree, msgs, &bytes)?;
-        if !out(ch.topic.clone(), df) {
+        &b[m.start..m.end]
+    };
+    // Every channel's rows in slices, all slices of the batch on the pool at once: a batch
+    // splits over a few channels of a few thousand rows each, and one channel at a time
+    // would leave cores idle.
+    let channels: Vec<_> = p.by_channel.values().collect();
+    let slices: Vec<(usize, &[MsgRef])> = channels
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, (_, msgs))| msgs.chunks(PARSE_SLICE_ROWS).map(move |s| (ci, s)))
+        .collect();
+    let parts: Vec<Result<DataFrame, LoadError>> = slices
+        .par_iter()
+        .map(|&(ci, msgs)| {
+            let ch = &channels[ci].0;
+            let (specs, tree) = ch.cols.as_ref().expect("only JSON channels are queued");
+            build(path, &ch.topic, specs, tree, msgs, &bytes)
+        })
+        .collect();
+    let mut parts = slices.iter().zip(parts).peekable();
+    while let Some(&(&(ci, _), _)) = parts.peek() {
+        let mut frame: Option<DataFrame> = None;
+        while let Some((_, part)) = parts.next_if(|(&(c, _), _)| c == ci) {
+            let part = part?;
+            match &mut frame {
+                Some(f) => {
+                    f.vstack_mut_owned(part)?;
+                }
+                None => frame = Some(part),
+            }
+        }
+        let frame = frame.expect("a channel is queued with at least one message");
+        if !out(channels[ci].0.topic.clone(), frame) {
             return Ok(false);
         }
     }
     Ok(true)
 }
+
+/// Rows per parsing task (one polars chunk each).
+const PARSE_SLICE_ROWS: usize = 4096;
 
 /// One message into the current row of `cols` (slots already pushed as null): the fast
 /// reader, or the serde path where it gives up (the reference, and the one that reports
@@ -1300,65 +1330,49 @@ fn serde_row(data: &[u8], tree: &Node, cols: &mut [ColData]) -> Result<(), serde
     de.end()
 }
 
-/// Parses one channel's messages in parallel into a frame (one polars chunk per slice of rows).
+/// Parses a slice of one channel's messages into a frame.
 fn build<'b>(
     path: &str,
     topic: &str,
     specs: &[ColSpec],
     tree: &Node,
-    msgs: &[MsgRef],
+    chunk: &[MsgRef],
     bytes: &(dyn Fn(&MsgRef) -> &'b [u8] + Sync),
 ) -> Result<DataFrame, LoadError> {
-    let frames: Vec<Result<DataFrame, LoadError>> = msgs
-        .par_chunks(8192)
-        .map(|chunk| {
-            let mut cols: Vec<ColData> = specs
-                .iter()
-                .map(|s| ColData::new(s.kind, chunk.len()))
-                .collect();
-            let mut times = Vec::with_capacity(chunk.len());
-            let mut seqs = Vec::with_capacity(chunk.len());
-            for m in chunk {
-                for c in cols.iter_mut() {
-                    c.push_null();
-                }
-                read_message(bytes(m), tree, &mut cols).map_err(|e| LoadError::BadMessage {
-                    path: path.to_string(),
-                    topic: topic.to_string(),
-                    log_time: m.log_time,
-                    message: e.to_string(),
-                })?;
-                times.push(m.log_time as i64);
-                seqs.push(m.sequence as i64);
-            }
-            let n = chunk.len();
-            let mut columns: Vec<Column> = Vec::with_capacity(specs.len() + 3);
-            columns.push(Column::new_scalar(
-                "topic".into(),
-                Scalar::new(DataType::String, AnyValue::StringOwned(topic.into())),
-                n,
-            ));
-            columns.push(Series::new("log_time".into(), times).into());
-            columns.push(Series::new("sequence".into(), seqs).into());
-            for (c, s) in cols.into_iter().zip(specs.iter()) {
-                if s.kind != ColKind::Skip {
-                    columns.push(c.into_column(&s.name));
-                }
-            }
-            Ok(DataFrame::new(n, columns)?)
-        })
+    let mut cols: Vec<ColData> = specs
+        .iter()
+        .map(|s| ColData::new(s.kind, chunk.len()))
         .collect();
-    let mut out: Option<DataFrame> = None;
-    for f in frames {
-        let f = f?;
-        match &mut out {
-            Some(o) => {
-                o.vstack_mut_owned(f)?;
-            }
-            None => out = Some(f),
+    let mut times = Vec::with_capacity(chunk.len());
+    let mut seqs = Vec::with_capacity(chunk.len());
+    for m in chunk {
+        for c in cols.iter_mut() {
+            c.push_null();
+        }
+        read_message(bytes(m), tree, &mut cols).map_err(|e| LoadError::BadMessage {
+            path: path.to_string(),
+            topic: topic.to_string(),
+            log_time: m.log_time,
+            message: e.to_string(),
+        })?;
+        times.push(m.log_time as i64);
+        seqs.push(m.sequence as i64);
+    }
+    let n = chunk.len();
+    let mut columns: Vec<Column> = Vec::with_capacity(specs.len() + 3);
+    columns.push(Column::new_scalar(
+        "topic".into(),
+        Scalar::new(DataType::String, AnyValue::StringOwned(topic.into())),
+        n,
+    ));
+    columns.push(Series::new("log_time".into(), times).into());
+    columns.push(Series::new("sequence".into(), seqs).into());
+    for (c, s) in cols.into_iter().zip(specs.iter()) {
+        if s.kind != ColKind::Skip {
+            columns.push(c.into_column(&s.name));
         }
     }
-    Ok(out.expect("a channel is queued with at least one message"))
+    Ok(DataFrame::new(n, columns)?)
 }
 
 /// Every JSON topic of `files` as one frame per topic (materialised: for files that fit in
