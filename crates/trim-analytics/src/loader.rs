@@ -9,7 +9,7 @@
 //!   element's JSON text;
 //! - every frame also has `topic` (String), `log_time` (Int64, ns) and `sequence` (Int64).
 //!
-//! Files are read linearly. Chunks are decompressed in parallel, a group of about 32 MB at a
+//! Files are read linearly. Chunks are decompressed in parallel, a group of about 16 MB at a
 //! time, and each chunk's CRC is checked before any of its messages is used; messages are
 //! parsed in parallel into frames of about `batch_rows` rows, so memory is bounded whatever
 //! the file size. A file that ends early or has a corrupt chunk yields every message before
@@ -597,7 +597,7 @@ struct RawChunk<'a> {
 }
 
 /// Chunks decompressed in parallel per group; a group is about this many bytes uncompressed.
-const GROUP_BYTES: u64 = 32 << 20;
+const GROUP_BYTES: u64 = 16 << 20;
 
 /// Expands arguments into MCAP files: a folder gives its `*.mcap` files (sorted), a path with
 /// `*` is matched against its folder's entries, anything else is taken as a file.
