@@ -315,7 +315,9 @@ impl<W: Write> McapFile<W> {
         };
         self.record(op::CHANNEL, &ch)?;
         let id = ch.id;
-        self.stats.channel_message_counts.insert(id, 0);
+        // No entry in the statistics' message counts until a message comes: as the mcap
+        // crate writes it, and `pymcap-cli doctor` rejects an entry for a channel without
+        // messages ("references unknown channel").
         self.channels.push(ch);
         self.stats.channel_count += 1;
         Ok(id)

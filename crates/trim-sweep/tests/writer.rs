@@ -31,8 +31,30 @@ stop = 60.0
 count = 41
 "#;
 
+/// Two points, one trim each: `branch_1` has no message at all.
+const TINY: &str = r#"
+mode = "subsonic"
+model = "paper-fighter"
+[axes.alpha]
+unit = "deg"
+values = [5.0]
+[axes.beta]
+unit = "deg"
+values = [0.0]
+[axes.theta]
+unit = "deg"
+values = [0.0]
+[axes.phi]
+unit = "deg"
+values = [0.0, 10.0]
+"#;
+
 fn sweep_in(threads: usize, out: &Path) -> trim_sweep::GenerateReport {
-    let spec = SweepSpec::parse(SWEEP, "sweep.toml").unwrap();
+    sweep_of(SWEEP, threads, out)
+}
+
+fn sweep_of(text: &str, threads: usize, out: &Path) -> trim_sweep::GenerateReport {
+    let spec = SweepSpec::parse(text, "sweep.toml").unwrap();
     let ac = trim_solver::Aircraft::paper_fighter();
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -105,8 +127,13 @@ fn files_read_back_through_the_crate_with_indexes_and_crcs() {
     }
     for (id, ch) in &summary.channels {
         let n = next.get(ch.topic.as_str()).copied().unwrap_or(0) as u64;
-        assert_eq!(stats.channel_message_counts.get(id).copied(), Some(n));
+        assert_eq!(
+            stats.channel_message_counts.get(id).copied().unwrap_or(0),
+            n
+        );
     }
+    // Only channels with messages are counted (as the crate writes it; doctor insists).
+    assert!(stats.channel_message_counts.values().all(|&n| n > 0));
 
     // Every chunk index points at a chunk record with the same header, and every message
     // index entry at the message the linear read saw there.
@@ -190,14 +217,20 @@ fn files_read_back_through_the_crate_with_indexes_and_crcs() {
 }
 
 /// The same records written by `mcap::Writer` give the same messages and the same
-/// Statistics (but for the chunk count, which depends on where each writer cuts chunks).
+/// Statistics (but for the chunk count, which depends on where each writer cuts chunks),
+/// for a sweep of several chunks and one with a channel that has no message.
 #[test]
 fn summary_equals_the_mcap_writers() {
     let dir = tempfile::tempdir().unwrap();
-    let ours = dir.path().join("ours.mcap");
-    sweep_in(2, &ours);
-    let bytes = std::fs::read(&ours).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    for (name, text) in [("big", SWEEP), ("tiny", TINY)] {
+        let ours = dir.path().join(format!("{name}.mcap"));
+        sweep_of(text, 2, &ours);
+        same_summary_as_the_crates(&std::fs::read(&ours).unwrap());
+    }
+}
+
+fn same_summary_as_the_crates(bytes: &[u8]) {
+    let summary = mcap::Summary::read(bytes).unwrap().unwrap();
 
     let mut out = std::io::Cursor::new(Vec::new());
     {

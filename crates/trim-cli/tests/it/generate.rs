@@ -341,17 +341,43 @@ fn third_party_readers_accept_the_file() {
         c["/viz/log"].as_u64().unwrap_or(0) > 0,
         "the sweep has points without a trim; they are logged"
     );
-    let doc = Command::new("pymcap-cli")
-        .args(["doctor", "--strict-message-order"])
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(
-        doc.status.success(),
-        "doctor: {}{}",
-        String::from_utf8_lossy(&doc.stdout),
-        String::from_utf8_lossy(&doc.stderr)
+    // Doctor on the sweep, the viz file, a sweep with a channel that has no message
+    // (`branch_1`: two points with one trim each) and an empty shard (no chunk at all).
+    let tiny = "mode = \"subsonic\"\nmodel = \"paper-fighter\"\n\
+        [axes.alpha]\nunit = \"deg\"\nvalues = [5.0]\n[axes.beta]\nunit = \"deg\"\nvalues = [0.0]\n\
+        [axes.theta]\nunit = \"deg\"\nvalues = [0.0]\n[axes.phi]\nunit = \"deg\"\nvalues = [0.0, 10.0]\n";
+    assert!(gen(dir.path(), tiny, "t.mcap", &["-q"]).status.success());
+    assert!(gen(dir.path(), tiny, "e.mcap", &["-q", "--shard", "0/2"])
+        .status
+        .success());
+    let tiny_counts = messages(&dir.path().join("t.mcap"))
+        .into_iter()
+        .filter(|m| m.0 == "/trim/subsonic/branch_1")
+        .count();
+    assert_eq!(
+        tiny_counts, 0,
+        "the tiny sweep is meant to leave branch_1 empty"
     );
+    assert!(messages(&dir.path().join("e.mcap")).is_empty());
+    for f in [
+        file,
+        viz,
+        dir.path().join("t.mcap"),
+        dir.path().join("e.mcap"),
+    ] {
+        let doc = Command::new("pymcap-cli")
+            .args(["doctor", "--strict-message-order"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert!(
+            doc.status.success(),
+            "doctor on {}: {}{}",
+            f.display(),
+            String::from_utf8_lossy(&doc.stdout),
+            String::from_utf8_lossy(&doc.stderr)
+        );
+    }
 }
 
 /// A run killed part-way leaves nothing under the output name (it writes a temporary file and
