@@ -239,11 +239,11 @@ fn same_summary_as_the_crates(bytes: &[u8]) {
             .create(&mut out)
             .unwrap();
         for mi in &summary.metadata_indexes {
-            w.write_metadata(&mcap::read::metadata(&bytes, mi).unwrap())
+            w.write_metadata(&mcap::read::metadata(bytes, mi).unwrap())
                 .unwrap();
         }
         for ai in &summary.attachment_indexes {
-            w.attach(&mcap::read::attachment(&bytes, ai).unwrap())
+            w.attach(&mcap::read::attachment(bytes, ai).unwrap())
                 .unwrap();
         }
         let mut ids = BTreeMap::new();
@@ -260,7 +260,7 @@ fn same_summary_as_the_crates(bytes: &[u8]) {
                 .unwrap();
             ids.insert(c.id, id);
         }
-        for m in mcap::MessageStream::new(&bytes).unwrap() {
+        for m in mcap::MessageStream::new(bytes).unwrap() {
             let m = m.unwrap();
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
@@ -276,7 +276,7 @@ fn same_summary_as_the_crates(bytes: &[u8]) {
         w.finish().unwrap();
     }
     let theirs = out.into_inner();
-    assert!(linear(&bytes) == linear(&theirs));
+    assert!(linear(bytes) == linear(&theirs));
     let their_summary = mcap::Summary::read(&theirs).unwrap().unwrap();
     let (mut a, mut b) = (
         summary.stats.clone().unwrap(),
