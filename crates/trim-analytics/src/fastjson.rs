@@ -115,10 +115,13 @@ impl<'a> P<'a> {
         let b = self.b;
         let digits = |i: &mut usize| {
             let s = *i;
-            // Eight at a time while all eight are digits (a float of ours has 15 to 17).
+            // Eight bytes at a time (a float of ours has 15 to 17 digits): the run ends at
+            // the first byte that is not a digit.
             while let Some(w) = b.get(*i..*i + 8) {
-                if !all_digits(u64::from_le_bytes(w.try_into().expect("8 bytes"))) {
-                    break;
+                let other = not_digits(u64::from_le_bytes(w.try_into().expect("8 bytes")));
+                if other != 0 {
+                    *i += (other.trailing_zeros() / 8) as usize;
+                    return *i > s;
                 }
                 *i += 8;
             }
@@ -316,7 +319,11 @@ impl<'a> P<'a> {
                     if let Some((k, child)) = children.get(next) {
                         if self.expect_key(k.as_bytes()) {
                             next += 1;
-                            self.node(child, cols, depth + 1)?;
+                            // Scalars, nearly every field, without the recursive call.
+                            match child {
+                                Node::Leaf(c) => self.leaf(&mut cols[*c])?,
+                                _ => self.node(child, cols, depth + 1)?,
+                            }
                             match self.peek()? {
                                 b',' => {
                                     self.i += 1;
@@ -383,14 +390,18 @@ impl<'a> P<'a> {
     }
 }
 
-/// Whether all eight bytes of `w` are ASCII digits: each byte's high nibble is 3, and adding
-/// 6 to each byte does not carry into that nibble (so the low nibble is at most 9).
+/// The high bit of each byte of `w` (little-endian: the first byte lowest) that is not an
+/// ASCII digit. With `x = w ^ b'0'` per byte, a digit is a byte `x < 10`: adding 0x76 to the
+/// low seven bits sets bit 7 exactly when they are 10 or more, without carrying into the next
+/// byte, and `| x` flags the bytes whose own bit 7 was set.
 #[inline]
-fn all_digits(w: u64) -> bool {
-    const HI: u64 = 0xF0F0_F0F0_F0F0_F0F0;
-    const THREES: u64 = 0x3030_3030_3030_3030;
-    const SIXES: u64 = 0x0606_0606_0606_0606;
-    (w & HI) == THREES && (w.wrapping_add(SIXES) & HI) == THREES
+fn not_digits(w: u64) -> u64 {
+    const ZEROS: u64 = 0x3030_3030_3030_3030;
+    const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    const ADD: u64 = 0x7676_7676_7676_7676;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    let x = w ^ ZEROS;
+    (((x & LOW7) + ADD) | x) & HIGH
 }
 
 /// Reads one message into the current row of `cols` (whose slots the caller has pushed as
@@ -408,20 +419,26 @@ pub(crate) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()>
 
 #[cfg(test)]
 mod tests {
-    use super::all_digits;
+    use super::not_digits;
 
-    /// Every byte value in every position of an otherwise all-digit word.
+    /// Every byte value in every position, beside digits and beside every other byte value
+    /// (a carry from one byte into the next would show there).
     #[test]
-    fn all_digits_is_exact() {
+    fn not_digits_is_exact() {
         for pos in 0..8 {
             for c in 0..=255u8 {
-                let mut w = *b"01234567";
-                w[pos] = c;
-                assert_eq!(
-                    all_digits(u64::from_le_bytes(w)),
-                    c.is_ascii_digit(),
-                    "byte {c:#04x} at {pos}"
-                );
+                for other in [b'0', b'9', b'/', b':', 0x00, 0x7F, 0x80, 0xFF, c] {
+                    let mut w = [other; 8];
+                    w[pos] = c;
+                    let want = w.iter().enumerate().fold(0u64, |m, (i, b)| {
+                        if b.is_ascii_digit() {
+                            m
+                        } else {
+                            m | 0x80 << (8 * i)
+                        }
+                    });
+                    assert_eq!(not_digits(u64::from_le_bytes(w)), want, "{w:?}");
+                }
             }
         }
     }
