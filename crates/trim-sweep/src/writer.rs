@@ -422,6 +422,34 @@ impl<W: Write> McapFile<W> {
         Ok(c.data)
     }
 
+    /// A summary group: the records, then its Summary Offset (none for an empty group).
+    fn group<T>(
+        &mut self,
+        opcode: u8,
+        records: &[T],
+        offsets: &mut Vec<records::SummaryOffset>,
+    ) -> io::Result<()>
+    where
+        T: for<'a> BinWrite<Args<'a> = ()>,
+    {
+        let start = self.pos;
+        for r in records {
+            self.record(opcode, r)?;
+        }
+        self.close_group(opcode, start, offsets);
+        Ok(())
+    }
+
+    fn close_group(&self, opcode: u8, start: u64, offsets: &mut Vec<records::SummaryOffset>) {
+        if self.pos > start {
+            offsets.push(records::SummaryOffset {
+                group_opcode: opcode,
+                group_start: start,
+                group_length: self.pos - start,
+            });
+        }
+    }
+
     /// Writes DataEnd, the summary section, the Footer and the closing magic; flushes.
     /// Returns the inner writer and what was written.
     pub fn finish(mut self) -> io::Result<(W, Written)> {
@@ -431,44 +459,21 @@ impl<W: Write> McapFile<W> {
         self.crc = crc32fast::Hasher::new();
         let summary_start = self.pos;
         let mut offsets = Vec::new();
-        let mut group = |f: &mut Self, opcode: u8, start: u64| {
-            if f.pos > start {
-                offsets.push(records::SummaryOffset {
-                    group_opcode: opcode,
-                    group_start: start,
-                    group_length: f.pos - start,
-                });
-            }
-        };
         let start = self.pos;
         for (header, data) in std::mem::take(&mut self.schemas) {
             self.write_schema(&header, &data)?;
         }
-        group(&mut self, op::SCHEMA, start);
-        let start = self.pos;
-        for ch in std::mem::take(&mut self.channels) {
-            self.record(op::CHANNEL, &ch)?;
-        }
-        group(&mut self, op::CHANNEL, start);
-        let start = self.pos;
+        self.close_group(op::SCHEMA, start, &mut offsets);
+        let channels = std::mem::take(&mut self.channels);
+        self.group(op::CHANNEL, &channels, &mut offsets)?;
         let stats = self.stats.clone();
-        self.record(op::STATISTICS, &stats)?;
-        group(&mut self, op::STATISTICS, start);
-        let start = self.pos;
-        for ci in std::mem::take(&mut self.chunk_indexes) {
-            self.record(op::CHUNK_INDEX, &ci)?;
-        }
-        group(&mut self, op::CHUNK_INDEX, start);
-        let start = self.pos;
-        for ai in std::mem::take(&mut self.attachment_indexes) {
-            self.record(op::ATTACHMENT_INDEX, &ai)?;
-        }
-        group(&mut self, op::ATTACHMENT_INDEX, start);
-        let start = self.pos;
-        for mi in std::mem::take(&mut self.metadata_indexes) {
-            self.record(op::METADATA_INDEX, &mi)?;
-        }
-        group(&mut self, op::METADATA_INDEX, start);
+        self.group(op::STATISTICS, std::slice::from_ref(&stats), &mut offsets)?;
+        let chunks = std::mem::take(&mut self.chunk_indexes);
+        self.group(op::CHUNK_INDEX, &chunks, &mut offsets)?;
+        let attachments = std::mem::take(&mut self.attachment_indexes);
+        self.group(op::ATTACHMENT_INDEX, &attachments, &mut offsets)?;
+        let metadata = std::mem::take(&mut self.metadata_indexes);
+        self.group(op::METADATA_INDEX, &metadata, &mut offsets)?;
         let summary_offset_start = self.pos;
         for so in offsets {
             self.record(op::SUMMARY_OFFSET, &so)?;
