@@ -9,10 +9,12 @@
 //! compresses the whole buffer in one call, and [`McapFile`] appends finished chunks with their
 //! Message Index records and keeps the summary.
 //!
-//! Every record except Message (the hot one, 22 bytes of header) is serialised by the `mcap`
-//! crate's own record types, and the tests read the files back with the crate's reader, its
-//! indexes and CRCs included (`tests/writer.rs`); CI also reads them with the Python `mcap`
-//! package, `@mcap/core` and `pymcap-cli doctor`.
+//! Record fields are serialised by the `mcap` crate's own record types (binrw), except where
+//! the crate's writer writes them by hand too: the Message record (the hot one, 22 bytes of
+//! header), the Footer, and the data that follows a Schema or Attachment header. The tests
+//! read the files back with the crate's reader, its indexes and CRCs included
+//! (`tests/writer.rs`); CI also reads them with the Python `mcap` package, `@mcap/core` and
+//! `pymcap-cli doctor`.
 //!
 //! Layout ([spec](https://mcap.dev/spec)): magic, Header, then in the data section Metadata,
 //! Attachment, Schema and Channel records (outside chunks), then zstd Chunks, each followed by
@@ -35,7 +37,7 @@ const SEQUENCE_AT: usize = 1 + 8 + 2;
 /// The uncompressed records of one chunk, laid out as they will be in the file.
 ///
 /// Sequence numbers are counted from 0 per channel within the chunk; [`ChunkBuilder::finish`]
-/// adds each channel's count over the earlier chunks, which only the writer knows.
+/// adds each channel's count over the earlier chunks, known only once those are laid out.
 pub struct ChunkBuilder {
     buf: Vec<u8>,
     /// Message index entries per channel id (offsets into `buf`).
