@@ -316,36 +316,26 @@ impl<'a> P<'a> {
                 loop {
                     // Keys usually come in schema order: try the expected one as a literal
                     // first (`"key"` matched byte for byte cannot hide an escape).
-                    if let Some((k, child)) = children.get(next) {
-                        if self.expect_key(k.as_bytes()) {
-                            next += 1;
-                            // Scalars, nearly every field, without the recursive call.
-                            match child {
-                                Node::Leaf(c) => self.leaf(&mut cols[*c])?,
-                                _ => self.node(child, cols, depth + 1)?,
+                    let found = match children.get(next) {
+                        Some((k, _)) if self.expect_key(k.as_bytes()) => Some(next),
+                        _ => {
+                            let key = self.raw_str()?;
+                            if !key.is_ascii() {
+                                return Err(GiveUp);
                             }
-                            match self.peek()? {
-                                b',' => {
-                                    self.i += 1;
-                                    continue;
-                                }
-                                b'}' => {
-                                    self.i += 1;
-                                    return Ok(());
-                                }
-                                _ => return Err(GiveUp),
-                            }
+                            self.eat(b':')?;
+                            crate::loader::find_key(children, next, key)
                         }
-                    }
-                    let key = self.raw_str()?;
-                    if !key.is_ascii() {
-                        return Err(GiveUp);
-                    }
-                    self.eat(b':')?;
-                    match crate::loader::find_key(children, next, key) {
-                        Some(i) => {
+                    };
+                    match found.map(|i| (i, &children[i].1)) {
+                        // Scalars, nearly every field, without the recursive call.
+                        Some((i, Node::Leaf(c))) => {
                             next = i + 1;
-                            self.node(&children[i].1, cols, depth + 1)?;
+                            self.leaf(&mut cols[*c])?;
+                        }
+                        Some((i, child)) => {
+                            next = i + 1;
+                            self.node(child, cols, depth + 1)?;
                         }
                         None => self.skip(depth + 1)?,
                     }
