@@ -88,6 +88,33 @@ impl<'a> P<'a> {
         }
     }
 
+    /// After a member or element: true past a `,` (another follows), false past `close`.
+    #[inline]
+    fn more(&mut self, close: u8) -> R<bool> {
+        match self.peek()? {
+            b',' => {
+                self.i += 1;
+                Ok(true)
+            }
+            c if c == close => {
+                self.i += 1;
+                Ok(false)
+            }
+            _ => Err(GiveUp),
+        }
+    }
+
+    /// Right after an opening bracket: moves past `close` if the container is empty.
+    #[inline]
+    fn close(&mut self, close: u8) -> R<bool> {
+        if self.peek()? == close {
+            self.i += 1;
+            Ok(true)
+        } else {
+            Ok(false)
+        }
+    }
+
     fn literal(&mut self, lit: &[u8]) -> R<()> {
         if self.b[self.i..].starts_with(lit) {
             self.i += lit.len();
@@ -208,39 +235,27 @@ impl<'a> P<'a> {
             b'"' => self.raw_str().map(|_| ()),
             b'{' => {
                 self.i += 1;
-                if self.peek()? == b'}' {
-                    self.i += 1;
+                if self.close(b'}')? {
                     return Ok(());
                 }
                 loop {
                     self.raw_str()?;
                     self.eat(b':')?;
                     self.skip(depth + 1)?;
-                    match self.peek()? {
-                        b',' => self.i += 1,
-                        b'}' => {
-                            self.i += 1;
-                            return Ok(());
-                        }
-                        _ => return Err(GiveUp),
+                    if !self.more(b'}')? {
+                        return Ok(());
                     }
                 }
             }
             b'[' => {
                 self.i += 1;
-                if self.peek()? == b']' {
-                    self.i += 1;
+                if self.close(b']')? {
                     return Ok(());
                 }
                 loop {
                     self.skip(depth + 1)?;
-                    match self.peek()? {
-                        b',' => self.i += 1,
-                        b']' => {
-                            self.i += 1;
-                            return Ok(());
-                        }
-                        _ => return Err(GiveUp),
+                    if !self.more(b']')? {
+                        return Ok(());
                     }
                 }
             }
@@ -308,8 +323,7 @@ impl<'a> P<'a> {
                     // kinds): let serde decide.
                     _ => return Err(GiveUp),
                 }
-                if self.peek()? == b'}' {
-                    self.i += 1;
+                if self.close(b'}')? {
                     return Ok(());
                 }
                 let mut next = 0usize;
@@ -339,13 +353,8 @@ impl<'a> P<'a> {
                         }
                         None => self.skip(depth + 1)?,
                     }
-                    match self.peek()? {
-                        b',' => self.i += 1,
-                        b'}' => {
-                            self.i += 1;
-                            return Ok(());
-                        }
-                        _ => return Err(GiveUp),
+                    if !self.more(b'}')? {
+                        return Ok(());
                     }
                 }
             }
@@ -355,8 +364,7 @@ impl<'a> P<'a> {
                     b'n' => return self.literal(b"null"),
                     _ => return Err(GiveUp),
                 }
-                if self.peek()? == b']' {
-                    self.i += 1;
+                if self.close(b']')? {
                     return Ok(());
                 }
                 let mut k = 0usize;
@@ -366,13 +374,8 @@ impl<'a> P<'a> {
                         None => self.skip(depth + 1)?,
                     }
                     k += 1;
-                    match self.peek()? {
-                        b',' => self.i += 1,
-                        b']' => {
-                            self.i += 1;
-                            return Ok(());
-                        }
-                        _ => return Err(GiveUp),
+                    if !self.more(b']')? {
+                        return Ok(());
                     }
                 }
             }
