@@ -5,4 +5,4 @@
 # reader fails instead of skipping.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --workspace --profile test
+cargo test --workspace --release

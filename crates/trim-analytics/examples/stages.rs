@@ -34,7 +34,7 @@ fn main() {
             let mut rows = 0;
             trim_analytics::loader::for_each_batch(&[path.into()], &Default::default(), |_, df| {
                 rows += df.height();
-                Ok(())
+                Ok::<(), std::convert::Infallible>(())
             })
             .unwrap();
             println!("load: {rows} rows");

@@ -12,10 +12,44 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
+use polars::prelude::*;
 use serde::Serialize;
+use serde_json::{json, Value};
 
-use crate::analyze::{Derived, CLASSES};
+use crate::classify::Class;
+use crate::derive::Derived;
 use crate::limits::ACTUATORS;
+use crate::output::TempOutput;
+
+/// Why the annotated copy could not be written. Paths are the ones asked for (the input, the
+/// output), not temporary names.
+#[derive(Debug, thiserror::Error)]
+pub enum AnnotateError {
+    /// Reading or writing a file.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The `mcap` crate failed reading the input or writing the output.
+    #[error("{}: {source}", path.display())]
+    Mcap {
+        /// The file.
+        path: PathBuf,
+        /// The crate's error.
+        source: mcap::McapError,
+    },
+    /// A batch lacks a column the annotation needs.
+    #[error("topic {topic}: {source}")]
+    Column {
+        /// The topic.
+        topic: String,
+        /// polars' error.
+        source: PolarsError,
+    },
+}
 
 /// The annotation channel of a branch topic.
 pub fn analysis_topic(branch_topic: &str) -> String {
@@ -26,9 +60,13 @@ pub fn analysis_topic(branch_topic: &str) -> String {
 pub const ANALYSIS_SCHEMA_NAME: &str = "trim_mcap.Analysis";
 
 /// One annotation: the trim's grid index and what the analysis says of it.
+///
+/// Fields that do not apply (no limits file, straight flight) are left out, never `null`:
+/// Lichtblick rejects nulls.
 #[derive(Debug, Serialize)]
 pub struct Annotation<'a> {
     /// Grid index of the trim (as in its branch message).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub grid_index: Option<i64>,
     /// `cruise`, `spin` or `other`.
     pub class: &'a str,
@@ -38,45 +76,57 @@ pub struct Annotation<'a> {
     pub load_factor: f64,
     /// Climb angle, rad.
     pub climb_angle_rad: f64,
-    /// Helix radius over v_c²/g (null for straight flight).
+    /// Helix radius over v_c²/g (left out for straight flight).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub helix_radius_ratio: Option<f64>,
-    /// Any actuator past its limit (null without a limits file).
+    /// Any actuator past its limit (left out without a limits file).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub any_saturated: Option<bool>,
     /// Per actuator, past its limit: thrust, aileron, elevator, rudder.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub saturated: Option<[bool; 4]>,
     /// The actuator with the smallest margin relative to its range.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub binding_actuator: Option<&'a str>,
     /// Outside the α/β envelope of the limits file.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub outside_envelope: Option<bool>,
 }
 
-/// The JSON Schema of [`Annotation`] (the subset Lichtblick accepts).
-pub fn analysis_schema() -> serde_json::Value {
-    let num = |d: &str| serde_json::json!({"type": "number", "description": d});
-    let opt = |t: &str, d: &str| serde_json::json!({"type": [t, "null"], "description": d});
-    serde_json::json!({
+/// The JSON Schema of [`Annotation`], in the subset Lichtblick accepts (no type arrays, no
+/// `enum`, no nulls: optional fields are left out of `required`; the class code as `oneOf`
+/// of `{title, const}`). Committed as `schemas/trim_mcap.Analysis.json`.
+pub fn analysis_schema() -> Value {
+    let num = |d: &str| json!({"type": "number", "description": d});
+    let boolean = |d: &str| json!({"type": "boolean", "description": d});
+    let classes: Vec<Value> = Class::ALL
+        .iter()
+        .map(|c| json!({"title": c.name(), "const": c.code()}))
+        .collect();
+    json!({
         "title": ANALYSIS_SCHEMA_NAME,
         "description": "trim-mcap analyze: class and saturation of one trim, at the trim's log time",
         "type": "object",
         "properties": {
-            "grid_index": opt("integer", "grid index of the trim"),
-            "class": {"type": "string", "enum": CLASSES, "description": "cruise, spin or other"},
-            "class_code": {"type": "integer", "description": "0 cruise, 1 spin, 2 other"},
+            "grid_index": {"type": "integer", "minimum": 0, "description": "grid index of the trim"},
+            "class": {"type": "string", "description": "cruise, spin or other"},
+            "class_code": {"type": "integer", "description": "the class as an integer", "oneOf": classes},
             "load_factor": num("load factor n"),
             "climb_angle_rad": num("climb angle, rad"),
-            "helix_radius_ratio": opt("number", "helix radius over v_c^2/g; null for straight flight"),
-            "any_saturated": opt("boolean", "any actuator past its limit; null without limits"),
+            "helix_radius_ratio": num("helix radius over v_c^2/g; left out for straight flight"),
+            "any_saturated": boolean("any actuator past its limit; left out without limits"),
             "saturated": {
-                "type": ["array", "null"],
+                "type": "array",
                 "items": {"type": "boolean"},
                 "minItems": 4,
                 "maxItems": 4,
-                "description": "past its limit: thrust, aileron, elevator, rudder"
+                "description": "past its limit: thrust, aileron, elevator, rudder; left out without limits"
             },
-            "binding_actuator": opt("string", "the actuator nearest its limit, relative to its range"),
-            "outside_envelope": opt("boolean", "outside the alpha/beta envelope")
+            "binding_actuator": {"type": "string", "description": "the actuator nearest its limit, relative to its range"},
+            "outside_envelope": boolean("outside the alpha/beta envelope; left out without limits")
         },
-        "required": ["class", "class_code", "load_factor", "climb_angle_rad"]
+        "required": ["class", "class_code", "load_factor", "climb_angle_rad"],
+        "additionalProperties": false
     })
 }
 
@@ -96,14 +146,29 @@ impl Spill {
     }
 
     /// Appends the annotations of one batch of a branch topic: real trims only.
-    pub fn push(
-        &mut self,
-        topic: &str,
-        log_times: &[i64],
-        grid: &[Option<i64>],
-        real: &[bool],
-        d: &Derived,
-    ) -> Result<(), String> {
+    pub fn push(&mut self, topic: &str, df: &DataFrame, d: &Derived) -> Result<(), AnnotateError> {
+        let column = |source| AnnotateError::Column {
+            topic: topic.to_string(),
+            source,
+        };
+        let log_times: Vec<i64> = df
+            .column("log_time")
+            .and_then(|c| c.i64().cloned())
+            .map_err(column)?
+            .iter()
+            .map(|t| t.unwrap_or(0))
+            .collect();
+        let grid: Vec<Option<i64>> = match df.column("grid_index").and_then(|c| c.i64().cloned()) {
+            Ok(c) => c.iter().collect(),
+            Err(_) => vec![None; df.height()],
+        };
+        let real: Vec<bool> = df
+            .column("status")
+            .and_then(|c| c.str().cloned())
+            .map_err(column)?
+            .iter()
+            .map(|s| s == Some("real"))
+            .collect();
         if !self.files.contains_key(topic) {
             let k = self.files.len();
             let name = self
@@ -114,11 +179,17 @@ impl Spill {
             let p = self
                 .out
                 .with_file_name(format!(".{name}.spill-{}-{k}", std::process::id()));
-            let f = File::create(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let f = File::create(&p).map_err(|source| AnnotateError::Io {
+                path: p.clone(),
+                source,
+            })?;
             self.files.insert(topic.to_string(), (p, BufWriter::new(f)));
         }
         let (p, w) = self.files.get_mut(topic).expect("just inserted");
-        let io = |e: std::io::Error| format!("{}: {e}", p.display());
+        let io = |source| AnnotateError::Io {
+            path: p.clone(),
+            source,
+        };
         let mut buf = Vec::with_capacity(512);
         for i in 0..log_times.len() {
             if !real[i] {
@@ -127,8 +198,8 @@ impl Spill {
             let with = d.with_limits;
             let a = Annotation {
                 grid_index: grid[i],
-                class: CLASSES[d.class[i]],
-                class_code: d.class[i] as u32,
+                class: d.class[i].name(),
+                class_code: d.class[i].code() as u32,
                 load_factor: d.load_factor[i],
                 climb_angle_rad: d.climb_angle_rad[i],
                 helix_radius_ratio: d.helix_radius_ratio[i]
@@ -159,50 +230,55 @@ impl Spill {
         mut self,
         input: &Path,
         extra_metadata: BTreeMap<String, String>,
-    ) -> Result<u64, String> {
-        for (_, w) in self.files.values_mut() {
-            w.flush().map_err(|e| e.to_string())?;
+    ) -> Result<u64, AnnotateError> {
+        let out = TempOutput::new(&self.out);
+        for (p, w) in self.files.values_mut() {
+            w.flush().map_err(|source| AnnotateError::Io {
+                path: p.clone(),
+                source,
+            })?;
         }
-        let out = self.out.clone();
-        let tmp = out.with_file_name(format!(
-            ".{}.tmp-{}",
-            out.file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            std::process::id()
-        ));
-        let r = self.merge(input, &tmp, extra_metadata);
-        match r {
-            Ok(n) => {
-                std::fs::rename(&tmp, &out).map_err(|e| format!("{}: {e}", out.display()))?;
-                Ok(n)
-            }
-            Err(e) => {
-                let _ = std::fs::remove_file(&tmp);
-                Err(e)
-            }
-        }
+        let n = self.merge(input, &out, extra_metadata)?;
+        out.commit().map_err(|source| AnnotateError::Io {
+            path: self.out.clone(),
+            source,
+        })?;
+        Ok(n)
     }
 
     fn merge(
         &self,
         input: &Path,
-        tmp: &Path,
+        out: &TempOutput,
         extra_metadata: BTreeMap<String, String>,
-    ) -> Result<u64, String> {
-        let inp = input.display().to_string();
-        let f = File::open(input).map_err(|e| format!("{inp}: {e}"))?;
+    ) -> Result<u64, AnnotateError> {
+        // Errors name the input, or the output by the name asked for.
+        let inp = |source| AnnotateError::Mcap {
+            path: input.to_path_buf(),
+            source,
+        };
+        let inp_io = |source| AnnotateError::Io {
+            path: input.to_path_buf(),
+            source,
+        };
+        let mc = |source| AnnotateError::Mcap {
+            path: self.out.clone(),
+            source,
+        };
+        let out_io = |source| AnnotateError::Io {
+            path: self.out.clone(),
+            source,
+        };
+        let f = File::open(input).map_err(inp_io)?;
         #[allow(
             unsafe_code,
             reason = "read-only mapping of the input, as in the loader"
         )]
         // SAFETY: mapped read-only and never written through.
-        let map = unsafe { memmap2::Mmap::map(&f) }.map_err(|e| format!("{inp}: {e}"))?;
+        let map = unsafe { memmap2::Mmap::map(&f) }.map_err(inp_io)?;
         let bytes: &[u8] = &map;
-        let summary = mcap::Summary::read(bytes).map_err(|e| format!("{inp}: {e}"))?;
-        let tpath = tmp.display().to_string();
-        let mc = |e: mcap::McapError| format!("{tpath}: {e}");
-        let file = File::create(tmp).map_err(|e| format!("{tpath}: {e}"))?;
+        let summary = mcap::Summary::read(bytes).map_err(inp)?;
+        let file = out.create().map_err(out_io)?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .compression_level(1)
@@ -214,11 +290,11 @@ impl Spill {
         // The input's metadata and attachments, then ours.
         if let Some(s) = &summary {
             for idx in &s.metadata_indexes {
-                let m = mcap::read::metadata(bytes, idx).map_err(|e| format!("{inp}: {e}"))?;
+                let m = mcap::read::metadata(bytes, idx).map_err(inp)?;
                 w.write_metadata(&m).map_err(mc)?;
             }
             for idx in &s.attachment_indexes {
-                let a = mcap::read::attachment(bytes, idx).map_err(|e| format!("{inp}: {e}"))?;
+                let a = mcap::read::attachment(bytes, idx).map_err(inp)?;
                 w.attach(&a).map_err(mc)?;
             }
         }
@@ -238,17 +314,17 @@ impl Spill {
             r: BufReader<File>,
             next: Option<(u64, Vec<u8>)>,
         }
-        let read_one = |r: &mut BufReader<File>| -> Result<Option<(u64, Vec<u8>)>, String> {
+        let read_one = |r: &mut BufReader<File>| -> std::io::Result<Option<(u64, Vec<u8>)>> {
             let mut head = [0u8; 12];
             match r.read_exact(&mut head) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(None),
-                Err(e) => return Err(e.to_string()),
+                Err(e) => return Err(e),
             }
             let t = u64::from_le_bytes(head[..8].try_into().expect("8 bytes"));
             let n = u32::from_le_bytes(head[8..].try_into().expect("4 bytes")) as usize;
             let mut data = vec![0u8; n];
-            r.read_exact(&mut data).map_err(|e| e.to_string())?;
+            r.read_exact(&mut data)?;
             Ok(Some((t, data)))
         };
         let mut ids: BTreeMap<u16, u16> = BTreeMap::new();
@@ -256,7 +332,7 @@ impl Spill {
         // The input's channel in the output, added on first use.
         let mut register = |w: &mut mcap::Writer<BufWriter<File>>,
                             ch: &mcap::Channel<'_>|
-         -> Result<u16, String> {
+         -> Result<u16, AnnotateError> {
             if let Some(id) = ids.get(&ch.id) {
                 return Ok(*id);
             }
@@ -290,8 +366,12 @@ impl Spill {
             let channel = w
                 .add_channel(sid, &analysis_topic(topic), "json", &BTreeMap::new())
                 .map_err(mc)?;
-            let mut r = BufReader::new(File::open(p).map_err(|e| e.to_string())?);
-            let next = read_one(&mut r)?;
+            let spill_io = |source| AnnotateError::Io {
+                path: p.clone(),
+                source,
+            };
+            let mut r = BufReader::new(File::open(p).map_err(spill_io)?);
+            let next = read_one(&mut r).map_err(spill_io)?;
             srcs.push(Src {
                 channel,
                 seq: 0,
@@ -301,36 +381,37 @@ impl Spill {
         }
         let mut written = 0u64;
         // Emits every annotation earlier than `until` (all of them for None).
-        let mut drain =
-            |w: &mut mcap::Writer<BufWriter<File>>, until: Option<u64>| -> Result<u64, String> {
-                let mut n = 0;
-                loop {
-                    let best = srcs
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(k, s)| s.next.as_ref().map(|(t, _)| (*t, k)))
-                        .filter(|(t, _)| until.is_none_or(|u| *t < u))
-                        .min();
-                    let Some((t, k)) = best else { return Ok(n) };
-                    let s = &mut srcs[k];
-                    let (_, data) = s.next.take().expect("peeked");
-                    w.write_to_known_channel(
-                        &mcap::records::MessageHeader {
-                            channel_id: s.channel,
-                            sequence: s.seq,
-                            log_time: t,
-                            publish_time: t,
-                        },
-                        &data,
-                    )
-                    .map_err(|e| format!("{tpath}: {e}"))?;
-                    s.seq = s.seq.wrapping_add(1);
-                    n += 1;
-                    s.next = read_one(&mut s.r)?;
-                }
-            };
-        for m in mcap::MessageStream::new(bytes).map_err(|e| format!("{inp}: {e}"))? {
-            let m = m.map_err(|e| format!("{inp}: {e}"))?;
+        let mut drain = |w: &mut mcap::Writer<BufWriter<File>>,
+                         until: Option<u64>|
+         -> Result<u64, AnnotateError> {
+            let mut n = 0;
+            loop {
+                let best = srcs
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, s)| s.next.as_ref().map(|(t, _)| (*t, k)))
+                    .filter(|(t, _)| until.is_none_or(|u| *t < u))
+                    .min();
+                let Some((t, k)) = best else { return Ok(n) };
+                let s = &mut srcs[k];
+                let (_, data) = s.next.take().expect("peeked");
+                w.write_to_known_channel(
+                    &mcap::records::MessageHeader {
+                        channel_id: s.channel,
+                        sequence: s.seq,
+                        log_time: t,
+                        publish_time: t,
+                    },
+                    &data,
+                )
+                .map_err(mc)?;
+                s.seq = s.seq.wrapping_add(1);
+                n += 1;
+                s.next = read_one(&mut s.r).map_err(out_io)?;
+            }
+        };
+        for m in mcap::MessageStream::new(bytes).map_err(inp)? {
+            let m = m.map_err(inp)?;
             written += drain(&mut w, Some(m.log_time))?;
             let id = register(&mut w, &m.channel)?;
             w.write_to_known_channel(
@@ -348,11 +429,9 @@ impl Spill {
         written += drain(&mut w, None)?;
         w.finish().map_err(mc)?;
         let mut inner = w.into_inner();
-        inner.flush().map_err(|e| format!("{tpath}: {e}"))?;
-        let f = inner
-            .into_inner()
-            .map_err(|e| format!("{tpath}: {}", e.into_error()))?;
-        f.sync_all().map_err(|e| format!("{tpath}: {e}"))?;
+        inner.flush().map_err(out_io)?;
+        let f = inner.into_inner().map_err(|e| out_io(e.into_error()))?;
+        f.sync_all().map_err(out_io)?;
         Ok(written)
     }
 }
@@ -361,6 +440,59 @@ impl Drop for Spill {
     fn drop(&mut self) {
         for (p, _) in self.files.values() {
             let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The committed schema is what the code writes, and it stays in the Lichtblick subset
+    /// (the same check as the sweep's schemas).
+    #[test]
+    fn committed_analysis_schema_matches_and_is_in_the_subset() {
+        let path = format!(
+            "{}/../../schemas/{ANALYSIS_SCHEMA_NAME}.json",
+            std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
+        );
+        let want = serde_json::to_string_pretty(&analysis_schema()).unwrap() + "\n";
+        let got = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            got == want,
+            "{path} drifted: run `cargo run -p trim-analytics --example write_analysis_schema`"
+        );
+        assert_eq!(
+            trim_sweep::schema::lichtblick_violations(&analysis_schema()),
+            Vec::<String>::new()
+        );
+    }
+
+    /// Without limits, the optional fields are left out (never null), and what is written
+    /// has only keys the schema names.
+    #[test]
+    fn annotations_write_no_nulls() {
+        let a = Annotation {
+            grid_index: None,
+            class: Class::Spin.name(),
+            class_code: Class::Spin.code() as u32,
+            load_factor: 1.0,
+            climb_angle_rad: 0.0,
+            helix_radius_ratio: None,
+            any_saturated: None,
+            saturated: None,
+            binding_actuator: None,
+            outside_envelope: None,
+        };
+        let text = serde_json::to_string(&a).unwrap();
+        assert!(!text.contains("null"), "{text}");
+        let v: Value = serde_json::from_str(&text).unwrap();
+        let schema = analysis_schema();
+        for k in v.as_object().unwrap().keys() {
+            assert!(schema["properties"].get(k).is_some(), "{k}");
+        }
+        for k in schema["required"].as_array().unwrap() {
+            assert!(v.get(k.as_str().unwrap()).is_some(), "{k}");
         }
     }
 }

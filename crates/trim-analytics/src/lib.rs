@@ -14,9 +14,17 @@
 //! assert!(reports.iter().all(|r| r.lost.is_none()));
 //! ```
 
+#![deny(missing_docs)]
+
 pub mod analyze;
 pub mod annotate;
-mod fastjson;
+pub mod classify;
+mod contract;
+pub mod derive;
 pub mod limits;
 pub mod loader;
+pub mod output;
 pub mod plot;
+pub mod summary;
+
+pub use contract::{BRANCH_COLUMNS, POINTS_TOPIC, SUMMARY_COLUMNS};

@@ -6,6 +6,8 @@
 
 use std::fmt::Write as _;
 
+use crate::classify::Class;
+
 /// Points kept per plot.
 pub const MAX_SAMPLES: usize = 100_000;
 
@@ -16,8 +18,8 @@ pub struct Sample {
     pub x: f64,
     /// y value.
     pub y: f64,
-    /// Class index (0 cruise, 1 spin, 2 other).
-    pub class: usize,
+    /// The trim's class (its colour).
+    pub class: Class,
     /// Saturates some actuator.
     pub saturated: bool,
 }
@@ -34,8 +36,14 @@ pub struct Plot {
     log_y: bool,
 }
 
-const COLOURS: [&str; 3] = ["#1f77b4", "#d62728", "#7f7f7f"];
-const NAMES: [&str; 3] = ["cruise", "spin", "other"];
+/// The colour of a class.
+fn colour(c: Class) -> &'static str {
+    match c {
+        Class::Cruise => "#1f77b4",
+        Class::Spin => "#d62728",
+        Class::Other => "#7f7f7f",
+    }
+}
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -197,7 +205,7 @@ impl Plot {
         );
         for p in &self.samples {
             let (x, y) = (sx(p.x), sy(ty(p.y)));
-            let c = COLOURS[p.class.min(2)];
+            let c = colour(p.class);
             if p.saturated {
                 let _ = writeln!(
                     s,
@@ -210,14 +218,15 @@ impl Plot {
             }
         }
         let lx = l + pw + 16.0;
-        for (i, name) in NAMES.iter().enumerate() {
+        for (i, class) in Class::ALL.iter().enumerate() {
             let y = t + 20.0 + 20.0 * i as f64;
             let _ = writeln!(
                 s,
-                r#"<circle cx="{lx}" cy="{y}" r="4" fill="{}"/><text x="{}" y="{}">{name}</text>"#,
-                COLOURS[i],
+                r#"<circle cx="{lx}" cy="{y}" r="4" fill="{}"/><text x="{}" y="{}">{}</text>"#,
+                colour(*class),
                 lx + 10.0,
-                y + 4.0
+                y + 4.0,
+                class.name()
             );
         }
         let y = t + 80.0;
@@ -270,7 +279,7 @@ mod tests {
             p.push(Sample {
                 x: i as f64,
                 y: (i as f64).sin(),
-                class: i % 3,
+                class: Class::ALL[i % 3],
                 saturated: i % 7 == 0,
             });
         }

@@ -4,10 +4,12 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use trim_analytics::analyze::{analyze, AnalyzeOptions, Summary, CLASSES};
+use trim_analytics::analyze::{analyze, AnalyzeOptions};
+use trim_analytics::classify::Class;
 use trim_analytics::limits::{Limits, ACTUATORS};
-use trim_analytics::loader::expand_inputs;
+use trim_analytics::summary::Summary;
 
+use crate::inputs::expand_inputs;
 use crate::{CliError, EXIT_LOSSES, EXIT_OK};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -51,6 +53,26 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
         None => None,
     };
     let files = expand_inputs(&a.files)?;
+    if let Some(out) = &a.annotate {
+        if files.len() != 1 {
+            return Err(CliError::usage(anyhow::anyhow!(
+                "--annotate takes exactly one input file, got {}",
+                files.len()
+            )));
+        }
+        // Checked before the whole input is read, not after.
+        let dir = out
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        if !dir.is_dir() {
+            return Err(CliError::error(anyhow::anyhow!(
+                "{}: --annotate: the folder {} does not exist",
+                out.display(),
+                dir.display()
+            )));
+        }
+    }
     let opts = AnalyzeOptions {
         limits,
         out_dir: a.out.clone(),
@@ -66,6 +88,9 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
         write!(out, "{}", table(&summary))?;
     }
     for f in &summary.files {
+        for u in &f.unusable_channels {
+            eprintln!("warning: {}: channel not loaded: {u}", f.path);
+        }
         if let Some(l) = &f.lost {
             eprintln!(
                 "warning: {}: read {} messages, then lost the rest: {l}",
@@ -94,7 +119,12 @@ fn table(s: &Summary) -> String {
     );
     t += &format!(
         "{:<28} {:>10} {:>9} {:>9} {:>9}  {:<7}",
-        "branch", "trims", CLASSES[0], CLASSES[1], CLASSES[2], "class"
+        "branch",
+        "trims",
+        Class::Cruise.name(),
+        Class::Spin.name(),
+        Class::Other.name(),
+        "class"
     );
     if s.saturation {
         for a in ACTUATORS {

@@ -19,6 +19,7 @@ use clap::{Parser, Subcommand};
 mod analyze;
 mod generate;
 mod info;
+mod inputs;
 mod model_arg;
 mod solve;
 

@@ -26,8 +26,9 @@
 //! }
 //! ```
 
+mod controls;
 pub mod eom;
-pub mod linalg;
+pub(crate) mod linalg;
 pub mod mach;
 pub mod model;
 pub mod numeric;

@@ -182,7 +182,7 @@ pub enum EigenMethod {
 ///
 /// Written by hand because the degree-8 companion matrix is already Hessenberg: faer's
 /// general `evd_real` reduces it again and costs about three times as much per Mach point
-/// (../shared/paper/NOTES.md, and `cargo bench -p trim-solver --bench mach`). Like faer's it
+/// (docs/paper-notes.md, and `cargo bench -p trim-solver --bench mach`). Like faer's it
 /// has an iteration cap (30 sweeps per eigenvalue) and returns an error instead of looping;
 /// [`Workspace::companion_eigenvalues`] then falls back to faer.
 pub fn hessenberg_eigenvalues(
@@ -424,7 +424,7 @@ fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) {
 
 /// Orthonormal basis of the right kernel of a rank-2 `2 × 4` matrix, and its two singular
 /// values. Written by hand (two Householder reflections of Kᵀ) because faer's SVD of a 2×4
-/// costs about twenty times the arithmetic (../shared/paper/NOTES.md), and this runs once per
+/// costs about twenty times the arithmetic (docs/paper-notes.md), and this runs once per
 /// sweep point.
 ///
 /// `k` is row-major `[[k11..k14], [k21..k24]]`. Returns `(A, sigma)` where the columns of
@@ -483,7 +483,7 @@ pub fn kernel_2x4(k: &[[f64; 4]; 2]) -> ([[f64; 2]; 4], [f64; 2]) {
 
 /// Closed-form eigen-decomposition of the symmetric 2×2 `[[a, b], [b, d]]`:
 /// `(λ1, λ2, w1, w2)` with λ1 ≥ λ2 and orthonormal eigenvectors. Closed form because faer's
-/// call costs eight times the arithmetic for a 2×2 (NOTES.md); the formulas avoid cancellation.
+/// call costs eight times the arithmetic for a 2×2 (docs/paper-notes.md); the formulas avoid cancellation.
 pub fn sym_eig_2x2(a: f64, b: f64, d: f64) -> (f64, f64, [f64; 2], [f64; 2]) {
     let half_diff = 0.5 * (a - d);
     let mean = 0.5 * (a + d);

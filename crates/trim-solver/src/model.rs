@@ -327,7 +327,7 @@ mod tests {
 
     #[test]
     fn vc_of_the_paper_fighter() {
-        // NOTES.md: 77.25 m/s.
+        // docs/paper-notes.md: 77.25 m/s.
         let vc = MassGeometry::paper_fighter().vc_mps();
         assert!((vc - 77.25).abs() < 0.01, "{vc}");
     }

@@ -6,8 +6,9 @@
 //! [`Airflow`] (one faer SVD), so a sweep over (θ, φ) at fixed (α, β) costs a few hundred
 //! flops per point and allocates nothing.
 
-use nalgebra::{Matrix3, Matrix6x4, SMatrix, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 
+use crate::controls::{split_controls, SplitError, G_RANK_TOL};
 use crate::linalg::{kernel_2x4, sym_eig_2x2, Workspace};
 use crate::model::{airflow_direction, e3_from_euler, AeroCoeffs, Aircraft};
 use crate::trim::{finish_candidate, Root, RootStatus};
@@ -31,7 +32,7 @@ pub struct SubsonicParams {
 impl Default for SubsonicParams {
     fn default() -> Self {
         Self {
-            g_rank_tol: 1e-12,
+            g_rank_tol: G_RANK_TOL,
             k_rank_tol: 1e-12,
             d_zero_tol: 1e-12,
             residual_tol: 1e-9,
@@ -161,34 +162,22 @@ impl<'a> SubsonicSolver<'a> {
             }
         };
         af.coeffs = Some(c);
-        // G (eq 15), column-major for faer.
-        let mut g = Matrix6x4::zeros();
-        g.fixed_view_mut::<3, 4>(0, 0).copy_from(&c.cfh);
-        g.fixed_view_mut::<3, 4>(3, 0).copy_from(&c.cth);
-        let (mut u, mut s, mut v) = ([0.0; 36], [0.0; 4], [0.0; 49]);
-        if self
-            .ws
-            .svd(g.as_slice(), 6, 4, &mut u, &mut s, &mut v[..16])
-            .is_err()
-        {
-            af.forced = Some(RootStatus::NoConvergence);
-            return af;
+        match split_controls(&c.cfh, &c.cth, self.params.g_rank_tol, &mut self.ws) {
+            Ok(sp) => {
+                af.g_sigma = sp.sigma;
+                af.gperp_t = sp.gperp_t;
+                af.g_pinv = sp.g_pinv;
+            }
+            Err(SplitError::NoConvergence) => {
+                af.forced = Some(RootStatus::NoConvergence);
+                return af;
+            }
+            Err(SplitError::RankDeficient { sigma }) => {
+                af.g_sigma = sigma;
+                af.forced = Some(RootStatus::RankDeficientG);
+                return af;
+            }
         }
-        af.g_sigma = s;
-        if !(s[3] > self.params.g_rank_tol * s[0]) {
-            af.forced = Some(RootStatus::RankDeficientG);
-            return af;
-        }
-        let u = SMatrix::<f64, 6, 6>::from_column_slice(&u);
-        let v = SMatrix::<f64, 4, 4>::from_column_slice(&v[..16]);
-        // G⊥ = the last two left singular vectors.
-        af.gperp_t = u.fixed_view::<6, 2>(0, 4).transpose();
-        // G⁺ = V Σ⁻¹ U₁ᵀ.
-        let mut vs = v;
-        for k in 0..4 {
-            vs.column_mut(k).scale_mut(1.0 / s[k]);
-        }
-        af.g_pinv = vs * u.fixed_view::<6, 4>(0, 0).transpose();
 
         // H (eq 14): columns 2, 3, 4 split into their e3-independent factors.
         let p = &self.ac.mass;
@@ -295,7 +284,7 @@ impl<'a> SubsonicSolver<'a> {
                 let v = n2.sqrt();
                 (v, if v > 0.0 { n3 / v } else { 0.0 })
             } else if n4 > 0.0 {
-                // Slow, fast-spinning roots: W from row 4 first (NOTES.md on eqs 25–26),
+                // Slow, fast-spinning roots: W from row 4 first (docs/paper-notes.md on eqs 25–26),
                 // the sign of W from row 3.
                 let w = n4.sqrt();
                 (n3.abs() / w, if n3 < 0.0 { -w } else { w })

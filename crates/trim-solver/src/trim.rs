@@ -9,36 +9,41 @@ use crate::model::{airflow_direction, Aircraft, ModelError};
 
 /// What a candidate root is. Every root a solver considers is returned with one of these;
 /// none is silently dropped.
+///
+/// The discriminants are the codes written into files (`status_code`): explicit, so that
+/// reordering the variants cannot change them (a test pins them). The order of the variants is
+/// also the order roots are sorted in: real trims first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u8)]
 pub enum RootStatus {
     /// A real trim, confirmed on the full equations of motion (residual within tolerance).
-    Real,
+    Real = 0,
     /// Complex: the subsonic D matrix is definite (eq 23 has no real factor), or a complex
     /// root of the Mach polynomial.
-    Complex,
+    Complex = 1,
     /// s is real but (‖v‖/v_c)² = a₂s < 0: an imaginary speed.
-    NegativeSpeedSquared,
+    NegativeSpeedSquared = 2,
     /// ‖v‖ = 0 but (ψ̇v_c/g)² < 0.
-    NegativeTurnRateSquared,
+    NegativeTurnRateSquared = 3,
     /// rank K < 2 (eq 17): no isolated trim here, either none or a continuum.
-    RankDeficientK,
+    RankDeficientK = 4,
     /// rank G < 4 (eq 15): the controls cannot be solved for uniquely.
-    RankDeficientG,
+    RankDeficientG = 5,
     /// D = 0: every s on a₁s = 1 satisfies eq (22), a continuum of trims.
-    Continuum,
+    Continuum = 6,
     /// The root lies at infinity (eq 24's matrix, or the Mach polynomial's leading
     /// coefficient, vanishes).
-    AtInfinity,
+    AtInfinity = 7,
     /// A real root of the Mach equations whose e3 is not a unit vector (‖e3‖ ≠ 1).
-    NotUnitVector,
+    NotUnitVector = 8,
     /// The closed form produced a candidate that the full equations of motion do not confirm.
-    ResidualTooLarge,
+    ResidualTooLarge = 9,
     /// The aero model could not be evaluated there (a table queried outside its range).
-    ModelOutOfRange,
+    ModelOutOfRange = 10,
     /// An eigenvalue solve hit its iteration cap.
-    NoConvergence,
+    NoConvergence = 11,
     /// A non-finite input.
-    InvalidInput,
+    InvalidInput = 12,
 }
 
 impl RootStatus {
@@ -80,7 +85,7 @@ impl RootStatus {
 
     /// The stable integer code used in MCAP messages (Foxglove filters take integers).
     pub fn code(self) -> u8 {
-        RootStatus::ALL.iter().position(|&s| s == self).unwrap_or(0) as u8
+        self as u8
     }
 
     /// One sentence for humans.
@@ -303,5 +308,40 @@ impl Serialize for Root {
         st.serialize_field("residual", &self.residual)?;
         st.serialize_field("near_double_root", &self.near_double_root)?;
         st.end()
+    }
+}
+
+#[cfg(test)]
+mod status_tests {
+    use super::RootStatus;
+
+    /// The codes and names in files must not move: this list is the contract.
+    #[test]
+    fn status_codes_are_pinned() {
+        let pinned: Vec<(u8, &str)> = RootStatus::ALL
+            .iter()
+            .map(|s| (s.code(), s.name()))
+            .collect();
+        assert_eq!(
+            pinned,
+            [
+                (0, "real"),
+                (1, "complex"),
+                (2, "negative_speed_squared"),
+                (3, "negative_turn_rate_squared"),
+                (4, "rank_deficient_k"),
+                (5, "rank_deficient_g"),
+                (6, "continuum"),
+                (7, "at_infinity"),
+                (8, "not_unit_vector"),
+                (9, "residual_too_large"),
+                (10, "model_out_of_range"),
+                (11, "no_convergence"),
+                (12, "invalid_input"),
+            ]
+        );
+        for (k, s) in RootStatus::ALL.iter().enumerate() {
+            assert_eq!(s.code() as usize, k, "ALL is in code order");
+        }
     }
 }

@@ -100,6 +100,69 @@ impl<'a> Object<'a> {
     }
 }
 
+/// A message field: how it is written and what its schema says. The schema's type follows
+/// from the Rust type, so a message's writer and its schema cannot disagree on it.
+pub(crate) trait Field {
+    /// Writes the field under `key`.
+    fn write(&self, o: &mut Object<'_>, key: &str);
+    /// The field's JSON Schema.
+    fn schema(description: &str) -> serde_json::Value;
+}
+
+impl Field for f64 {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.f64(key, *self);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "number", "description": d})
+    }
+}
+
+impl Field for u64 {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.u64(key, *self);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "integer", "minimum": 0, "description": d})
+    }
+}
+
+impl Field for u32 {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.u64(key, u64::from(*self));
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        u64::schema(d)
+    }
+}
+
+impl Field for bool {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.bool(key, *self);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "boolean", "description": d})
+    }
+}
+
+impl Field for &'static str {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.str(key, self);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "string", "description": d})
+    }
+}
+
+impl<const N: usize> Field for [f64; N] {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.f64s(key, self);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "array", "items": {"type": "number"}, "minItems": N, "maxItems": N, "description": d})
+    }
+}
+
 /// No byte that JSON would escape.
 fn plain(s: &str) -> bool {
     s.bytes().all(|b| b >= 0x20 && b != b'"' && b != b'\\')

@@ -4,6 +4,9 @@
 
 use serde_json::{json, Map, Value};
 
+use crate::json::Field;
+
+use crate::messages::TrimMessage;
 use crate::spec::Mode;
 
 /// Schema name of the branch messages.
@@ -18,21 +21,19 @@ pub fn point_schema_name(mode: Mode) -> String {
 }
 
 fn num(d: &str) -> Value {
-    json!({"type": "number", "description": d})
+    <f64 as Field>::schema(d)
 }
 fn int(d: &str) -> Value {
-    json!({"type": "integer", "minimum": 0, "description": d})
+    <u64 as Field>::schema(d)
 }
 fn boolean(d: &str) -> Value {
-    json!({"type": "boolean", "description": d})
+    <bool as Field>::schema(d)
 }
 fn string(d: &str) -> Value {
-    json!({"type": "string", "description": d})
-}
-fn numbers(n: usize, d: &str) -> Value {
-    json!({"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n, "description": d})
+    <&'static str as Field>::schema(d)
 }
 
+/// A message schema: every property required, no other allowed.
 fn object(title: &str, description: &str, fields: Vec<(&str, Value)>) -> Value {
     let required: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
     let mut props = Map::new();
@@ -45,74 +46,19 @@ fn object(title: &str, description: &str, fields: Vec<(&str, Value)>) -> Value {
         "type": "object",
         "properties": props,
         "required": required,
+        // Validators (CI runs the Python `jsonschema` one on every message) then reject any
+        // key the schema does not name: drift between writer and schema fails there too.
+        "additionalProperties": false,
     })
 }
 
-/// The branch message ([`crate::TrimMessage`]).
+/// The branch message ([`crate::TrimMessage`]): its properties come from the message's own
+/// field table.
 pub fn trim_schema() -> Value {
-    let status_enum: Vec<Value> = trim_solver::RootStatus::ALL
-        .iter()
-        .map(|s| json!({"title": s.name(), "const": s.code()}))
-        .collect();
     object(
         TRIM_SCHEMA_NAME,
         "One real trim on one branch of the trim set. Body axes x forward, y right, z down.",
-        vec![
-            (
-                "grid_index",
-                int("index of the grid point in the whole sweep"),
-            ),
-            ("branch", int("branch (channel) number")),
-            ("mode", string("subsonic or mach")),
-            (
-                "status",
-                string("root status name; always real on branch channels"),
-            ),
-            (
-                "status_code",
-                json!({"type": "integer", "description": "root status code", "oneOf": status_enum}),
-            ),
-            (
-                "speed_ratio",
-                num("airspeed over v_c = sqrt(mg / (rho S / 2))"),
-            ),
-            ("airspeed_mps", num("airspeed, m/s")),
-            ("mach", num("Mach number")),
-            ("turn_rate_ratio", num("heading rate times v_c / g")),
-            ("turn_rate_radps", num("heading rate, rad/s")),
-            ("theta_rad", num("pitch angle, rad")),
-            ("phi_rad", num("roll angle, rad")),
-            ("alpha_rad", num("angle of attack, rad")),
-            ("beta_rad", num("sideslip angle, rad")),
-            ("e3", numbers(3, "inertial down direction in body axes")),
-            (
-                "h",
-                numbers(
-                    4,
-                    "h of eq (3): [T/mg, (V/v_c)^2 da, (V/v_c)^2 de, (V/v_c)^2 dr]",
-                ),
-            ),
-            ("thrust_over_weight", num("thrust over weight")),
-            ("thrust_n", num("thrust, N")),
-            (
-                "aileron_rad",
-                num("aileron deflection, rad (0 where deflections_defined is false)"),
-            ),
-            ("elevator_rad", num("elevator deflection, rad")),
-            ("rudder_rad", num("rudder deflection, rad")),
-            (
-                "deflections_defined",
-                boolean("false at zero airspeed, where deflections do not act"),
-            ),
-            (
-                "residual",
-                num("scaled residual on the full equations of motion"),
-            ),
-            (
-                "near_double_root",
-                boolean("the point's roots nearly coincide"),
-            ),
-        ],
+        TrimMessage::schema_properties(),
     )
 }
 
@@ -161,6 +107,59 @@ pub fn all_schemas() -> Vec<(String, Value)> {
     ]
 }
 
+/// Where a schema leaves the subset Lichtblick accepts: the root must be an object; no
+/// `$ref`, no type arrays, no `null` type, no `enum` (use `oneOf` of `{title, const}`), no
+/// arrays of arrays. Empty when it is inside.
+pub fn lichtblick_violations(schema: &Value) -> Vec<String> {
+    fn walk(v: &Value, path: &str, out: &mut Vec<String>) {
+        match v {
+            Value::Object(m) => {
+                if m.contains_key("$ref") {
+                    out.push(format!("{path}: $ref"));
+                }
+                if m.contains_key("enum") {
+                    out.push(format!("{path}: enum (use oneOf of {{title, const}})"));
+                }
+                match m.get("type") {
+                    Some(Value::String(t)) if t == "null" => out.push(format!("{path}: type null")),
+                    Some(Value::String(_)) | None => {}
+                    Some(t) => out.push(format!("{path}: type {t} is not one type name")),
+                }
+                let item_type = m.get("items").and_then(|i| i.get("type"));
+                if m.get("type") == Some(&json!("array")) && item_type == Some(&json!("array")) {
+                    out.push(format!("{path}: array of arrays"));
+                }
+                if let Some(c) = m.get("oneOf") {
+                    let ok = c.as_array().is_some_and(|a| {
+                        a.iter()
+                            .all(|e| e.get("title").is_some() && e.get("const").is_some())
+                    });
+                    if !ok {
+                        out.push(format!("{path}: oneOf entries must be {{title, const}}"));
+                    }
+                }
+                for (k, sub) in m {
+                    if k != "oneOf" {
+                        walk(sub, &format!("{path}/{k}"), out);
+                    }
+                }
+            }
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(x, &format!("{path}/{i}"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    if schema.get("type") != Some(&json!("object")) {
+        out.push("root: type must be \"object\"".to_string());
+    }
+    walk(schema, "", &mut out);
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,29 +179,24 @@ mod tests {
 
     #[test]
     fn schemas_stay_in_the_lichtblick_subset() {
-        fn walk(v: &Value) {
-            match v {
-                Value::Object(m) => {
-                    assert!(!m.contains_key("$ref"));
-                    if let Some(t) = m.get("type") {
-                        assert!(t.is_string(), "type arrays are not accepted: {t}");
-                        assert_ne!(t, "null");
-                    }
-                    if m.get("type") == Some(&json!("array")) {
-                        assert_ne!(
-                            m["items"]["type"], "array",
-                            "arrays of arrays are not accepted"
-                        );
-                    }
-                    m.values().for_each(walk);
-                }
-                Value::Array(a) => a.iter().for_each(walk),
-                _ => {}
-            }
+        for (name, s) in all_schemas() {
+            assert_eq!(lichtblick_violations(&s), Vec::<String>::new(), "{name}");
         }
-        for (_, s) in all_schemas() {
-            assert_eq!(s["type"], "object");
-            walk(&s);
-        }
+        // The check itself catches each kind of violation.
+        let bad = json!({"type": "object", "properties": {
+            "a": {"type": ["number", "null"]},
+            "b": {"type": "string", "enum": ["x"]},
+            "c": {"type": "array", "items": {"type": "array"}},
+            "d": {"$ref": "#/x"},
+            "e": {"type": "integer", "oneOf": [{"const": 1}]},
+            "f": {"type": "null"}
+        }});
+        assert_eq!(
+            lichtblick_violations(&bad).len(),
+            6,
+            "{:?}",
+            lichtblick_violations(&bad)
+        );
+        assert_eq!(lichtblick_violations(&json!({"type": "array"})).len(), 1);
     }
 }

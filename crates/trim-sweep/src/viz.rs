@@ -23,11 +23,7 @@ pub const MAX_DRAWN_S: f64 = 60.0;
 /// Points of the drawn helix.
 pub const HELIX_POINTS: usize = 73;
 
-/// E of eq (5) at heading 0: inertial (NED) → body (FRD), E = (R_z(ψ) R_y(θ) R_x(φ))ᵀ.
-pub fn inertial_to_body(theta: f64, phi: f64, psi: f64) -> Matrix3<f64> {
-    body_to_ned(theta, phi, psi).transpose()
-}
-
+/// Eᵀ of eq (5): body (FRD) → inertial (NED), R_z(ψ) R_y(θ) R_x(φ).
 fn body_to_ned(theta: f64, phi: f64, psi: f64) -> Matrix3<f64> {
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
@@ -291,7 +287,7 @@ mod tests {
                 let v_body = airflow_direction(r.alpha_rad, r.beta_rad) * r.airspeed_mps;
                 let omega = Vector3::from(r.e3) * r.turn_rate_radps;
                 // E's columns e1, e2, e3 (inertial axes in body), integrated by RK4.
-                let mut e = inertial_to_body(r.theta_rad, r.phi_rad, 0.0);
+                let mut e = body_to_ned(r.theta_rad, r.phi_rad, 0.0).transpose();
                 let mut pos = Vector3::zeros();
                 let t_end = h.drawn_seconds();
                 let n = 20_000;

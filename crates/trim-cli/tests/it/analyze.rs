@@ -489,16 +489,19 @@ fn annotated_file_holds_the_input_and_the_classes() {
     } else {
         assert!(!required, "pymcap-cli missing");
     }
-    // Two inputs: a clear error, no output.
+    // Two inputs: a usage error, no output. The same file named twice is one input.
+    let copy = dir.path().join("copy.mcap");
+    std::fs::copy(&file, &copy).unwrap();
     let two = bin()
         .arg("analyze")
         .arg(&file)
-        .arg(&file)
+        .arg(&copy)
         .arg("--annotate")
         .arg(dir.path().join("two.mcap"))
         .output()
         .unwrap();
-    assert_eq!(two.status.code(), Some(1));
+    std::fs::remove_file(&copy).unwrap();
+    assert_eq!(two.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&two.stderr).contains("exactly one input"));
     assert!(!dir.path().join("two.mcap").exists());
     // An output folder that does not exist: the error names it.

@@ -63,7 +63,7 @@ fn section_ix_spin_all_eight_real_one_with_positive_thrust() {
     sol.roots.iter().for_each(check_real);
     let positive: Vec<_> = sol.roots.iter().filter(|r| r.thrust_n > 0.0).collect();
     assert_eq!(positive.len(), 1);
-    // NOTES.md: that one hangs nose-up on thrust ≈ weight.
+    // docs/paper-notes.md: that one hangs nose-up on thrust ≈ weight.
     assert!(
         (positive[0].theta_rad - 1.55).abs() < 0.02,
         "{}",
@@ -172,7 +172,7 @@ fn small_turn_rate_switch_is_continuous() {
         .iter()
         .filter(|r| r.is_real())
         .for_each(check_real);
-    // Just above the switch, and through the ill-conditioned band of NOTES.md: the same two
+    // Just above the switch, and through the ill-conditioned band of docs/paper-notes.md: the same two
     // finite trims, moving continuously (O(ψ̇)).
     for w in [1e-12, 1e-9, 1e-6, 1e-3, -1e-3, 1e-2, -0.01, -0.2] {
         let sol = at(&mut s, w);

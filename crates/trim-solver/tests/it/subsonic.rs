@@ -13,7 +13,7 @@ fn fig1_slice_speed_decreases_and_residuals_are_tiny() {
     for i in 0..=60 {
         let alpha = 0.3 * i as f64 / 60.0;
         let sol = s.solve(0.3, 0.2, alpha, 0.1);
-        // NOTES.md: on this slice exactly one root is a real trim; the other has a₂s < 0.
+        // docs/paper-notes.md: on this slice exactly one root is a real trim; the other has a₂s < 0.
         assert_eq!(sol.real_count(), 1, "alpha {alpha}: {:?}", sol.roots);
         let real = sol.roots.iter().find(|r| r.is_real()).unwrap();
         let other = sol.roots.iter().find(|r| !r.is_real()).unwrap();

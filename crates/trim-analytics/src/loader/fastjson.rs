@@ -8,11 +8,11 @@
 //! *without* an error; the caller then runs the serde path on the same message, which is the reference: both give the same columns (tested).
 //! Malformed JSON also makes it give up, so the serde path reports the error.
 
-use crate::loader::{ColData, Jv, Node};
+use super::columns::{find_key, ColData, Jv, Node};
 
 /// Why the fast path stopped: the caller falls back to serde.
 #[derive(Debug)]
-pub(crate) struct GiveUp;
+pub(super) struct GiveUp;
 
 type R<T> = Result<T, GiveUp>;
 
@@ -338,7 +338,7 @@ impl<'a> P<'a> {
                                 return Err(GiveUp);
                             }
                             self.eat(b':')?;
-                            crate::loader::find_key(children, next, key)
+                            find_key(children, next, key)
                         }
                     };
                     match found.map(|i| (i, &children[i].1)) {
@@ -399,7 +399,7 @@ fn not_digits(w: u64) -> u64 {
 
 /// Reads one message into the current row of `cols` (whose slots the caller has pushed as
 /// null). On `GiveUp` the row may be partly set; the caller resets it.
-pub(crate) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()> {
+pub(super) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()> {
     let mut p = P { b: bytes, i: 0 };
     p.node(root, cols, 0)?;
     p.ws();

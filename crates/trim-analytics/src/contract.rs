@@ -1,0 +1,89 @@
+//! What the analysis expects of a trim-mcap sweep: topic names and the columns of a branch
+//! channel after the loader's flattening rule. The sweep crate writes these; tests here tie
+//! both sides to the schemas it commits (this crate does not depend on it outside tests).
+
+/// The per-point channel.
+pub const POINTS_TOPIC: &str = "/trim/points";
+
+/// Columns a branch frame must have (flattened names: `e3` → `e3_0`, `e3_1`, `e3_2`).
+pub const BRANCH_COLUMNS: [&str; 14] = [
+    "status",
+    "speed_ratio",
+    "turn_rate_ratio",
+    "alpha_rad",
+    "beta_rad",
+    "e3_0",
+    "e3_1",
+    "e3_2",
+    "thrust_over_weight",
+    "thrust_n",
+    "aileron_rad",
+    "elevator_rad",
+    "rudder_rad",
+    "deflections_defined",
+];
+
+/// Every column a summary-only run converts: the branch columns, the grid index (for the
+/// first saturation and the annotation) and the point channel's `no_real_trim`.
+pub const SUMMARY_COLUMNS: [&str; 16] = [
+    BRANCH_COLUMNS[0],
+    BRANCH_COLUMNS[1],
+    BRANCH_COLUMNS[2],
+    BRANCH_COLUMNS[3],
+    BRANCH_COLUMNS[4],
+    BRANCH_COLUMNS[5],
+    BRANCH_COLUMNS[6],
+    BRANCH_COLUMNS[7],
+    BRANCH_COLUMNS[8],
+    BRANCH_COLUMNS[9],
+    BRANCH_COLUMNS[10],
+    BRANCH_COLUMNS[11],
+    BRANCH_COLUMNS[12],
+    BRANCH_COLUMNS[13],
+    "grid_index",
+    "no_real_trim",
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::loader::{branch_of_topic, columns_from_schema};
+    use trim_sweep::spec::Mode;
+
+    fn names(schema: &serde_json::Value) -> Vec<String> {
+        columns_from_schema(schema)
+            .into_iter()
+            .map(|c| c.name)
+            .collect()
+    }
+
+    /// Every column the analysis reads exists in the committed Trim schema, flattened as the
+    /// loader flattens it; `grid_index` too.
+    #[test]
+    fn required_columns_exist_in_the_trim_schema() {
+        let have = names(&trim_sweep::schema::trim_schema());
+        for c in BRANCH_COLUMNS.iter().chain(&["grid_index"]) {
+            assert!(
+                have.iter().any(|h| h == c),
+                "Trim schema lacks `{c}`: {have:?}"
+            );
+        }
+        for mode in [Mode::Subsonic, Mode::Mach] {
+            let have = names(&trim_sweep::schema::point_schema(mode));
+            assert!(have.iter().any(|h| h == "no_real_trim"), "{have:?}");
+        }
+    }
+
+    /// The topic names the sweep writes are the ones the analysis routes on.
+    #[test]
+    fn topic_names_agree() {
+        assert_eq!(POINTS_TOPIC, trim_sweep::POINTS_TOPIC);
+        for mode in [Mode::Subsonic, Mode::Mach] {
+            for k in 0..trim_sweep::branch_count(mode) {
+                let topic = trim_sweep::branch_topic(mode, k);
+                assert_eq!(branch_of_topic(&topic), Some(k as u32), "{topic}");
+            }
+        }
+        assert_eq!(branch_of_topic(POINTS_TOPIC), None);
+    }
+}

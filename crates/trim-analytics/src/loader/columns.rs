@@ -1,0 +1,269 @@
+//! Columns from a JSON Schema (the flattening rule of [`super`]), the tree of JSON paths the
+//! row parsers walk, and the column vectors they fill.
+
+use polars::prelude::*;
+use serde_json::Value;
+
+/// The polars type of a column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColKind {
+    /// Float64.
+    F64,
+    /// Int64.
+    I64,
+    /// Boolean.
+    Bool,
+    /// String.
+    Str,
+    /// String holding JSON text.
+    Json,
+    /// Left out by [`LoadOptions::columns`]: scanned past, not converted, no column.
+    Skip,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+/// One column: its name, where it is in a message, and its type.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ColSpec {
+    /// Column name (flattening rule above).
+    pub name: String,
+    path: Vec<Seg>,
+    /// Type.
+    pub kind: ColKind,
+}
+
+/// Columns of a message type from its JSON Schema, in the schema's property order.
+pub fn columns_from_schema(schema: &Value) -> Vec<ColSpec> {
+    let mut out = Vec::new();
+    walk(schema, "", &mut Vec::new(), &mut out);
+    out
+}
+
+fn kind_of(t: Option<&str>) -> Option<ColKind> {
+    match t {
+        Some("number") => Some(ColKind::F64),
+        Some("integer") => Some(ColKind::I64),
+        Some("boolean") => Some(ColKind::Bool),
+        Some("string") => Some(ColKind::Str),
+        _ => None,
+    }
+}
+
+fn walk(schema: &Value, prefix: &str, path: &mut Vec<Seg>, out: &mut Vec<ColSpec>) {
+    let Some(props) = schema.get("properties").and_then(Value::as_object) else {
+        return;
+    };
+    for (key, sub) in props {
+        let name = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        path.push(Seg::Key(key.clone()));
+        let t = sub.get("type").and_then(Value::as_str);
+        match t {
+            Some("object") => walk(sub, &name, path, out),
+            Some("array") => {
+                let item = sub
+                    .get("items")
+                    .and_then(|i| i.get("type"))
+                    .and_then(Value::as_str);
+                let (lo, hi) = (
+                    sub.get("minItems").and_then(Value::as_u64),
+                    sub.get("maxItems").and_then(Value::as_u64),
+                );
+                match (kind_of(item), lo, hi) {
+                    (Some(k @ (ColKind::F64 | ColKind::I64)), Some(lo), Some(hi))
+                        if lo == hi && hi <= 64 =>
+                    {
+                        for i in 0..hi as usize {
+                            let mut p = path.clone();
+                            p.push(Seg::Index(i));
+                            out.push(ColSpec {
+                                name: format!("{name}_{i}"),
+                                path: p,
+                                kind: k,
+                            });
+                        }
+                    }
+                    _ => out.push(ColSpec {
+                        name,
+                        path: path.clone(),
+                        kind: ColKind::Json,
+                    }),
+                }
+            }
+            other => out.push(ColSpec {
+                name,
+                path: path.clone(),
+                kind: kind_of(other).unwrap_or(ColKind::Json),
+            }),
+        }
+        path.pop();
+    }
+}
+
+fn set_last<T>(c: &mut [Option<T>], v: T) {
+    if let Some(slot) = c.last_mut() {
+        *slot = Some(v);
+    }
+}
+
+/// A JSON scalar on its way into a column.
+pub(super) enum Jv<'a> {
+    F(f64),
+    I(i64),
+    U(u64),
+    B(bool),
+    S(&'a str),
+    Json(String),
+}
+
+/// The schema's columns as a tree of JSON paths, walked by a serde visitor straight into the
+/// column vectors: no intermediate `serde_json::Value` per message.
+#[derive(Debug, Clone)]
+pub(super) enum Node {
+    /// A scalar column.
+    Leaf(usize),
+    /// A column of JSON text.
+    Json(usize),
+    /// An object: its known keys, in schema order.
+    Obj(Vec<(String, Node)>),
+    /// A fixed-length array: the column of each element.
+    Arr(Vec<usize>),
+}
+
+pub(super) fn tree(specs: &[ColSpec]) -> Node {
+    let mut root = Node::Obj(Vec::new());
+    for (col, spec) in specs.iter().enumerate() {
+        let mut cur = &mut root;
+        for (i, seg) in spec.path.iter().enumerate() {
+            let last = i + 1 == spec.path.len();
+            match seg {
+                Seg::Key(k) => {
+                    let Node::Obj(children) = cur else { break };
+                    let pos = match children.iter().position(|(n, _)| n == k) {
+                        Some(p) => p,
+                        None => {
+                            let leaf = if last {
+                                if spec.kind == ColKind::Json {
+                                    Node::Json(col)
+                                } else {
+                                    Node::Leaf(col)
+                                }
+                            } else if matches!(spec.path.get(i + 1), Some(Seg::Index(_))) {
+                                Node::Arr(Vec::new())
+                            } else {
+                                Node::Obj(Vec::new())
+                            };
+                            children.push((k.clone(), leaf));
+                            children.len() - 1
+                        }
+                    };
+                    cur = &mut children[pos].1;
+                }
+                Seg::Index(j) => {
+                    if let Node::Arr(cols) = cur {
+                        if cols.len() <= *j {
+                            cols.resize(*j + 1, usize::MAX);
+                        }
+                        cols[*j] = col;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+    root
+}
+
+/// The child named `key`: keys usually come in schema order, so the one after the previous
+/// match (`next`) is tried first. Shared by the serde path and the fast reader.
+#[inline]
+pub(super) fn find_key(children: &[(String, Node)], next: usize, key: &[u8]) -> Option<usize> {
+    if children.get(next).is_some_and(|(k, _)| k.as_bytes() == key) {
+        Some(next)
+    } else {
+        children.iter().position(|(k, _)| k.as_bytes() == key)
+    }
+}
+
+/// A column being filled, one slot per row (pushed as null at the row's start).
+#[derive(Debug, PartialEq)]
+pub(super) enum ColData {
+    F64(Vec<Option<f64>>),
+    I64(Vec<Option<i64>>),
+    Bool(Vec<Option<bool>>),
+    Str(Vec<Option<String>>),
+    /// A column left out: values are scanned past.
+    Skip,
+}
+
+impl ColData {
+    pub(super) fn new(kind: ColKind, cap: usize) -> Self {
+        match kind {
+            ColKind::F64 => ColData::F64(Vec::with_capacity(cap)),
+            ColKind::I64 => ColData::I64(Vec::with_capacity(cap)),
+            ColKind::Bool => ColData::Bool(Vec::with_capacity(cap)),
+            ColKind::Str | ColKind::Json => ColData::Str(Vec::with_capacity(cap)),
+            ColKind::Skip => ColData::Skip,
+        }
+    }
+
+    pub(super) fn push_null(&mut self) {
+        match self {
+            ColData::F64(c) => c.push(None),
+            ColData::I64(c) => c.push(None),
+            ColData::Bool(c) => c.push(None),
+            ColData::Str(c) => c.push(None),
+            ColData::Skip => {}
+        }
+    }
+
+    /// Back to null, for the current row.
+    pub(super) fn clear_last(&mut self) {
+        match self {
+            ColData::F64(c) => c.last_mut().map(|x| *x = None),
+            ColData::I64(c) => c.last_mut().map(|x| *x = None),
+            ColData::Bool(c) => c.last_mut().map(|x| *x = None),
+            ColData::Str(c) => c.last_mut().map(|x| *x = None),
+            ColData::Skip => None,
+        };
+    }
+
+    /// Sets the current row's value (the last slot, pushed as null at the row's start).
+    pub(super) fn set(&mut self, v: Jv<'_>) {
+        match (self, v) {
+            (ColData::F64(c), Jv::F(x)) => set_last(c, x),
+            (ColData::F64(c), Jv::I(x)) => set_last(c, x as f64),
+            (ColData::F64(c), Jv::U(x)) => set_last(c, x as f64),
+            (ColData::I64(c), Jv::I(x)) => set_last(c, x),
+            (ColData::I64(c), Jv::U(x)) => {
+                if let Ok(x) = i64::try_from(x) {
+                    set_last(c, x)
+                }
+            }
+            (ColData::Bool(c), Jv::B(x)) => set_last(c, x),
+            (ColData::Str(c), Jv::S(x)) => set_last(c, x.to_string()),
+            (ColData::Str(c), Jv::Json(x)) => set_last(c, x),
+            // A value of another type than the schema says stays null.
+            _ => {}
+        }
+    }
+
+    pub(super) fn into_column(self, name: &str) -> Column {
+        let n: PlSmallStr = name.into();
+        match self {
+            ColData::F64(v) => Series::new(n, v).into(),
+            ColData::I64(v) => Series::new(n, v).into(),
+            ColData::Bool(v) => Series::new(n, v).into(),
+            ColData::Str(v) => Series::new(n, v).into(),
+            ColData::Skip => unreachable!("skipped columns are not built"),
+        }
+    }
+}

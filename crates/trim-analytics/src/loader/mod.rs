@@ -1,0 +1,445 @@
+//! MCAP channels of JSON messages with a JSON Schema → polars frames, typed from the schema.
+//!
+//! Column rule (documented in README):
+//! - `number` → Float64, `integer` → Int64, `boolean` → Boolean, `string` → String;
+//! - a nested object's fields are flattened with `.`: `pose.position.x`;
+//! - a fixed-length numeric array (`minItems == maxItems`, numeric `items`) becomes one column
+//!   per element, suffixed `_0`, `_1`, ...: `e3` → `e3_0`, `e3_1`, `e3_2`;
+//! - any other array, or a field without a usable type, becomes a String column holding the
+//!   element's JSON text;
+//! - every frame also has `topic` (String), `log_time` (Int64, ns) and `sequence` (Int64).
+//!
+//! Files are read linearly. Chunks are decompressed in parallel, a group of about 16 MB at a
+//! time, and each chunk's CRC is checked before any of its messages is used; messages are
+//! parsed in parallel into frames of about `batch_rows` rows, so memory is bounded whatever
+//! the file size. A file that ends early or has a corrupt chunk yields every message before
+//! the damage; the damage is reported, not hidden.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use polars::prelude::*;
+
+mod columns;
+mod fastjson;
+mod parse;
+mod records;
+mod route;
+mod serde_row;
+
+pub use columns::{columns_from_schema, ColKind, ColSpec};
+pub use records::{ChunkError, RecordError};
+pub use route::UnknownChannel;
+
+use parse::parse_pending;
+use route::{read_file, Pending};
+
+/// Why a file was read only in part: everything before the damage was read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum Loss {
+    /// The record structure breaks off: a record cut short, or one that cannot be parsed.
+    #[error("the file is damaged after byte {after_byte}: {error}")]
+    Damaged {
+        /// End of the last record read in full.
+        after_byte: u64,
+        /// What is wrong with the next one.
+        error: RecordError,
+    },
+    /// A chunk cannot be trusted (its CRC, its size, its compression, its records).
+    #[error("stopped after {messages_before} messages: chunk at byte {offset}: {error}")]
+    Chunk {
+        /// Offset of the chunk's data in the file.
+        offset: u64,
+        /// Messages read before it.
+        messages_before: u64,
+        /// What is wrong with it.
+        error: ChunkError,
+    },
+    /// A message names a channel the file has not defined.
+    #[error("{}{error}", chunk.map(|c| format!("chunk at byte {c}: ")).unwrap_or_default())]
+    Message {
+        /// The chunk it is in (`None`: a top-level message).
+        chunk: Option<u64>,
+        /// Which channel it names.
+        error: UnknownChannel,
+    },
+    /// The file reads to its end, but its summary lists more (or fewer) messages.
+    #[error("the summary lists {listed} messages, {read} were read")]
+    CountMismatch {
+        /// Messages in the summary's statistics.
+        listed: u64,
+        /// Messages read.
+        read: u64,
+    },
+}
+
+/// A JSON channel that could not be loaded, and why (its messages are counted as skipped).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnusableChannel {
+    /// The channel's topic.
+    pub topic: String,
+    /// Why: its schema does not parse, say.
+    pub reason: String,
+}
+
+/// Why loading failed outright (not a partial read: those are [`FileReport::lost`]).
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// A file could not be opened or is not MCAP at all.
+    #[error("{path}: {message}")]
+    File {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A message did not parse as JSON.
+    #[error("{path}: topic {topic}, log_time {log_time}: message is not JSON: {message}")]
+    BadMessage {
+        /// The file.
+        path: String,
+        /// The topic.
+        topic: String,
+        /// Its log time.
+        log_time: u64,
+        /// The parser's message.
+        message: String,
+    },
+    /// polars refused a frame.
+    #[error("building a frame: {0}")]
+    Polars(#[from] PolarsError),
+    /// A loader thread panicked (a bug: please report it).
+    #[error("{path}: the {stage} thread panicked")]
+    Panicked {
+        /// The file being read.
+        path: String,
+        /// `reader` or `parser`.
+        stage: &'static str,
+    },
+}
+
+/// Why [`for_each_batch`] stopped: the loader, or the caller's sink (its error kept as it is).
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError<E> {
+    /// Reading failed.
+    #[error(transparent)]
+    Load(LoadError),
+    /// The sink returned an error.
+    #[error(transparent)]
+    Sink(E),
+}
+
+impl<E> From<LoadError> for BatchError<E> {
+    fn from(e: LoadError) -> Self {
+        BatchError::Load(e)
+    }
+}
+
+/// What was read from one file.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct FileReport {
+    /// The file.
+    pub path: String,
+    /// Messages read into frames.
+    pub messages: u64,
+    /// Messages on topics that are not JSON + JSON Schema (not loaded).
+    pub skipped: u64,
+    /// Messages the summary section says the file holds, when it has one.
+    pub expected: Option<u64>,
+    /// Why reading stopped early, if it did: everything before that point was read.
+    pub lost: Option<Loss>,
+    /// JSON channels that could not be loaded (their messages are in `skipped`).
+    pub unusable_channels: Vec<UnusableChannel>,
+}
+
+/// Options of a load.
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// Rows per batch handed to the callback (bounds memory).
+    pub batch_rows: usize,
+    /// Only these topics (all JSON topics when `None`).
+    pub topics: Option<Vec<String>>,
+    /// Only these schema columns (flattened names; all when `None`). The others are skipped
+    /// while parsing, not converted: a summary that needs a few columns reads faster.
+    pub columns: Option<Vec<String>>,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            batch_rows: 16_384,
+            topics: None,
+            columns: None,
+        }
+    }
+}
+
+/// Reads `files` in order and calls `sink(topic, frame)` for each batch of rows of each JSON
+/// topic. Returns what was read from each file.
+pub fn for_each_batch<E>(
+    files: &[PathBuf],
+    opts: &LoadOptions,
+    mut sink: impl FnMut(&str, DataFrame) -> Result<(), E>,
+) -> Result<Vec<FileReport>, BatchError<E>> {
+    let mut reports = Vec::new();
+    for f in files {
+        let path = f.display().to_string();
+        let file = std::fs::File::open(f).map_err(|e| LoadError::File {
+            path: path.clone(),
+            message: format!("cannot open: {e}"),
+        })?;
+        #[allow(
+            unsafe_code,
+            reason = "read-only mapping of the input; a concurrent truncation by another process is reported by the parser or faults, as with any mmap reader"
+        )]
+        // SAFETY: mapped read-only and never written through.
+        let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|e| LoadError::File {
+            path: path.clone(),
+            message: format!("cannot map: {e}"),
+        })?;
+        let buf: &[u8] = &map;
+        if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
+            return Err(LoadError::File {
+                path,
+                message: "not an MCAP file (no magic at the start)".into(),
+            }
+            .into());
+        }
+        let expected = mcap::Summary::read(buf)
+            .ok()
+            .flatten()
+            .and_then(|s| s.stats)
+            .map(|s| s.message_count);
+        let mut report = FileReport {
+            path: path.clone(),
+            expected,
+            ..Default::default()
+        };
+        // Three stages, so that each overlaps the others: reading, decompressing and routing
+        // on one thread (decompression fanned out to the rayon pool); parsing batches into
+        // frames on another (fanned out too); the caller's sink on this one. One batch
+        // waits between stages, which bounds the memory.
+        std::thread::scope(|scope| -> Result<(), BatchError<E>> {
+            use std::sync::mpsc::{channel, sync_channel};
+            let (tx_pend, rx_pend) = sync_channel::<Pending>(1);
+            let (tx_frame, rx_frame) = sync_channel::<(Arc<str>, DataFrame)>(1);
+            let (tx_spare, rx_spare) = channel::<Vec<u8>>();
+            let report = &mut report;
+            let producer = scope.spawn(move || read_file(buf, opts, report, &tx_pend, &rx_spare));
+            let path_p = &path;
+            let parser = scope.spawn(move || -> Result<(), LoadError> {
+                for p in rx_pend {
+                    let mut out = |topic, df| tx_frame.send((topic, df)).is_ok();
+                    if !parse_pending(path_p, &p, buf, &mut out)? {
+                        // The sink stopped.
+                        return Ok(());
+                    }
+                    for b in p.bufs {
+                        let _ = tx_spare.send(b);
+                    }
+                }
+                Ok(())
+            });
+            let mut failed = None;
+            for (topic, df) in rx_frame.iter() {
+                if let Err(e) = sink(&topic, df) {
+                    failed = Some(e);
+                    break;
+                }
+            }
+            // Dropping the receiver stops the parser, which stops the producer.
+            drop(rx_frame);
+            let panicked = |stage| LoadError::Panicked {
+                path: path.clone(),
+                stage,
+            };
+            let parsed = parser.join().map_err(|_| panicked("parser"))?;
+            // The reader's only error is that the parser stopped, which follows a parser
+            // error or a sink that stopped, both reported here.
+            let _stopped = producer.join().map_err(|_| panicked("reader"))?;
+            if let Some(e) = failed {
+                return Err(BatchError::Sink(e));
+            }
+            parsed?;
+            Ok(())
+        })?;
+        if report.lost.is_none() {
+            if let Some(exp) = report.expected {
+                let read = report.messages + report.skipped;
+                if opts.topics.is_none() && read != exp {
+                    report.lost = Some(Loss::CountMismatch { listed: exp, read });
+                }
+            }
+        }
+        reports.push(report);
+    }
+    Ok(reports)
+}
+
+/// Every JSON topic of `files` as one frame per topic (materialised: for files that fit in
+/// memory; [`for_each_batch`] streams).
+pub fn load_frames(
+    files: &[PathBuf],
+    opts: &LoadOptions,
+) -> Result<(BTreeMap<String, DataFrame>, Vec<FileReport>), LoadError> {
+    let mut frames: BTreeMap<String, DataFrame> = BTreeMap::new();
+    let reports = for_each_batch(files, opts, |topic, df| {
+        match frames.get_mut(topic) {
+            Some(f) => {
+                f.vstack_mut_owned(df)?;
+            }
+            None => {
+                frames.insert(topic.to_string(), df);
+            }
+        }
+        Ok::<(), PolarsError>(())
+    })
+    .map_err(|e| match e {
+        BatchError::Load(e) => e,
+        BatchError::Sink(e) => LoadError::Polars(e),
+    })?;
+    Ok((frames, reports))
+}
+
+/// The branch number of a topic named `.../branch_K`.
+pub fn branch_of_topic(topic: &str) -> Option<u32> {
+    topic
+        .rsplit_once("/branch_")
+        .and_then(|(_, k)| k.parse().ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// Files not written by trim-mcap: unchunked (every message a top-level record) and
+    /// chunked without compression, with a nested object, a non-JSON channel (skipped) and
+    /// batches smaller than the file.
+    #[test]
+    fn general_files_load() {
+        let dir = std::env::temp_dir().join(format!("trim-loader-general-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let schema = serde_json::json!({
+            "type": "object",
+            "properties": {
+                "x": {"type": "number"},
+                "pose": {"type": "object", "properties": {"k": {"type": "integer"}}}
+            }
+        });
+        for (name, chunked) in [("unchunked.mcap", false), ("plain-chunks.mcap", true)] {
+            let path = dir.join(name);
+            let mut w = mcap::WriteOptions::new()
+                .use_chunks(chunked)
+                .compression(None)
+                .chunk_size(Some(200))
+                .create(std::io::BufWriter::new(
+                    std::fs::File::create(&path).unwrap(),
+                ))
+                .unwrap();
+            let sid = w
+                .add_schema("S", "jsonschema", &serde_json::to_vec(&schema).unwrap())
+                .unwrap();
+            let json = w.add_channel(sid, "/a", "json", &BTreeMap::new()).unwrap();
+            let raw = w.add_channel(0, "/raw", "cdr", &BTreeMap::new()).unwrap();
+            for i in 0..10u64 {
+                let msg = format!(r#"{{"x":{}.5,"pose":{{"k":{i}}}}}"#, i);
+                for (ch, data) in [(json, msg.as_bytes()), (raw, &b"\x00\x01"[..])] {
+                    w.write_to_known_channel(
+                        &mcap::records::MessageHeader {
+                            channel_id: ch,
+                            sequence: i as u32,
+                            log_time: i * 10,
+                            publish_time: i * 10,
+                        },
+                        data,
+                    )
+                    .unwrap();
+                }
+            }
+            w.finish().unwrap();
+            drop(w);
+            let opts = LoadOptions {
+                batch_rows: 3,
+                ..Default::default()
+            };
+            let (frames, reports) = load_frames(std::slice::from_ref(&path), &opts).unwrap();
+            assert_eq!(reports[0].lost, None, "{name}");
+            assert_eq!(
+                (reports[0].messages, reports[0].skipped),
+                (10, 10),
+                "{name}"
+            );
+            let df = &frames["/a"];
+            assert_eq!(df.height(), 10, "{name}");
+            let x: Vec<f64> = df
+                .column("x")
+                .unwrap()
+                .f64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect();
+            assert_eq!(
+                x,
+                (0..10).map(|i| i as f64 + 0.5).collect::<Vec<_>>(),
+                "{name}"
+            );
+            let k: Vec<i64> = df
+                .column("pose.k")
+                .unwrap()
+                .i64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect();
+            assert_eq!(k, (0..10).collect::<Vec<_>>(), "{name}");
+            let t: Vec<i64> = df
+                .column("log_time")
+                .unwrap()
+                .i64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect();
+            assert_eq!(t, (0..10).map(|i| i * 10).collect::<Vec<_>>(), "{name}");
+            assert!(!frames.contains_key("/raw"));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn flattening_rule() {
+        let s = json!({"type": "object", "properties": {
+            "a": {"type": "number"},
+            "pose": {"type": "object", "properties": {"position": {"type": "object", "properties": {"x": {"type": "number"}}}}},
+            "e3": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+            "codes": {"type": "array", "items": {"type": "integer"}},
+            "ok": {"type": "boolean"},
+            "n": {"type": "integer"},
+            "s": {"type": "string"},
+        }});
+        let names: Vec<(String, ColKind)> = columns_from_schema(&s)
+            .into_iter()
+            .map(|c| (c.name, c.kind))
+            .collect();
+        assert_eq!(
+            names,
+            vec![
+                ("a".into(), ColKind::F64),
+                ("pose.position.x".into(), ColKind::F64),
+                ("e3_0".into(), ColKind::F64),
+                ("e3_1".into(), ColKind::F64),
+                ("e3_2".into(), ColKind::F64),
+                ("codes".into(), ColKind::Json),
+                ("ok".into(), ColKind::Bool),
+                ("n".into(), ColKind::I64),
+                ("s".into(), ColKind::Str),
+            ]
+        );
+    }
+
+    #[test]
+    fn branch_topics() {
+        assert_eq!(branch_of_topic("/trim/mach/branch_7"), Some(7));
+        assert_eq!(branch_of_topic("/trim/points"), None);
+    }
+}

@@ -1,0 +1,402 @@
+//! The second layer: records routed in file order. Schemas and channels are registered,
+//! messages queued per channel as references into the decompressed chunks; chunks are
+//! decompressed a group at a time on the pool ([`super::records`]) and a batch is handed to
+//! the parser once it holds enough rows.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use serde_json::Value;
+
+use super::columns::{columns_from_schema, tree, ColKind, ColSpec, Node};
+use super::records::{decompress, split, ChunkMessage, Item, RawChunk, Records};
+use super::{FileReport, LoadOptions, Loss};
+
+/// The parser stage hung up (after an error of its own, or because the sink stopped).
+#[derive(Debug)]
+pub(super) struct ParserStopped;
+
+/// A message whose channel the file has not defined (before it, or at all).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("a message on channel {channel_id}, which no channel record before it defines")]
+pub struct UnknownChannel {
+    /// The channel id the message names.
+    pub channel_id: u16,
+}
+
+/// A channel as the loader sees it: its topic and, for JSON + JSON Schema channels, the
+/// columns its messages become.
+pub(super) struct Chan {
+    pub(super) topic: Arc<str>,
+    /// `None`: not JSON with a JSON Schema; its messages are counted as skipped.
+    pub(super) cols: Option<(Arc<Vec<ColSpec>>, Arc<Node>)>,
+}
+
+/// Where a message's bytes are: in the mapped file (a message outside any chunk) or in one of
+/// the batch's decompressed chunks.
+#[derive(Clone, Copy)]
+pub(super) struct MsgRef {
+    pub(super) log_time: u64,
+    pub(super) sequence: u32,
+    /// Index into the batch's chunk buffers; `usize::MAX` for the mapped file.
+    pub(super) buf: usize,
+    pub(super) start: usize,
+    pub(super) end: usize,
+}
+
+/// Messages routed per channel, with the decompressed chunks they point into.
+#[derive(Default)]
+pub(super) struct Pending {
+    pub(super) bufs: Vec<Vec<u8>>,
+    /// Buffers of flushed chunks, reused for the next ones (fresh pages cost a page fault each).
+    spare: Vec<Vec<u8>>,
+    pub(super) by_channel: BTreeMap<u16, (Arc<Chan>, Vec<MsgRef>)>,
+    rows: usize,
+}
+
+impl Pending {
+    /// The spare buffer that fits `size` most closely: chunks differ in size (a writer may
+    /// cut a short one now and then), and a large buffer reused for a small chunk would keep
+    /// its pages resident for nothing.
+    fn take_spare(&mut self, size: u64) -> Vec<u8> {
+        let size = size as usize;
+        let fits = |b: &Vec<u8>| b.capacity() >= size;
+        let best = self
+            .spare
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| fits(b))
+            .min_by_key(|(_, b)| b.capacity())
+            .or_else(|| {
+                self.spare
+                    .iter()
+                    .enumerate()
+                    .max_by_key(|(_, b)| b.capacity())
+            })
+            .map(|(i, _)| i);
+        best.map(|i| self.spare.swap_remove(i)).unwrap_or_default()
+    }
+}
+
+/// Chunks decompressed in parallel per group; a group is about this many bytes uncompressed.
+const GROUP_BYTES: u64 = 16 << 20;
+
+/// Reads one mapped file: top-level records in order on this thread; chunks decompressed and
+/// CRC-checked in parallel a group at a time, *before* any of their messages is used (the
+/// mcap crate's `MessageStream` checks a chunk's CRC only after yielding its messages);
+/// messages parsed in parallel into frames once `batch_rows` of them are pending.
+pub(super) fn read_file(
+    buf: &[u8],
+    opts: &LoadOptions,
+    report: &mut FileReport,
+    parse: &std::sync::mpsc::SyncSender<Pending>,
+    spare: &std::sync::mpsc::Receiver<Vec<u8>>,
+) -> Result<(), ParserStopped> {
+    let send = |pending: &mut Pending| -> Result<(), ParserStopped> {
+        let full = Pending {
+            bufs: std::mem::take(&mut pending.bufs),
+            spare: Vec::new(),
+            by_channel: std::mem::take(&mut pending.by_channel),
+            rows: std::mem::take(&mut pending.rows),
+        };
+        parse.send(full).map_err(|_| ParserStopped)?;
+        // Buffers of parsed batches come back for the next chunks.
+        pending.spare.extend(spare.try_iter());
+        Ok(())
+    };
+    // The magic was checked by the caller; records follow it.
+    let reader = Records::new(buf, 8);
+    let mut schemas: BTreeMap<u16, (String, Vec<u8>)> = BTreeMap::new();
+    let mut channels: BTreeMap<u16, Arc<Chan>> = BTreeMap::new();
+    let mut pending = Pending::default();
+    let mut group: Vec<RawChunk<'_>> = Vec::new();
+    let mut group_bytes = 0u64;
+    let base = buf.as_ptr() as usize;
+    let batch_rows = opts.batch_rows.max(1);
+    let mut stopped = false;
+    let mut last_end = 8usize;
+    for rec in reader {
+        let rec = match rec {
+            Ok(r) => r,
+            Err(e) => {
+                // Chunks already found but not yet decompressed are still read below.
+                report.lost = Some(Loss::Damaged {
+                    after_byte: last_end as u64,
+                    error: e,
+                });
+                break;
+            }
+        };
+        use mcap::records::Record;
+        match rec {
+            Record::Chunk { header, data } => {
+                let offset = match &data {
+                    std::borrow::Cow::Borrowed(d) => d.as_ptr() as usize - base,
+                    std::borrow::Cow::Owned(_) => 0,
+                };
+                last_end = offset + data.len();
+                group_bytes += header.uncompressed_size;
+                group.push(RawChunk {
+                    offset,
+                    header,
+                    data,
+                });
+                if group_bytes >= GROUP_BYTES {
+                    stopped = !take_group(
+                        &mut group,
+                        &mut schemas,
+                        &mut channels,
+                        &mut pending,
+                        opts,
+                        report,
+                    );
+                    group_bytes = 0;
+                    if pending.rows >= batch_rows || stopped {
+                        send(&mut pending)?;
+                    }
+                    if stopped {
+                        break;
+                    }
+                }
+            }
+            other @ (Record::Schema { .. } | Record::Channel(_) | Record::Message { .. }) => {
+                // Records outside chunks: schemas, channels and (in unchunked files) messages.
+                // The chunks before them come first, in file order.
+                if !group.is_empty() {
+                    group_bytes = 0;
+                    if !take_group(
+                        &mut group,
+                        &mut schemas,
+                        &mut channels,
+                        &mut pending,
+                        opts,
+                        report,
+                    ) {
+                        stopped = true;
+                        break;
+                    }
+                }
+                if let Err(e) = route(
+                    other,
+                    usize::MAX,
+                    base,
+                    &mut schemas,
+                    &mut channels,
+                    &mut pending,
+                    opts,
+                    report,
+                ) {
+                    report.lost = Some(Loss::Message {
+                        chunk: None,
+                        error: e,
+                    });
+                    stopped = true;
+                    break;
+                }
+                // An unchunked file is all top-level messages: batch them too.
+                if pending.rows >= batch_rows {
+                    send(&mut pending)?;
+                }
+            }
+            // Message indexes, the summary section, attachments, metadata: not needed here.
+            _ => {}
+        }
+    }
+    if !stopped && !group.is_empty() {
+        // A damaged tail (report.lost already set) still leaves these chunks intact.
+        let lost = report.lost.take();
+        take_group(
+            &mut group,
+            &mut schemas,
+            &mut channels,
+            &mut pending,
+            opts,
+            report,
+        );
+        report.lost = report.lost.take().or(lost);
+    }
+    if pending.rows > 0 {
+        send(&mut pending)?;
+    }
+    Ok(())
+}
+
+/// trusted; the chunks before it are kept.
+fn take_group(
+    group: &mut Vec<RawChunk<'_>>,
+    schemas: &mut BTreeMap<u16, (String, Vec<u8>)>,
+    channels: &mut BTreeMap<u16, Arc<Chan>>,
+    pending: &mut Pending,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+) -> bool {
+    // Per chunk: its buffer, and its records or why it cannot be trusted.
+    type Split = (Vec<u8>, Result<Vec<Item>, super::records::ChunkError>);
+    let mut out: Vec<Split> = group
+        .iter()
+        .map(|c| {
+            (
+                pending.take_spare(c.header.uncompressed_size),
+                Ok(Vec::new()),
+            )
+        })
+        .collect();
+    out.par_iter_mut()
+        .zip(group.par_iter())
+        .for_each(|((buf, r), c)| {
+            *r = decompress(c, buf).and_then(|()| split(buf).map_err(Into::into))
+        });
+    let chunks = std::mem::take(group);
+    for (c, (data, items)) in chunks.iter().zip(out) {
+        let items = match items {
+            Ok(items) => items,
+            Err(e) => {
+                report.lost = Some(Loss::Chunk {
+                    offset: c.offset as u64,
+                    messages_before: report.messages + report.skipped,
+                    error: e,
+                });
+                return false;
+            }
+        };
+        let idx = pending.bufs.len();
+        for item in items {
+            let r = match item {
+                Item::Record(r) => route(*r, idx, 0, schemas, channels, pending, opts, report),
+                Item::Message(m) => route_message(m, idx, channels, pending, opts, report),
+            };
+            if let Err(e) = r {
+                report.lost = Some(Loss::Message {
+                    chunk: Some(c.offset as u64),
+                    error: e,
+                });
+                return false;
+            }
+        }
+        pending.bufs.push(data);
+    }
+    true
+}
+
+/// Queues a message under its channel (`buf`: the buffer it is in, as in [`MsgRef`]).
+fn route_message(
+    m: ChunkMessage,
+    buf: usize,
+    channels: &BTreeMap<u16, Arc<Chan>>,
+    pending: &mut Pending,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+) -> Result<(), UnknownChannel> {
+    let Some(ch) = channels.get(&m.channel_id) else {
+        return Err(UnknownChannel {
+            channel_id: m.channel_id,
+        });
+    };
+    if let Some(t) = &opts.topics {
+        if !t.iter().any(|x| **x == *ch.topic) {
+            return Ok(());
+        }
+    }
+    if ch.cols.is_none() {
+        report.skipped += 1;
+        return Ok(());
+    }
+    pending
+        .by_channel
+        .entry(m.channel_id)
+        .or_insert_with(|| (ch.clone(), Vec::new()))
+        .1
+        .push(MsgRef {
+            log_time: m.log_time,
+            sequence: m.sequence,
+            buf,
+            start: m.start,
+            end: m.end,
+        });
+    pending.rows += 1;
+    report.messages += 1;
+    Ok(())
+}
+
+/// Registers a schema or channel, or queues a message under its channel. `base` is the start
+/// of the buffer the record's slices borrow from (`buf` = its index, `usize::MAX`: the file).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the loader's state, passed apart so the borrows stay separate"
+)]
+pub(super) fn route(
+    rec: mcap::records::Record<'_>,
+    buf: usize,
+    base: usize,
+    schemas: &mut BTreeMap<u16, (String, Vec<u8>)>,
+    channels: &mut BTreeMap<u16, Arc<Chan>>,
+    pending: &mut Pending,
+    opts: &LoadOptions,
+    report: &mut FileReport,
+) -> Result<(), UnknownChannel> {
+    use mcap::records::Record;
+    match rec {
+        Record::Schema { header, data } => {
+            schemas
+                .entry(header.id)
+                .or_insert_with(|| (header.encoding, data.into_owned()));
+        }
+        Record::Channel(ch) => {
+            if channels.contains_key(&ch.id) {
+                return Ok(());
+            }
+            let schema = schemas.get(&ch.schema_id);
+            let usable =
+                ch.message_encoding == "json" && schema.is_some_and(|(enc, _)| enc == "jsonschema");
+            // A JSON channel whose schema is not JSON is not loaded, and the report says so:
+            // an empty frame would look like a channel without messages.
+            let value: Option<Value> = if usable {
+                match schema.map(|(_, d)| serde_json::from_slice::<Value>(d)) {
+                    Some(Ok(v)) => Some(v),
+                    Some(Err(e)) => {
+                        report.unusable_channels.push(super::UnusableChannel {
+                            topic: ch.topic.clone(),
+                            reason: format!("its JSON Schema does not parse: {e}"),
+                        });
+                        None
+                    }
+                    None => None,
+                }
+            } else {
+                None
+            };
+            let cols = value.map(|value| {
+                let mut specs = columns_from_schema(&value);
+                if let Some(keep) = &opts.columns {
+                    // Left in the tree (so keys still match in schema order) but not read.
+                    for s in specs.iter_mut().filter(|s| !keep.contains(&s.name)) {
+                        s.kind = ColKind::Skip;
+                    }
+                }
+                let tree = tree(&specs);
+                (Arc::new(specs), Arc::new(tree))
+            });
+            channels.insert(
+                ch.id,
+                Arc::new(Chan {
+                    topic: ch.topic.as_str().into(),
+                    cols,
+                }),
+            );
+        }
+        Record::Message { header, data } => {
+            let start = data.as_ptr() as usize - base;
+            let m = ChunkMessage {
+                channel_id: header.channel_id,
+                log_time: header.log_time,
+                sequence: header.sequence,
+                start,
+                end: start + data.len(),
+            };
+            return route_message(m, buf, channels, pending, opts, report);
+        }
+        _ => {}
+    }
+    Ok(())
+}

@@ -1,0 +1,222 @@
+//! The analysis summary: per file what was read, per branch the classes, saturation shares
+//! and the first actuator to saturate; accumulated batch by batch.
+
+use std::collections::BTreeMap;
+
+use polars::prelude::*;
+use serde::Serialize;
+
+use crate::classify::Class;
+use crate::derive::Derived;
+use crate::limits::{Classify, ACTUATORS};
+use crate::loader::FileReport;
+
+/// Per-branch summary.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct BranchSummary {
+    /// The topic.
+    pub topic: String,
+    /// Branch number from the topic name.
+    pub branch: Option<u32>,
+    /// Real trims on the branch.
+    pub real_trims: u64,
+    /// Trims per class.
+    pub classes: BTreeMap<String, u64>,
+    /// The class most of the branch's trims have.
+    pub branch_class: String,
+    /// Fraction of the trims that saturate each actuator, and any of them.
+    pub saturated_fraction: BTreeMap<String, f64>,
+    /// Trims outside the α/β envelope, when one is given.
+    pub outside_envelope: u64,
+    /// The actuator that saturates first along the branch (earliest log_time), if any.
+    pub first_saturating: Option<FirstSaturation>,
+    /// For saturated trims: how often each actuator is the one furthest past its limit.
+    pub binding_counts: BTreeMap<String, u64>,
+    #[serde(skip)]
+    saturated: [u64; 5],
+    #[serde(skip)]
+    first: [Option<(i64, Option<i64>)>; 4],
+}
+
+impl BranchSummary {
+    /// An empty summary of a branch topic.
+    pub fn new(topic: &str, branch: Option<u32>) -> Self {
+        Self {
+            topic: topic.to_string(),
+            branch,
+            ..Default::default()
+        }
+    }
+}
+
+/// Where an actuator first saturates along a branch.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FirstSaturation {
+    /// The actuator.
+    pub actuator: String,
+    /// log_time of the first saturated trim, ns.
+    pub log_time: i64,
+    /// Its grid index, when the messages carry one.
+    pub grid_index: Option<i64>,
+    /// First saturation of every actuator that saturates (log_time).
+    pub per_actuator: BTreeMap<String, i64>,
+}
+
+/// The whole analysis.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct Summary {
+    /// What was read from each file.
+    pub files: Vec<FileSummary>,
+    /// Grid points (rows of `/trim/points`).
+    pub points: u64,
+    /// Grid points with no real trim.
+    pub points_without_trim: u64,
+    /// One entry per branch topic, in topic order.
+    pub branches: Vec<BranchSummary>,
+    /// The thresholds used.
+    pub classify: ClassifySummary,
+    /// Whether actuator limits were given.
+    pub saturation: bool,
+}
+
+/// [`FileReport`] for JSON.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct FileSummary {
+    /// The file.
+    pub path: String,
+    /// Messages read.
+    pub messages: u64,
+    /// Messages the summary section lists, if the file has one.
+    pub expected: Option<u64>,
+    /// What was lost, if anything.
+    pub lost: Option<String>,
+    /// JSON channels that could not be loaded, each as `topic: reason`.
+    pub unusable_channels: Vec<String>,
+}
+
+impl From<&FileReport> for FileSummary {
+    fn from(r: &FileReport) -> Self {
+        Self {
+            path: r.path.clone(),
+            messages: r.messages,
+            expected: r.expected,
+            lost: r.lost.as_ref().map(|l| l.to_string()),
+            unusable_channels: r
+                .unusable_channels
+                .iter()
+                .map(|u| format!("{}: {}", u.topic, u.reason))
+                .collect(),
+        }
+    }
+}
+
+/// The classification thresholds, in the units of the limits file.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct ClassifySummary {
+    /// See [`Classify`].
+    pub cruise_min_speed_ratio: f64,
+    /// See [`Classify`].
+    pub cruise_max_load_factor: f64,
+    /// See [`Classify`].
+    pub cruise_max_alpha_deg: f64,
+    /// See [`Classify`].
+    pub spin_max_speed_ratio: f64,
+    /// See [`Classify`].
+    pub spin_min_turn_rate_ratio: f64,
+    /// See [`Classify`].
+    pub spin_min_alpha_deg: f64,
+}
+
+impl From<&Classify> for ClassifySummary {
+    fn from(c: &Classify) -> Self {
+        Self {
+            cruise_min_speed_ratio: c.cruise_min_speed_ratio,
+            cruise_max_load_factor: c.cruise_max_load_factor,
+            cruise_max_alpha_deg: c.cruise_max_alpha_rad.to_degrees(),
+            spin_max_speed_ratio: c.spin_max_speed_ratio,
+            spin_min_turn_rate_ratio: c.spin_min_turn_rate_ratio,
+            spin_min_alpha_deg: c.spin_min_alpha_rad.to_degrees(),
+        }
+    }
+}
+
+impl Summary {
+    /// Whether any file was read only in part.
+    pub fn has_losses(&self) -> bool {
+        self.files.iter().any(|f| f.lost.is_some())
+    }
+}
+
+pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> PolarsResult<()> {
+    let status = df.column("status")?.str()?.clone();
+    let times = df.column("log_time")?.i64()?.clone();
+    let grid: Option<Vec<Option<i64>>> = df
+        .column("grid_index")
+        .ok()
+        .and_then(|c| c.i64().ok().map(|x| x.iter().collect()));
+    for i in 0..df.height() {
+        if status.get(i) != Some("real") {
+            continue;
+        }
+        b.real_trims += 1;
+        *b.classes.entry(d.class[i].name().to_string()).or_default() += 1;
+        if !d.with_limits {
+            continue;
+        }
+        let t = times.get(i).unwrap_or(0);
+        for k in 0..4 {
+            if d.saturated[k][i] {
+                b.saturated[k] += 1;
+                if b.first[k].is_none_or(|(t0, _)| t < t0) {
+                    b.first[k] = Some((t, grid.as_ref().and_then(|g| g[i])));
+                }
+            }
+        }
+        if d.any_saturated[i] {
+            b.saturated[4] += 1;
+            if let Some(k) = d.binding[i] {
+                *b.binding_counts
+                    .entry(ACTUATORS[k].to_string())
+                    .or_default() += 1;
+            }
+        }
+        b.outside_envelope += d.outside_envelope[i] as u64;
+    }
+    Ok(())
+}
+
+pub(crate) fn finish_branch(b: &mut BranchSummary, with_limits: bool) {
+    for c in Class::ALL {
+        b.classes.entry(c.name().to_string()).or_default();
+    }
+    // Ties go to the class with the lower code.
+    b.branch_class = Class::ALL
+        .iter()
+        .max_by_key(|c| (b.classes[c.name()], std::cmp::Reverse(c.code())))
+        .map(|c| c.name().to_string())
+        .unwrap_or_default();
+    if !with_limits {
+        return;
+    }
+    let n = b.real_trims.max(1) as f64;
+    for k in 0..4 {
+        b.saturated_fraction
+            .insert(ACTUATORS[k].to_string(), b.saturated[k] as f64 / n);
+    }
+    b.saturated_fraction
+        .insert("any".to_string(), b.saturated[4] as f64 / n);
+    let firsts: Vec<(usize, i64, Option<i64>)> = (0..4)
+        .filter_map(|k| b.first[k].map(|(t, g)| (k, t, g)))
+        .collect();
+    if let Some(&(k, t, g)) = firsts.iter().min_by_key(|(k, t, _)| (*t, *k)) {
+        b.first_saturating = Some(FirstSaturation {
+            actuator: ACTUATORS[k].to_string(),
+            log_time: t,
+            grid_index: g,
+            per_actuator: firsts
+                .iter()
+                .map(|(k, t, _)| (ACTUATORS[*k].to_string(), *t))
+                .collect(),
+        });
+    }
+}

@@ -1,0 +1,374 @@
+//! The Mach-dependent closed form (Sections VII–VIII, eqs 38–57): given (‖v‖, α, β, ψ̇), all
+//! trims, up to eight: the roots of three quadratics in e3 (eqs 41–42).
+//!
+//! - Full inertia: eq (38) assumes principal axes. We write e3 = R p with J = R Λ Rᵀ, so that
+//!   (J e3) × e3 = R (Λp × p) has the diagonal form of eq (38) in p; the equations stay rows in
+//!   body axes, only the unknowns are principal-axis components. The rotation keeps ‖p‖ = 1,
+//!   so this is exact.
+//! - Generic case (rank [K_m5, K_m6, K_m7] = 2): the best-conditioned pair of those columns is
+//!   moved to the (xz, xy) slots by relabelling x, y, z (eq 44), then the degree-8 polynomial of
+//!   eq (57) in w = 1/(f₂ + y), built with the corrected eq (48) (docs/paper-notes.md). Its w⁹
+//!   and w¹⁰ coefficients vanish in exact arithmetic and are dropped. Roots: eigenvalues of the
+//!   scaled companion matrix, which is already upper Hessenberg, by the hand-written
+//!   balancing + Francis double-shift QR of [`crate::linalg`] (iteration cap; faer's
+//!   `evd_real` as the fallback). Back-substitution: z from the two resultant quadratics,
+//!   x = −r₂(w, z), y = 1/w − f₂ ([`generic`]).
+//! - Small ψ̇ (columns 5–7 negligible): eq (43), two roots; the other six are at infinity
+//!   ([`small_turn`]). Between the regimes the polynomial loses the two finite roots
+//!   (docs/paper-notes.md), so eq (43)'s two estimates are also polished and replace the
+//!   polynomial roots they land nearest.
+//! - rank [K_m5, K_m6, K_m7] = 1: one equation is linear; on the circle it cuts from the
+//!   sphere the other is a quartic in tan(ϑ/2): four roots ([`rank_one`]).
+//!
+//! Every estimate, whichever case it came from, is polished by Newton on the original three
+//! quadratics in complex arithmetic ([`polish`]) and, if real and on the unit sphere, checked on
+//! the full equations of motion.
+
+use nalgebra::{Complex, Matrix3, SMatrix, Vector3, Vector4, Vector6};
+
+use crate::controls::{split_controls, SplitError, G_RANK_TOL};
+use crate::linalg::Workspace;
+use crate::model::{airflow_direction, euler_from_e3, Aircraft};
+use crate::trim::{finish_candidate, Root, RootStatus};
+
+mod generic;
+mod polish;
+mod rank_one;
+mod small_turn;
+mod stack;
+
+use generic::generic_roots;
+use polish::{nearest, newton, residual};
+use rank_one::rank_one_roots;
+use small_turn::small_turn_roots;
+
+type C = Complex<f64>;
+type K7 = SMatrix<f64, 2, 7>;
+
+/// Tolerances and switches of the Mach solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MachParams {
+    /// Small-ψ̇ case (eq 43) when ‖[K_m5..K_m7]‖ / ‖[K_m1..K_m4]‖ is below this.
+    pub small_turn_tol: f64,
+    /// rank [K_m5, K_m6, K_m7] = 1 when σ₂/σ₁ of that block is below this.
+    pub quad_rank_tol: f64,
+    /// rank G < 4 when σ₄/σ₁ is below this (the subsonic solver's default too).
+    pub g_rank_tol: f64,
+    /// A root is real when |Im| ≤ this × (1 + |root|) after polishing.
+    pub imag_tol: f64,
+    /// A real root's e3 must have |‖e3‖ − 1| at most this.
+    pub unit_tol: f64,
+    /// A real trim's scaled EOM residual bound.
+    pub residual_tol: f64,
+}
+
+impl Default for MachParams {
+    fn default() -> Self {
+        Self {
+            small_turn_tol: 1e-13,
+            quad_rank_tol: 1e-12,
+            g_rank_tol: G_RANK_TOL,
+            imag_tol: 1e-9,
+            unit_tol: 1e-12,
+            residual_tol: 1e-9,
+        }
+    }
+}
+
+/// Which branch of Section VIII produced the roots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MachCase {
+    /// rank [K_m5, K_m6, K_m7] = 2: the degree-8 polynomial.
+    Generic,
+    /// rank 1: four roots.
+    RankOne,
+    /// Columns 5–7 negligible (ψ̇ ≈ 0): eq (43), two roots.
+    SmallTurnRate,
+    /// Nothing could be solved (bad input, model out of range, rank G < 4, ...).
+    None,
+}
+
+impl MachCase {
+    /// Stable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MachCase::Generic => "generic",
+            MachCase::RankOne => "rank_one",
+            MachCase::SmallTurnRate => "small_turn_rate",
+            MachCase::None => "none",
+        }
+    }
+}
+
+/// The result at one (‖v‖, α, β, ψ̇): always eight roots (the Bézout count), each with its
+/// status, real ones first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MachSolution {
+    /// The eight candidate roots.
+    pub roots: [Root; 8],
+    /// Which case of Section VIII applied.
+    pub case: MachCase,
+    /// |w⁹| and |w¹⁰| coefficients dropped from eq (57), relative to the largest kept one
+    /// (rounding level when the build is sound).
+    pub dropped_leading: f64,
+}
+
+impl MachSolution {
+    /// Number of real trims.
+    pub fn real_count(&self) -> usize {
+        self.roots.iter().filter(|r| r.is_real()).count()
+    }
+}
+
+/// The Mach solver for one aircraft; holds its faer workspace (one per thread).
+#[derive(Debug)]
+pub struct MachSolver<'a> {
+    ac: &'a Aircraft,
+    ws: Workspace,
+    /// Tolerances.
+    pub params: MachParams,
+    /// Principal axes of J (columns, det +1) and principal moments.
+    r: Matrix3<f64>,
+    lambda: Vector3<f64>,
+}
+
+/// The equations at one point: K_m (2×7) in principal-axis unknowns p, and what is needed to
+/// recover h.
+struct Setup {
+    km: K7,
+    hm: SMatrix<f64, 6, 7>,
+    g_pinv: SMatrix<f64, 4, 6>,
+}
+
+fn monomials<T: Copy + std::ops::Mul<Output = T>>(one: T, p: [T; 3]) -> [T; 7] {
+    [one, p[0], p[1], p[2], p[1] * p[2], p[0] * p[2], p[0] * p[1]]
+}
+
+impl<'a> MachSolver<'a> {
+    /// A solver for any model (Mach-dependent or not).
+    pub fn new(ac: &'a Aircraft) -> Self {
+        let eig = ac.mass.inertia_kgm2.symmetric_eigen();
+        let mut r = eig.eigenvectors;
+        if r.determinant() < 0.0 {
+            r.column_mut(2).neg_mut();
+        }
+        Self {
+            ac,
+            ws: Workspace::new(),
+            params: MachParams::default(),
+            r,
+            lambda: eig.eigenvalues,
+        }
+    }
+
+    /// The aircraft.
+    pub fn aircraft(&self) -> &Aircraft {
+        self.ac
+    }
+
+    fn setup(
+        &mut self,
+        airspeed: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate: f64,
+    ) -> Result<Setup, RootStatus> {
+        let p = &self.ac.mass;
+        let c = self
+            .ac
+            .coeffs(alpha, beta, self.ac.mach(airspeed))
+            .map_err(|_| RootStatus::ModelOutOfRange)?;
+        let sp =
+            split_controls(&c.cfh, &c.cth, self.params.g_rank_tol, &mut self.ws).map_err(|e| {
+                match e {
+                    SplitError::NoConvergence => RootStatus::NoConvergence,
+                    SplitError::RankDeficient { .. } => RootStatus::RankDeficientG,
+                }
+            })?;
+        let (gperp_t, g_pinv) = (sp.gperp_t, sp.g_pinv);
+
+        // Eq (39): H_m over [1, p, p₂p₃, p₁p₃, p₁p₂] with e3 = R p (see the module docs).
+        let vc = p.vc_mps();
+        let g0 = p.gravity_mps2;
+        let ratio2 = (airspeed / vc).powi(2);
+        let vhat = airflow_direction(alpha, beta);
+        let bmat = Matrix3::from_diagonal(&p.b_diag());
+        let binv = Matrix3::from_diagonal(&p.b_diag().map(|b| 1.0 / b));
+        let k_rate = turn_rate * airspeed / (2.0 * vc * vc);
+        let lin_f = Matrix3::identity()
+            + vhat.cross_matrix() * (turn_rate * airspeed / g0)
+            + c.cfw * bmat * k_rate;
+        let lin_t = c.ctw * bmat * k_rate;
+        let mut hm = SMatrix::<f64, 6, 7>::zeros();
+        let c0 = Vector6::new(c.cf0.x, c.cf0.y, c.cf0.z, c.ct0.x, c.ct0.y, c.ct0.z) * ratio2;
+        hm.set_column(0, &c0);
+        hm.fixed_view_mut::<3, 3>(0, 1).copy_from(&(lin_f * self.r));
+        hm.fixed_view_mut::<3, 3>(3, 1).copy_from(&(lin_t * self.r));
+        // −ω × Jω = ψ̇² (J e3) × e3 = ψ̇² R (Λp × p); Λp × p = [(λ₂−λ₃)p₂p₃, (λ₃−λ₁)p₁p₃, (λ₁−λ₂)p₁p₂].
+        let l = self.lambda;
+        let quad = binv
+            * self.r
+            * Matrix3::from_diagonal(&Vector3::new(l[1] - l[2], l[2] - l[0], l[0] - l[1]))
+            * (turn_rate * turn_rate / (p.mass_kg * g0));
+        hm.fixed_view_mut::<3, 3>(3, 4).copy_from(&quad);
+        // Eq (40).
+        let km = gperp_t * hm;
+        Ok(Setup { km, hm, g_pinv })
+    }
+
+    /// All trims at airspeed ‖v‖ (m/s), α, β (rad) and heading rate ψ̇ (rad/s).
+    pub fn solve(
+        &mut self,
+        airspeed_mps: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate_radps: f64,
+    ) -> MachSolution {
+        let undefined = |s| Root::undefined(s, f64::NAN, f64::NAN, alpha, beta);
+        let mut out = MachSolution {
+            roots: [undefined(RootStatus::InvalidInput); 8],
+            case: MachCase::None,
+            dropped_leading: 0.0,
+        };
+        if ![airspeed_mps, alpha, beta, turn_rate_radps]
+            .iter()
+            .all(|x| x.is_finite())
+            || airspeed_mps < 0.0
+        {
+            return out;
+        }
+        let st = match self.setup(airspeed_mps, alpha, beta, turn_rate_radps) {
+            Ok(s) => s,
+            Err(status) => {
+                out.roots = [undefined(status); 8];
+                return out;
+            }
+        };
+        let km = st.km;
+        let lin_norm = km.fixed_view::<2, 4>(0, 0).norm();
+        let quad = km.fixed_view::<2, 3>(0, 4).into_owned();
+        let quad_norm = quad.norm();
+        let mut cands;
+        if !(quad_norm > self.params.small_turn_tol * lin_norm) {
+            out.case = MachCase::SmallTurnRate;
+            cands = small_turn_roots(&km);
+        } else {
+            let sv = quad.singular_values();
+            let (s1, s2) = (sv[0].max(sv[1]), sv[0].min(sv[1]));
+            if !(s2 > self.params.quad_rank_tol * s1) {
+                out.case = MachCase::RankOne;
+                match rank_one_roots(&km, &mut self.ws) {
+                    Some(c) => cands = c,
+                    None => {
+                        out.roots = [undefined(RootStatus::NoConvergence); 8];
+                        return out;
+                    }
+                }
+            } else {
+                out.case = MachCase::Generic;
+                let Some((roots, dropped)) = generic_roots(&km, &mut self.ws) else {
+                    out.roots = [undefined(RootStatus::NoConvergence); 8];
+                    return out;
+                };
+                out.dropped_leading = dropped;
+                cands = roots;
+                // Between the regimes eq (43)'s estimates are better than the polynomial's
+                // finite roots: polish them and let them replace the nearest polynomial roots.
+                if quad_norm < 1e-2 * lin_norm {
+                    let mut claimed = [false; 8];
+                    for &est in small_turn_roots(&km).iter() {
+                        let pol = newton(&km, est);
+                        if residual(&km, &pol) < 1e-12 {
+                            if let Some(j) = nearest(&cands, &pol, &claimed) {
+                                cands[j] = pol;
+                                claimed[j] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut roots = [undefined(RootStatus::AtInfinity); 8];
+        for (slot, cand) in roots.iter_mut().zip(cands.iter()) {
+            *slot = self.finish(
+                &st,
+                &newton(&km, *cand),
+                airspeed_mps,
+                alpha,
+                beta,
+                turn_rate_radps,
+            );
+        }
+        // Newton may pull two estimates onto one root: keep the duplicate as NoConvergence
+        // rather than reporting one trim twice.
+        for i in 0..roots.len() {
+            for j in 0..i {
+                if roots[i].is_real() && roots[j].is_real() {
+                    let d: f64 = (0..3)
+                        .map(|k| (roots[i].e3[k] - roots[j].e3[k]).abs())
+                        .sum();
+                    if d < 1e-9 {
+                        roots[i].status = RootStatus::NoConvergence;
+                    }
+                }
+            }
+        }
+        // Real trims first, then by status, each group in a deterministic order.
+        roots.sort_by(|a, b| {
+            a.status
+                .cmp(&b.status)
+                .then(a.e3[0].total_cmp(&b.e3[0]))
+                .then(a.e3[1].total_cmp(&b.e3[1]))
+        });
+        out.roots = roots;
+        out
+    }
+
+    fn finish(
+        &self,
+        st: &Setup,
+        p: &[C; 3],
+        airspeed: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate: f64,
+    ) -> Root {
+        let ac = self.ac;
+        let pr = Vector3::new(p[0].re, p[1].re, p[2].re);
+        let pi = Vector3::new(p[0].im, p[1].im, p[2].im);
+        let e3 = self.r * pr;
+        let e3i = self.r * pi;
+        let mut root = Root::undefined(RootStatus::Complex, f64::NAN, f64::NAN, alpha, beta);
+        let vc = ac.vc_mps();
+        root.speed_ratio = airspeed / vc;
+        root.speed_ratio_sq = root.speed_ratio.powi(2);
+        root.airspeed_mps = airspeed;
+        root.turn_rate_radps = turn_rate;
+        root.turn_rate_ratio = turn_rate * vc / ac.mass.gravity_mps2;
+        root.e3 = e3.into();
+        root.e3_imag = e3i.into();
+        if !p.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+            root.status = RootStatus::NoConvergence;
+            return root;
+        }
+        let scale = 1.0 + pr.norm();
+        if pi.amax() > self.params.imag_tol * scale {
+            return root;
+        }
+        root.e3_imag = [0.0; 3];
+        if (pr.norm() - 1.0).abs() > self.params.unit_tol {
+            root.status = RootStatus::NotUnitVector;
+            return root;
+        }
+        let (theta, phi) = euler_from_e3(&e3);
+        root.theta_rad = theta;
+        root.phi_rad = phi;
+        // Eq (27)'s form: h = −G⁺ H_m m(p).
+        let m = monomials(1.0, [pr.x, pr.y, pr.z]);
+        let f = st.hm * SMatrix::<f64, 7, 1>::from_column_slice(&m);
+        let h: Vector4<f64> = -(st.g_pinv * f);
+        let (v, w) = (root.speed_ratio, root.turn_rate_ratio);
+        finish_candidate(ac, &mut root, v, w, e3, h, self.params.residual_tol);
+        root
+    }
+}

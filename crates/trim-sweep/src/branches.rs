@@ -1,0 +1,162 @@
+//! Trim branches and channels: the topic of each branch, how many a mode has, how roots are
+//! assigned to branches along a grid line, and the channel ids of a sweep file.
+
+use std::collections::BTreeMap;
+
+use trim_solver::Root;
+
+use crate::spec::Mode;
+use crate::writer::McapFile;
+use crate::{schema, viz};
+
+/// Topic of the per-point channel.
+pub const POINTS_TOPIC: &str = "/trim/points";
+
+/// Topic of branch `k` in a mode.
+pub fn branch_topic(mode: Mode, k: usize) -> String {
+    format!("/trim/{}/branch_{k}", mode.name())
+}
+
+/// Number of branches (candidate roots per point) of a mode.
+pub fn branch_count(mode: Mode) -> usize {
+    match mode {
+        Mode::Subsonic => 2,
+        Mode::Mach => 8,
+    }
+}
+
+/// The channel ids of a sweep file, by role (the file's channel records are written in this
+/// order: points, branches, then the viz channels).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct ChannelIds {
+    /// `/trim/points`.
+    pub(crate) points: u16,
+    /// `/trim/{mode}/branch_K`, by branch.
+    pub(crate) branches: Vec<u16>,
+    /// The Foxglove channels, with `--viz`.
+    pub(crate) viz: Option<VizChannels>,
+}
+
+/// The channel ids of the Foxglove 3D-panel channels.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct VizChannels {
+    /// `/viz/branch_K/attitude`, by branch.
+    pub(crate) attitude: Vec<u16>,
+    /// `/viz/branch_K/helix`, by branch.
+    pub(crate) helix: Vec<u16>,
+    /// `/viz/log`.
+    pub(crate) log: u16,
+}
+
+impl ChannelIds {
+    /// One more than the largest id: the length of per-channel tables indexed by id.
+    pub(crate) fn table_len(&self) -> usize {
+        let viz = self.viz.iter().flat_map(|v| {
+            v.attitude
+                .iter()
+                .chain(&v.helix)
+                .chain(std::iter::once(&v.log))
+        });
+        std::iter::once(&self.points)
+            .chain(&self.branches)
+            .chain(viz)
+            .map(|&c| c as usize + 1)
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// Assigns the roots at a point to branches by continuity with the previous point of the line:
+/// repeatedly pair the closest (previous, current) roots in e3 (complex distance), so a branch
+/// follows one sheet of the trim set. Roots without an e3 (at infinity) take what is left.
+pub(crate) fn track(prev: &[Root; 8], cur: &[Root; 8]) -> [Root; 8] {
+    let dist = |a: &Root, b: &Root| {
+        let d: f64 = (0..3)
+            .map(|k| (a.e3[k] - b.e3[k]).powi(2) + (a.e3_imag[k] - b.e3_imag[k]).powi(2))
+            .sum();
+        if d.is_finite() {
+            d
+        } else {
+            f64::MAX
+        }
+    };
+    // On the stack: this runs at every Mach grid point.
+    let mut pairs = [(0.0, 0usize, 0usize); 64];
+    for i in 0..8 {
+        for j in 0..8 {
+            pairs[i * 8 + j] = (dist(&prev[i], &cur[j]), i, j);
+        }
+    }
+    pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let (mut used_prev, mut used_cur) = ([false; 8], [false; 8]);
+    let mut out = *cur;
+    for (_, i, j) in pairs {
+        if !used_prev[i] && !used_cur[j] {
+            used_prev[i] = true;
+            used_cur[j] = true;
+            out[i] = cur[j];
+        }
+    }
+    out
+}
+
+impl ChannelIds {
+    /// Adds the schemas and channels of a sweep to `w`: `/trim/points`, one channel per
+    /// branch and, with `viz`, the Foxglove channels.
+    pub(crate) fn register<W: std::io::Write>(
+        w: &mut McapFile<W>,
+        mode: Mode,
+        viz: bool,
+    ) -> std::io::Result<Self> {
+        let json = |v: &serde_json::Value| serde_json::to_vec(v).expect("schema JSON");
+        let ps = w.add_schema(
+            &schema::point_schema_name(mode),
+            "jsonschema",
+            &json(&schema::point_schema(mode)),
+        )?;
+        let ts = w.add_schema(
+            schema::TRIM_SCHEMA_NAME,
+            "jsonschema",
+            &json(&schema::trim_schema()),
+        )?;
+        let points = w.add_channel(ps, POINTS_TOPIC, "json", BTreeMap::new())?;
+        let n = branch_count(mode);
+        let branches = (0..n)
+            .map(|b| {
+                let md = BTreeMap::from([("branch".to_string(), b.to_string())]);
+                w.add_channel(ts, &branch_topic(mode, b), "json", md)
+            })
+            .collect::<std::io::Result<Vec<u16>>>()?;
+        let viz = if viz {
+            let mut add = |name: &str| w.add_schema(name, "jsonschema", &json(&viz::schema(name)));
+            let (tf, sc, lg) = (
+                add("foxglove.FrameTransform")?,
+                add("foxglove.SceneUpdate")?,
+                add("foxglove.Log")?,
+            );
+            let mut per_branch = |schema: u16, what: &str| {
+                (0..n)
+                    .map(|b| {
+                        let topic = format!("/viz/branch_{b}/{what}");
+                        w.add_channel(schema, &topic, "json", BTreeMap::new())
+                    })
+                    .collect::<std::io::Result<Vec<u16>>>()
+            };
+            let attitude = per_branch(tf, "attitude")?;
+            let helix = per_branch(sc, "helix")?;
+            let log = w.add_channel(lg, "/viz/log", "json", BTreeMap::new())?;
+            Some(VizChannels {
+                attitude,
+                helix,
+                log,
+            })
+        } else {
+            None
+        };
+        Ok(Self {
+            points,
+            branches,
+            viz,
+        })
+    }
+}

@@ -1,0 +1,207 @@
+//! One task of a sweep: solve a range of grid lines and lay out every message of them
+//! (points, branch trims, the viz channels) as Message records in chunks.
+
+use serde::Serialize;
+use trim_solver::mach::MachSolver;
+use trim_solver::subsonic::SubsonicSolver;
+use trim_solver::{Aircraft, Root, RootStatus};
+
+use crate::branches::{branch_count, track, ChannelIds};
+use crate::messages::{PointMessage, TrimMessage};
+use crate::spec::Mode;
+use crate::writer::{self, ChunkBuilder};
+use crate::{viz, NS_PER_POINT};
+
+/// A task's output: its chunks, in grid order, and its counts.
+pub(crate) struct Encoded {
+    /// The task's messages in chunks.
+    pub(crate) chunks: Vec<ChunkBuilder>,
+    pub(crate) messages: u64,
+    pub(crate) points: u64,
+    pub(crate) real: u64,
+    pub(crate) without: u64,
+    pub(crate) failed: u64,
+}
+
+/// What a user should know about a point, for `/viz/log`: the most severe of a failed root,
+/// a degenerate point, a near-double root, no real trim.
+fn notable(roots: &[Root]) -> Option<(u8, &'static str)> {
+    if roots.iter().any(|r| is_failure(r.status)) {
+        return Some((viz::level::ERROR, "a root failed its check"));
+    }
+    if roots.iter().any(|r| {
+        matches!(
+            r.status,
+            RootStatus::RankDeficientK | RootStatus::RankDeficientG | RootStatus::Continuum
+        )
+    }) {
+        return Some((
+            viz::level::WARNING,
+            "degenerate point: rank-deficient or a continuum of trims",
+        ));
+    }
+    if roots.iter().any(|r| r.near_double_root) {
+        return Some((viz::level::WARNING, "near-double root"));
+    }
+    if !roots.iter().any(|r| r.is_real()) {
+        return Some((viz::level::INFO, "no real trim"));
+    }
+    None
+}
+
+pub(crate) fn is_failure(s: RootStatus) -> bool {
+    matches!(
+        s,
+        RootStatus::ResidualTooLarge | RootStatus::NoConvergence | RootStatus::ModelOutOfRange
+    )
+}
+
+/// Solves `lines` of the grid and lays out their messages in chunks of about
+/// [`writer::CHUNK_BYTES`]; chunk boundaries depend on the lines alone.
+pub(crate) fn encode_lines(
+    ac: &Aircraft,
+    mode: Mode,
+    axes: &[Vec<f64>; 4],
+    lines: std::ops::Range<u64>,
+    channels: &ChannelIds,
+    spare: &writer::Spare,
+) -> Encoded {
+    let n_last = axes[3].len() as u64;
+    let dims = [
+        axes[0].len() as u64,
+        axes[1].len() as u64,
+        axes[2].len() as u64,
+    ];
+    let mut enc = Encoded {
+        chunks: Vec::new(),
+        messages: 0,
+        points: 0,
+        real: 0,
+        without: 0,
+        failed: 0,
+    };
+    // Message records go straight into the chunk's buffer (allocated once per chunk).
+    let ids = channels.table_len();
+    let mut chunk = ChunkBuilder::new(ids, spare);
+    let push = |chunk: &mut ChunkBuilder, channel: u16, t: u64, write: &dyn Fn(&mut Vec<u8>)| {
+        chunk.message(channel, t, write);
+    };
+    let mut sub = match mode {
+        Mode::Subsonic => Some(SubsonicSolver::new(ac).expect("checked before the sweep")),
+        Mode::Mach => None,
+    };
+    let mut mach = match mode {
+        Mode::Mach => Some(MachSolver::new(ac)),
+        Mode::Subsonic => None,
+    };
+    let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
+    for line in lines {
+        let i2 = line % dims[2];
+        let i1 = (line / dims[2]) % dims[1];
+        let i0 = line / (dims[2] * dims[1]);
+        let mut prev: Option<[Root; 8]> = None;
+        for i3 in 0..n_last {
+            let gi = line * n_last + i3;
+            let t = gi * NS_PER_POINT;
+            let p = [
+                axes[0][i0 as usize],
+                axes[1][i1 as usize],
+                axes[2][i2 as usize],
+                axes[3][i3 as usize],
+            ];
+            let mut roots = [Root::undefined(
+                RootStatus::InvalidInput,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+            ); 8];
+            let n = branch_count(mode);
+            let mach_number;
+            match mode {
+                Mode::Subsonic => {
+                    let s = sub.as_mut().expect("subsonic solver");
+                    if airflow.as_ref().map(|a| a.0) != Some((i0, i1)) {
+                        airflow = Some(((i0, i1), s.prepare(p[0], p[1])));
+                    }
+                    let af = &airflow.as_ref().expect("just set").1;
+                    let sol = s.solve_at(af, p[2], p[3]);
+                    roots[..2].copy_from_slice(&sol.roots);
+                    mach_number = f64::NAN;
+                }
+                Mode::Mach => {
+                    let s = mach.as_mut().expect("mach solver");
+                    let sol = s.solve(p[0], p[1], p[2], p[3]);
+                    roots = match &prev {
+                        Some(pr) => track(pr, &sol.roots),
+                        None => sol.roots,
+                    };
+                    prev = Some(roots);
+                    mach_number = ac.mach(p[0]);
+                }
+            }
+            let real = roots[..n].iter().filter(|r| r.is_real()).count() as u32;
+            let point = PointMessage {
+                grid_index: gi,
+                mode,
+                params: p,
+                roots: &roots[..n],
+            };
+            push(&mut chunk, channels.points, t, &|out| point.write_json(out));
+            for (k, r) in roots[..n].iter().enumerate() {
+                if r.is_real() {
+                    let m = if mode == Mode::Mach {
+                        mach_number
+                    } else {
+                        ac.mach(r.airspeed_mps)
+                    };
+                    let msg = TrimMessage::new(gi, k as u32, mode, r, m);
+                    push(&mut chunk, channels.branches[k], t, &|out| {
+                        msg.write_json(out)
+                    });
+                    if let Some(v) = &channels.viz {
+                        let tf = viz::frame_transform(t, k, r);
+                        push(&mut chunk, v.attitude[k], t, &|out| serde_write(&tf, out));
+                        let sc = viz::scene_update(t, k, r);
+                        push(&mut chunk, v.helix[k], t, &|out| serde_write(&sc, out));
+                    }
+                }
+            }
+            if let Some(v) = &channels.viz {
+                if let Some((level, what)) = notable(&roots[..n]) {
+                    let names: Vec<&str> = roots[..n].iter().map(|r| r.status.name()).collect();
+                    let text = format!(
+                        "grid point {gi} {:?}: {what} (roots: {})",
+                        p,
+                        names.join(", ")
+                    );
+                    let log = viz::log(t, level, &text);
+                    push(&mut chunk, v.log, t, &|out| serde_write(&log, out));
+                }
+            }
+            enc.points += 1;
+            if chunk.len() >= writer::CHUNK_BYTES {
+                enc.chunks
+                    .push(std::mem::replace(&mut chunk, ChunkBuilder::new(ids, spare)));
+            }
+            enc.real += real as u64;
+            enc.without += (real == 0) as u64;
+            enc.failed += roots[..n].iter().any(|r| is_failure(r.status)) as u64;
+        }
+    }
+    if !chunk.is_empty() {
+        enc.chunks.push(chunk);
+    }
+    enc.messages = enc
+        .chunks
+        .iter()
+        .map(|c| c.counts().map(u64::from).sum::<u64>())
+        .sum();
+    enc
+}
+
+/// The viz messages, written at most a few per point, go through serde.
+fn serde_write<T: Serialize>(msg: &T, out: &mut Vec<u8>) {
+    // Writing plain structs of numbers and strings into a Vec cannot fail.
+    serde_json::to_writer(&mut *out, msg).expect("serialising a message");
+}

@@ -1,0 +1,377 @@
+//! The two messages a sweep writes millions of times, each defined once: [`TrimMessage`]'s
+//! fields, their order, the JSON writer and the schema's `properties` all come from one table
+//! (the `message!` macro below); [`PointMessage`]'s fields depend on the mode, and tests tie
+//! its writer to its schema. Units are in the field names.
+
+use serde::Serialize;
+use serde_json::{json, Value};
+use trim_solver::{Root, RootStatus};
+
+use crate::json::{self, Field};
+use crate::spec::Mode;
+
+/// Defines a message struct from a table of `field: Type = "description"` (with an optional
+/// `; {extra schema keys}`): the struct with public documented fields, `FIELDS` (the keys in
+/// the order they are written), `write_json` (the same bytes as serde_json, tested) and
+/// `schema_properties` (the schema's `properties`, types following the Rust types).
+macro_rules! message {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $(
+                $(#[doc = $doc:expr])*
+                $field:ident : $ty:ty = $desc:literal $(; $extra:tt)?
+            ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $( $(#[doc = $doc])* pub $field: $ty, )*
+        }
+
+        impl $name {
+            /// The message's keys, in the order they are written.
+            pub const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// Appends the message's JSON, the same bytes as `serde_json::to_writer` (tested),
+            /// faster.
+            pub fn write_json(&self, out: &mut Vec<u8>) {
+                let mut o = json::Object::new(out);
+                $( Field::write(&self.$field, &mut o, stringify!($field)); )*
+                o.end();
+            }
+
+            /// The schema's `properties`, in field order.
+            pub fn schema_properties() -> Vec<(&'static str, Value)> {
+                vec![$(
+                    (stringify!($field), {
+                        #[allow(unused_mut, reason = "only fields with extra keys change it")]
+                        let mut s = <$ty as Field>::schema($desc);
+                        $( merge(&mut s, json!($extra)); )?
+                        s
+                    })
+                ),*]
+            }
+        }
+    };
+}
+
+/// Adds the keys of `extra` (an object) to the schema `s`.
+fn merge(s: &mut Value, extra: Value) {
+    if let (Some(s), Value::Object(extra)) = (s.as_object_mut(), extra) {
+        s.extend(extra);
+    }
+}
+
+/// The `oneOf` of root status codes: `{title: name, const: code}` for every status.
+fn status_codes() -> Value {
+    RootStatus::ALL
+        .iter()
+        .map(|s| json!({"title": s.name(), "const": s.code()}))
+        .collect()
+}
+
+message! {
+    /// One branch message: the grid point and every field of the solution (units in the
+    /// names). Body axes x forward, y right, z down.
+    #[derive(Debug, Clone, Serialize, PartialEq)]
+    pub struct TrimMessage {
+        /// Index of the grid point in the whole (unsharded) grid.
+        grid_index: u64 = "index of the grid point in the whole sweep",
+        /// Branch (channel) number.
+        branch: u32 = "branch (channel) number",
+        /// Sweep mode.
+        mode: &'static str = "subsonic or mach",
+        /// `real` (only real trims are written to branch channels).
+        status: &'static str = "root status name; always real on branch channels",
+        /// The status as a stable integer ([`RootStatus::code`]).
+        status_code: u32 = "root status code"; {"oneOf": status_codes()},
+        /// ‖v‖/v_c.
+        speed_ratio: f64 = "airspeed over v_c = sqrt(mg / (rho S / 2))",
+        /// ‖v‖ in m/s.
+        airspeed_mps: f64 = "airspeed, m/s",
+        /// Mach number ‖v‖ / a.
+        mach: f64 = "Mach number",
+        /// ψ̇v_c/g.
+        turn_rate_ratio: f64 = "heading rate times v_c / g",
+        /// ψ̇ in rad/s.
+        turn_rate_radps: f64 = "heading rate, rad/s",
+        /// θ in rad.
+        theta_rad: f64 = "pitch angle, rad",
+        /// φ in rad.
+        phi_rad: f64 = "roll angle, rad",
+        /// α in rad.
+        alpha_rad: f64 = "angle of attack, rad",
+        /// β in rad.
+        beta_rad: f64 = "sideslip angle, rad",
+        /// e3 (inertial down in body axes).
+        e3: [f64; 3] = "inertial down direction in body axes",
+        /// h of eq (3).
+        h: [f64; 4] = "h of eq (3): [T/mg, (V/v_c)^2 da, (V/v_c)^2 de, (V/v_c)^2 dr]",
+        /// T/mg.
+        thrust_over_weight: f64 = "thrust over weight",
+        /// T in N.
+        thrust_n: f64 = "thrust, N",
+        /// δa in rad (0 where `deflections_defined` is false).
+        aileron_rad: f64 = "aileron deflection, rad (0 where deflections_defined is false)",
+        /// δe in rad.
+        elevator_rad: f64 = "elevator deflection, rad",
+        /// δr in rad.
+        rudder_rad: f64 = "rudder deflection, rad",
+        /// False at ‖v‖ = 0, where the deflections do not act.
+        deflections_defined: bool = "false at zero airspeed, where deflections do not act",
+        /// Scaled EOM residual.
+        residual: f64 = "scaled residual on the full equations of motion",
+        /// The point's roots nearly coincide.
+        near_double_root: bool = "the point's roots nearly coincide",
+    }
+}
+
+impl TrimMessage {
+    /// The message for a real root.
+    pub fn new(grid_index: u64, branch: u32, mode: Mode, r: &Root, mach: f64) -> Self {
+        let d = |x: f64| if x.is_finite() { x } else { 0.0 };
+        Self {
+            grid_index,
+            branch,
+            mode: mode.name(),
+            status: r.status.name(),
+            status_code: r.status.code() as u32,
+            speed_ratio: r.speed_ratio,
+            airspeed_mps: r.airspeed_mps,
+            mach,
+            turn_rate_ratio: r.turn_rate_ratio,
+            turn_rate_radps: r.turn_rate_radps,
+            theta_rad: r.theta_rad,
+            phi_rad: r.phi_rad,
+            alpha_rad: r.alpha_rad,
+            beta_rad: r.beta_rad,
+            e3: r.e3,
+            h: r.h,
+            thrust_over_weight: r.thrust_over_weight,
+            thrust_n: r.thrust_n,
+            aileron_rad: d(r.aileron_rad),
+            elevator_rad: d(r.elevator_rad),
+            rudder_rad: d(r.rudder_rad),
+            deflections_defined: r.deflections_defined,
+            residual: r.residual,
+            near_double_root: r.near_double_root,
+        }
+    }
+}
+
+/// One `/trim/points` message. Borrows the point's roots, so encoding it allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointMessage<'a> {
+    /// Index of the grid point.
+    pub grid_index: u64,
+    /// The sweep mode (names the four parameters, [`Mode::param_fields`]).
+    pub mode: Mode,
+    /// The four swept parameters in SI units, grid order.
+    pub params: [f64; 4],
+    /// Every candidate root at this point, branch order.
+    pub roots: &'a [Root],
+}
+
+impl Serialize for PointMessage<'_> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeSeq, SerializeStruct};
+        struct Codes<'a>(&'a [Root]);
+        impl Serialize for Codes<'_> {
+            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+                let mut seq = ser.serialize_seq(Some(self.0.len()))?;
+                for r in self.0 {
+                    seq.serialize_element(&(r.status.code() as u32))?;
+                }
+                seq.end()
+            }
+        }
+        struct Names<'a>(&'a [Root]);
+        impl std::fmt::Display for Names<'_> {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                for (i, r) in self.0.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(",")?;
+                    }
+                    f.write_str(r.status.name())?;
+                }
+                Ok(())
+            }
+        }
+        struct Joined<'a>(&'a [Root]);
+        impl Serialize for Joined<'_> {
+            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+                ser.collect_str(&Names(self.0))
+            }
+        }
+        let real = self.roots.iter().filter(|r| r.is_real()).count() as u32;
+        let mut st = ser.serialize_struct("PointMessage", 9)?;
+        st.serialize_field("grid_index", &self.grid_index)?;
+        for (name, value) in self.mode.param_fields().iter().zip(self.params) {
+            st.serialize_field(name, &value)?;
+        }
+        st.serialize_field("real_count", &real)?;
+        st.serialize_field("no_real_trim", &(real == 0))?;
+        st.serialize_field("root_status_codes", &Codes(self.roots))?;
+        st.serialize_field("root_statuses", &Joined(self.roots))?;
+        st.end()
+    }
+}
+
+impl PointMessage<'_> {
+    /// Appends the message's JSON, the same bytes as `serde_json::to_writer` (tested), faster.
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        let mut o = json::Object::new(out);
+        o.u64("grid_index", self.grid_index);
+        for (name, value) in self.mode.param_fields().iter().zip(self.params) {
+            o.f64(name, value);
+        }
+        let real = self.roots.iter().filter(|r| r.is_real()).count() as u64;
+        o.u64("real_count", real);
+        o.bool("no_real_trim", real == 0);
+        o.u64s(
+            "root_status_codes",
+            self.roots.iter().map(|r| r.status.code() as u64),
+        );
+        o.joined(
+            "root_statuses",
+            self.roots.iter().map(|r| r.status.name()),
+            b',',
+        );
+        o.end();
+    }
+}
+
+impl PointMessage<'_> {
+    /// The message's keys for a mode, in the order they are written.
+    pub fn fields(mode: Mode) -> Vec<&'static str> {
+        let mut f = vec!["grid_index"];
+        f.extend(mode.param_fields());
+        f.extend([
+            "real_count",
+            "no_real_trim",
+            "root_status_codes",
+            "root_statuses",
+        ]);
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trim_solver::mach::MachSolver;
+    use trim_solver::subsonic::SubsonicSolver;
+    use trim_solver::Aircraft;
+
+    /// The hand-written encoders write exactly what serde_json writes, for real roots of both
+    /// solvers and for the non-finite fields of roots that are not trims.
+    #[test]
+    fn message_json_matches_serde() {
+        let ac = Aircraft::paper_fighter();
+        let mut sub = SubsonicSolver::new(&ac).unwrap();
+        let mut checked = 0;
+        for (theta, phi, alpha, beta) in [
+            (0.3, 0.2, 0.1, 0.1),
+            (-0.5, -1.0, 0.0, 0.0),
+            (0.0, 0.0, 0.25, -0.05),
+        ] {
+            let sol = sub.solve(theta, phi, alpha, beta);
+            let pm = PointMessage {
+                grid_index: 42,
+                mode: Mode::Subsonic,
+                params: [alpha, beta, theta, phi],
+                roots: &sol.roots,
+            };
+            let mut out = Vec::new();
+            pm.write_json(&mut out);
+            assert_eq!(out, serde_json::to_vec(&pm).unwrap());
+            for (k, r) in sol.roots.iter().enumerate() {
+                let m = TrimMessage::new(7, k as u32, Mode::Subsonic, r, ac.mach(r.airspeed_mps));
+                let mut out = Vec::new();
+                m.write_json(&mut out);
+                assert_eq!(
+                    String::from_utf8(out).unwrap(),
+                    serde_json::to_string(&m).unwrap()
+                );
+                checked += 1;
+            }
+        }
+        let tr = Aircraft::paper_transonic();
+        let mut mach = MachSolver::new(&tr);
+        let sol = mach.solve(3.0 * tr.vc_mps(), 0.3, 0.005, -0.2 * 9.81 / tr.vc_mps());
+        let pm = PointMessage {
+            grid_index: 1,
+            mode: Mode::Mach,
+            params: [3.0 * tr.vc_mps(), 0.3, 0.005, -0.2],
+            roots: &sol.roots,
+        };
+        let mut out = Vec::new();
+        pm.write_json(&mut out);
+        assert_eq!(out, serde_json::to_vec(&pm).unwrap());
+        for (k, r) in sol.roots.iter().enumerate() {
+            let m = TrimMessage::new(1, k as u32, Mode::Mach, r, 0.9);
+            let mut out = Vec::new();
+            m.write_json(&mut out);
+            assert_eq!(out, serde_json::to_vec(&m).unwrap());
+            checked += 1;
+        }
+        assert_eq!(checked, 3 * 2 + 8);
+    }
+
+    fn keys(json: &[u8]) -> Vec<String> {
+        let v: serde_json::Value = serde_json::from_slice(json).unwrap();
+        v.as_object().unwrap().keys().cloned().collect()
+    }
+
+    fn properties(schema: &serde_json::Value) -> Vec<String> {
+        schema["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect()
+    }
+
+    /// The keys each message writes are exactly its schema's properties, in order, all
+    /// required; for both modes and for roots of every kind.
+    #[test]
+    fn written_keys_equal_the_schema_properties() {
+        let ac = Aircraft::paper_fighter();
+        let mut sub = SubsonicSolver::new(&ac).unwrap();
+        let sol = sub.solve(0.3, 0.2, 0.1, 0.1);
+        let trim_props = properties(&crate::schema::trim_schema());
+        assert_eq!(trim_props, TrimMessage::FIELDS);
+        assert_eq!(
+            crate::schema::trim_schema()["required"]
+                .as_array()
+                .unwrap()
+                .len(),
+            TrimMessage::FIELDS.len()
+        );
+        for r in &sol.roots {
+            let mut out = Vec::new();
+            TrimMessage::new(0, 0, Mode::Subsonic, r, 0.3).write_json(&mut out);
+            assert_eq!(keys(&out), trim_props);
+        }
+        let tr = Aircraft::paper_transonic();
+        let mut mach = MachSolver::new(&tr);
+        let mach_roots = mach.solve(3.0 * tr.vc_mps(), 0.3, 0.005, -0.02).roots;
+        for (mode, roots) in [
+            (Mode::Subsonic, &sol.roots[..]),
+            (Mode::Mach, &mach_roots[..]),
+        ] {
+            let pm = PointMessage {
+                grid_index: 3,
+                mode,
+                params: [0.1, 0.2, 0.3, 0.4],
+                roots,
+            };
+            let mut out = Vec::new();
+            pm.write_json(&mut out);
+            let props = properties(&crate::schema::point_schema(mode));
+            assert_eq!(keys(&out), props, "{mode:?}");
+            assert_eq!(PointMessage::fields(mode), props, "{mode:?}");
+        }
+    }
+}

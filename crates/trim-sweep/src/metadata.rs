@@ -1,0 +1,100 @@
+//! The file-level records of a sweep: the metadata that says what the file is (tool, model,
+//! grid, frames, units, branch rule), the sweep file and the model file as attachments.
+
+use std::collections::BTreeMap;
+use std::io::{self, Write};
+
+use sha2::{Digest, Sha256};
+use trim_solver::Aircraft;
+
+use crate::spec::{Mode, SweepSpec};
+use crate::writer::McapFile;
+use crate::NS_PER_POINT;
+
+/// SHA-256 of the model's definition: its file text, or its built-in name.
+pub fn model_hash(ac: &Aircraft) -> String {
+    let mut h = Sha256::new();
+    match &ac.source_text {
+        Some(t) => h.update(t.as_bytes()),
+        None => h.update(format!("builtin:{}", ac.name).as_bytes()),
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Writes the metadata records and the attachments. They come first: each closes the current
+/// chunk.
+pub(crate) fn write_file_records<W: Write>(
+    w: &mut McapFile<W>,
+    spec: &SweepSpec,
+    ac: &Aircraft,
+    axes: &[Vec<f64>; 4],
+    shard: (u64, u64),
+    shard_points: std::ops::Range<u64>,
+) -> io::Result<()> {
+    let mode = spec.mode;
+    let total = spec.len();
+    let (k, n) = shard;
+    let mut meta = BTreeMap::new();
+    meta.insert("tool".to_string(), "trim-mcap".to_string());
+    meta.insert(
+        "tool_version".to_string(),
+        env!("CARGO_PKG_VERSION").to_string(),
+    );
+    meta.insert("mode".to_string(), mode.name().to_string());
+    meta.insert("model_name".to_string(), ac.name.clone());
+    meta.insert("model_sha256".to_string(), model_hash(ac));
+    meta.insert(
+        "model_source".to_string(),
+        if ac.source_text.is_some() {
+            spec.model.clone()
+        } else {
+            "built-in".into()
+        },
+    );
+    meta.insert("vc_mps".to_string(), format!("{:?}", ac.vc_mps()));
+    meta.insert("grid_axes".to_string(), mode.param_fields().join(","));
+    meta.insert(
+        "grid_shape".to_string(),
+        axes.iter()
+            .map(|a| a.len().to_string())
+            .collect::<Vec<_>>()
+            .join("x"),
+    );
+    meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3".into());
+    meta.insert("grid_points_total".to_string(), total.to_string());
+    meta.insert("shard".to_string(), format!("{k}/{n}"));
+    meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at the origin with heading 0".into());
+    meta.insert(
+        "shard_grid_index_range".to_string(),
+        format!("{}..{}", shard_points.start, shard_points.end),
+    );
+    meta.insert(
+        "time_base".to_string(),
+        format!("log_time = publish_time = grid_index * {NS_PER_POINT} ns; not wall-clock time"),
+    );
+    meta.insert(
+        "units".to_string(),
+        "SI, units in field names: _rad, _mps, _radps, _n; *_ratio are ‖v‖/v_c and ψ̇v_c/g".into(),
+    );
+    meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
+    meta.insert("branch_rule".to_string(), match mode {
+        Mode::Subsonic => "branch_0: the root with the larger (‖v‖/v_c)² (high-speed sheet); branch_1: the smaller (low-speed sheet)".into(),
+        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0])".to_string(),
+    });
+    w.write_metadata(&mcap::records::Metadata {
+        name: "trim-mcap".into(),
+        metadata: meta,
+    })?;
+    let mut sweep_meta = BTreeMap::new();
+    sweep_meta.insert("sweep_toml".to_string(), spec.text.clone());
+    w.write_metadata(&mcap::records::Metadata {
+        name: "trim-mcap.sweep".into(),
+        metadata: sweep_meta,
+    })?;
+    w.attach("sweep.toml", "application/toml", spec.text.as_bytes())?;
+    if let Some(text) = &ac.source_text {
+        w.attach("model.toml", "application/toml", text.as_bytes())?;
+    }
+
+    Ok(())
+}
