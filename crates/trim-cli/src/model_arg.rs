@@ -1,7 +1,7 @@
 //! `--model NAME|FILE`: a built-in model by name, or a model file.
 use anyhow::anyhow;
+use trim_solver::model::load_model_file;
 use trim_solver::model::{Aircraft, BUILTIN_MODELS};
-use trim_solver::tabular::load_model_file;
 
 use crate::CliError;
 

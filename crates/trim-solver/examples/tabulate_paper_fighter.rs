@@ -1,6 +1,6 @@
 //! Writes the built-in paper fighter as a tabular model file on stdout:
 //! `cargo run -p trim-solver --example tabulate_paper_fighter > fixtures/aircraft/paper-fighter-tabular.toml`
-use trim_solver::tabular::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter};
+use trim_solver::model::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter};
 
 fn main() {
     print!(

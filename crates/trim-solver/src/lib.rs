@@ -6,7 +6,7 @@
 //!
 //! - [`subsonic`]: given (θ, φ, α, β), the at most two trims of eqs (13)–(27).
 //! - [`model`]: the aircraft (mass properties, geometry, aero coefficient functions), the
-//!   built-in `paper-fighter` and `paper-transonic`, and [`tabular`] model files.
+//!   built-in `paper-fighter` and `paper-transonic`, and model files ([`model::file`]).
 //! - [`eom`]: the full 6-DOF dynamics of eq (4), independent of the trim algebra; every
 //!   returned trim carries its residual on them.
 //! - [`numeric`]: a Levenberg–Marquardt multi-start trim on the same equations, the
@@ -33,7 +33,6 @@ pub mod mach;
 pub mod model;
 pub mod numeric;
 pub mod subsonic;
-pub mod tabular;
 pub mod trim;
 
 pub use model::Aircraft;

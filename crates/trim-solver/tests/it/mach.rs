@@ -1,10 +1,10 @@
 //! The Mach-dependent closed form: the paper's Section IX claims, an independent numerical
 //! solve, full inertia, the special cases of Section VIII, and the subsonic cross-check.
 use trim_solver::mach::{MachCase, MachSolver};
+use trim_solver::model::parse_model;
 use trim_solver::model::Aircraft;
 use trim_solver::numeric::{multistart_mach, NumericParams, Rng};
 use trim_solver::subsonic::SubsonicSolver;
-use trim_solver::tabular::parse_model;
 use trim_solver::{Root, RootStatus};
 
 fn check_real(r: &Root) {

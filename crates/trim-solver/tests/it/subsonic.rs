@@ -1,7 +1,7 @@
 //! The subsonic closed form on the paper's example and on degenerate inputs.
+use trim_solver::model::load_model_file;
 use trim_solver::model::Aircraft;
 use trim_solver::subsonic::SubsonicSolver;
-use trim_solver::tabular::load_model_file;
 use trim_solver::RootStatus;
 
 /// Fig. 1: β = 0.1, φ = 0.2, θ = 0.3, 0 ≤ α ≤ 0.3.
@@ -139,7 +139,7 @@ ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
 cfh = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]
 cth = [[0, 0, 0, 1], [0, 0, 0, 0], [0, 0, 0, 0]]
 "#;
-    let ac = trim_solver::tabular::parse_model(text, "inline").unwrap();
+    let ac = trim_solver::model::parse_model(text, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let sol = s.solve(0.3, 0.2, 0.1, 0.0);
     assert!(
@@ -151,7 +151,7 @@ cth = [[0, 0, 0, 1], [0, 0, 0, 0], [0, 0, 0, 0]]
     );
     // And G rank < 4 is its own status.
     let g_def = text.replace("cth = [[0, 0, 0, 1]", "cth = [[0, 0, 0, 0]");
-    let ac = trim_solver::tabular::parse_model(&g_def, "inline").unwrap();
+    let ac = trim_solver::model::parse_model(&g_def, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     assert!(s
         .solve(0.3, 0.2, 0.1, 0.0)
@@ -232,7 +232,7 @@ ctw = [[-1.4, 0, 0.5], [0, -40, 0], [-0.02, 0, -1.2]]
 cfh = [[0, 0, 0, 0], [0, 0, 0, 0.08], [-1, 0, 0.08, 0]]
 cth = [[0, 0.06, 0, 0.007], [0, 0, 0.36, 0], [0, 0.17, 0, -0.06]]
 "#;
-    let ac = trim_solver::tabular::parse_model(text, "inline").unwrap();
+    let ac = trim_solver::model::parse_model(text, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let sol = s.solve(0.0, 0.0, 0.1, 0.0);
     assert!(
@@ -244,7 +244,7 @@ cth = [[0, 0.06, 0, 0.007], [0, 0, 0.36, 0], [0, 0.17, 0, -0.06]]
         "[[500, 0, 0], [0, 800, 0], [0, 0, 1200]]",
         "[[500, 0, 0], [0, 800, 30], [0, 30, 1200]]",
     );
-    let ac = trim_solver::tabular::parse_model(&skew, "inline").unwrap();
+    let ac = trim_solver::model::parse_model(&skew, "inline").unwrap();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let sol = s.solve(0.0, 0.0, 0.1, 0.0);
     let hover = sol

@@ -1,0 +1,254 @@
+//! Eigenvalues of a small upper-Hessenberg matrix: balancing and the Francis double-shift QR
+//! (EISPACK `balanc` + `hqr`, LAPACK dlahqr's deflation test and exceptional shifts).
+
+use super::{LinalgError, MAX_EIG_DIM};
+
+/// QR sweeps allowed per eigenvalue in [`hessenberg_eigenvalues`], with an exceptional shift
+/// every ten (as LAPACK's dlahqr, whose total cap is 30 per row for n ≤ 10).
+const MAX_QR_SWEEPS: usize = 300;
+
+/// Eigenvalues of an upper-Hessenberg `n × n` matrix (n ≤ [`MAX_EIG_DIM`], row-major
+/// `h[row][col]`, destroyed), by balancing and the Francis double-shift QR iteration
+/// (EISPACK `balanc` + `hqr`), eigenvalues only.
+///
+/// Written by hand because the degree-8 companion matrix is already Hessenberg: faer's
+/// general `evd_real` reduces it again and costs about three times as much per Mach point
+/// (docs/paper-notes.md, and `cargo bench -p trim-solver --bench mach`). Like faer's it
+/// has an iteration cap ([`MAX_QR_SWEEPS`] sweeps per eigenvalue, an exceptional shift every ten) and returns an error instead of looping;
+/// [`Workspace::companion_eigenvalues`] then falls back to faer.
+pub fn hessenberg_eigenvalues(
+    h: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM],
+    n: usize,
+    re: &mut [f64],
+    im: &mut [f64],
+) -> Result<(), LinalgError> {
+    assert!(n <= MAX_EIG_DIM, "hessenberg_eigenvalues: matrix too large");
+    if n == 0 {
+        return Ok(());
+    }
+    balance(h, n);
+    let a = h;
+    let mut anorm = 0.0;
+    for (i, row) in a.iter().enumerate().take(n) {
+        for x in &row[i.saturating_sub(1)..n] {
+            anorm += x.abs();
+        }
+    }
+    if !anorm.is_finite() {
+        return Err(LinalgError::NoConvergence(
+            "Hessenberg QR (non-finite entries)",
+        ));
+    }
+    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
+    let mut nn = n as isize - 1;
+    while nn >= 0 {
+        let mut its = 0;
+        loop {
+            let n_ = nn as usize;
+            // A negligible subdiagonal element splits off the trailing block a[l.., l..].
+            let mut l = n_;
+            while l >= 1 {
+                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                // Negligible next to its neighbours, with LAPACK dlahqr's refinement
+                // (Ahues and Tisseur) that keeps small eigenvalues accurate to high
+                // relative precision instead of ε‖A‖.
+                let sub = a[l][l - 1].abs();
+                if sub <= f64::MIN_POSITIVE {
+                    a[l][l - 1] = 0.0;
+                    break;
+                }
+                if sub <= f64::EPSILON * s {
+                    let up = a[l - 1][l].abs();
+                    let (ab, ba) = (sub.max(up), sub.min(up));
+                    let diff = (a[l - 1][l - 1] - a[l][l]).abs();
+                    let (aa, bb) = (a[l][l].abs().max(diff), a[l][l].abs().min(diff));
+                    let s2 = aa + ab;
+                    if ba * (ab / s2) <= f64::MIN_POSITIVE.max(f64::EPSILON * (bb * (aa / s2))) {
+                        a[l][l - 1] = 0.0;
+                        break;
+                    }
+                }
+                l -= 1;
+            }
+            let mut x = a[n_][n_];
+            if l == n_ {
+                // One real eigenvalue.
+                re[n_] = x;
+                im[n_] = 0.0;
+                nn -= 1;
+                break;
+            }
+            let mut y = a[n_ - 1][n_ - 1];
+            let mut w = a[n_][n_ - 1] * a[n_ - 1][n_];
+            if l == n_ - 1 {
+                // A 2×2 block: two real eigenvalues or a complex pair.
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let z = q.abs().sqrt();
+                if q >= 0.0 {
+                    let z = p + sign(z, p);
+                    re[n_ - 1] = x + z;
+                    re[n_] = if z != 0.0 { x - w / z } else { x + z };
+                    im[n_ - 1] = 0.0;
+                    im[n_] = 0.0;
+                } else {
+                    re[n_ - 1] = x + p;
+                    re[n_] = x + p;
+                    im[n_ - 1] = -z;
+                    im[n_] = z;
+                }
+                nn -= 2;
+                break;
+            }
+            if its == MAX_QR_SWEEPS {
+                return Err(LinalgError::NoConvergence("Hessenberg QR"));
+            }
+            if its > 0 && its % 10 == 0 {
+                // Exceptional shift, against cycling. Unlike EISPACK we do not subtract it
+                // from the diagonal (LAPACK dlahqr neither): that would cost small eigenvalues
+                // their relative accuracy when it is added back.
+                let s = a[n_][n_ - 1].abs() + a[n_ - 1][n_ - 2].abs();
+                x += 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            // Two consecutive small subdiagonal elements: start the bulge at row m.
+            let mut m = n_ - 2;
+            let (mut p, mut q, mut r);
+            loop {
+                let z = a[m][m];
+                let r0 = x - z;
+                let s0 = y - z;
+                p = (r0 * s0 - w) / a[m + 1][m] + a[m][m + 1];
+                q = a[m + 1][m + 1] - z - r0 - s0;
+                r = a[m + 2][m + 1];
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=n_ {
+                a[i][i - 2] = 0.0;
+                if i != m + 2 {
+                    a[i][i - 3] = 0.0;
+                }
+            }
+            // The double-shift QR step on rows l..=nn, columns m..=nn (Householder 3×3).
+            let mut xk = 0.0;
+            for k in m..n_ {
+                if k != m {
+                    p = a[k][k - 1];
+                    q = a[k + 1][k - 1];
+                    r = if k != n_ - 1 { a[k + 2][k - 1] } else { 0.0 };
+                    xk = p.abs() + q.abs() + r.abs();
+                    if xk != 0.0 {
+                        p /= xk;
+                        q /= xk;
+                        r /= xk;
+                    }
+                }
+                let s = sign((p * p + q * q + r * r).sqrt(), p);
+                if s != 0.0 {
+                    if k == m {
+                        if l != m {
+                            a[k][k - 1] = -a[k][k - 1];
+                        }
+                    } else {
+                        a[k][k - 1] = -s * xk;
+                    }
+                    p += s;
+                    let (hx, hy, hz) = (p / s, q / s, r / s);
+                    q /= p;
+                    r /= p;
+                    for j in k..=n_ {
+                        let mut pp = a[k][j] + q * a[k + 1][j];
+                        if k != n_ - 1 {
+                            pp += r * a[k + 2][j];
+                            a[k + 2][j] -= pp * hz;
+                        }
+                        a[k + 1][j] -= pp * hy;
+                        a[k][j] -= pp * hx;
+                    }
+                    let mmin = n_.min(k + 3);
+                    for row in a.iter_mut().take(mmin + 1).skip(l) {
+                        let mut pp = hx * row[k] + hy * row[k + 1];
+                        if k != n_ - 1 {
+                            pp += hz * row[k + 2];
+                            row[k + 2] -= pp * r;
+                        }
+                        row[k + 1] -= pp * q;
+                        row[k] -= pp;
+                    }
+                }
+            }
+        }
+    }
+    if re[..n].iter().chain(&im[..n]).all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(LinalgError::NoConvergence(
+            "Hessenberg QR (non-finite result)",
+        ))
+    }
+}
+
+/// Diagonal similarity by powers of two that makes row and column norms comparable
+/// (EISPACK `balanc`); exact in floating point, so the eigenvalues do not move, but their
+/// computed accuracy improves for badly scaled companion matrices.
+fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) {
+    const RADIX: f64 = 2.0;
+    // Each pass that rescales shrinks the matrix norm, so this ends; the cap is a guard.
+    for _ in 0..64 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[j][i].abs();
+                    r += a[i][j].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let g = r / RADIX;
+            while c < g {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            let g = r * RADIX;
+            while c > g {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                let g = 1.0 / f;
+                for x in a[i].iter_mut().take(n) {
+                    *x *= g;
+                }
+                for row in a.iter_mut().take(n) {
+                    row[i] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+}

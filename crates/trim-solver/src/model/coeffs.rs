@@ -1,0 +1,70 @@
+//! The coefficient arrays of eqs (1)–(2) at one (α, β, M), and why a model could not give
+//! them.
+
+use nalgebra::{Matrix3, Matrix3x4, Vector3};
+
+/// The six aero coefficient arrays at one (α, β, M).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AeroCoeffs {
+    /// C^{f0} (eq 1).
+    pub cf0: Vector3<f64>,
+    /// C^{τ0} (eq 2).
+    pub ct0: Vector3<f64>,
+    /// C^{fω} (eq 1), multiplies Bω/(2‖v‖).
+    pub cfw: Matrix3<f64>,
+    /// C^{τω} (eq 2).
+    pub ctw: Matrix3<f64>,
+    /// C^{fh} (eq 1), multiplies h.
+    pub cfh: Matrix3x4<f64>,
+    /// C^{τh} (eq 2).
+    pub cth: Matrix3x4<f64>,
+}
+
+impl AeroCoeffs {
+    /// Every coefficient multiplied by `k` (eq 58 scales all six arrays).
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            cf0: self.cf0 * k,
+            ct0: self.ct0 * k,
+            cfw: self.cfw * k,
+            ctw: self.ctw * k,
+            cfh: self.cfh * k,
+            cth: self.cth * k,
+        }
+    }
+}
+
+/// Why the model could not give coefficients.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A query outside a table's breakpoints; tables never extrapolate.
+    #[error("{axis} = {value} is outside the range [{min}, {max}] of table `{table}`")]
+    OutOfRange {
+        /// The table's name in the model file.
+        table: String,
+        /// `alpha`, `beta` or `mach`.
+        axis: &'static str,
+        /// The queried value.
+        value: f64,
+        /// Lowest breakpoint.
+        min: f64,
+        /// Highest breakpoint.
+        max: f64,
+    },
+    /// A non-finite argument.
+    #[error("{name} is not finite ({value})")]
+    NotFinite {
+        /// Which argument.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A field with an invalid value.
+    #[error("field `{field}`: expected {expected}")]
+    Invalid {
+        /// Dotted path of the field.
+        field: String,
+        /// What was expected.
+        expected: String,
+    },
+}

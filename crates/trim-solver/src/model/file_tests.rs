@@ -1,0 +1,170 @@
+//! Model files: the committed fixture, interpolation against the analytic model, and errors
+//! that name the field.
+
+use super::*;
+
+fn fixture_text() -> String {
+    tabulate_paper_fighter(&paper_table_alpha(), &paper_table_beta())
+}
+
+#[test]
+fn committed_fixture_is_what_the_generator_writes() {
+    let path = &format!(
+        "{}/../../fixtures/aircraft/paper-fighter-tabular.toml",
+        std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")
+    );
+    let committed = std::fs::read_to_string(path).expect("fixture exists");
+    assert!(
+            committed == fixture_text(),
+            "fixtures/aircraft/paper-fighter-tabular.toml drifted from tabulate_paper_fighter(); \
+             regenerate it with `cargo run -p trim-solver --example tabulate_paper_fighter > fixtures/aircraft/paper-fighter-tabular.toml`"
+        );
+}
+
+#[test]
+fn tabular_reproduces_analytic_to_interpolation_accuracy() {
+    let ac = parse_model(&fixture_text(), "fixture").unwrap();
+    // Bilinear interpolation error ≤ (h²/8)(|f_αα| + |f_ββ|); the largest second
+    // derivative among the tabulated functions is 4.3 (cf0_z = −4.3 sin α cos β).
+    let h = PAPER_TABLE_STEP;
+    let bound = h * h / 8.0 * 2.0 * 4.3 * 1.0001;
+    let mut worst: f64 = 0.0;
+    let mut seed = 3u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..20_000 {
+        let a = -0.6 + 2.2 * rnd();
+        let b = -0.6 + 1.2 * rnd();
+        let t = ac.coeffs(a, b, 0.0).unwrap();
+        let e = paper_fighter_coeffs(a, b);
+        let err = (t.cf0 - e.cf0).abs().max().max((t.ct0 - e.ct0).abs().max());
+        worst = worst.max(err);
+        assert!(t.cfw == e.cfw && t.ctw == e.ctw && t.cfh == e.cfh && t.cth == e.cth);
+    }
+    assert!(worst <= bound, "worst {worst} > bound {bound}");
+    // And it is not exact: the test would notice a model that ignores the tables.
+    assert!(worst > bound / 100.0, "suspiciously exact: {worst}");
+    // Exact at breakpoints.
+    let t = ac.coeffs(0.1, 0.1, 0.0).unwrap();
+    assert!((t.cf0 - paper_fighter_coeffs(0.1, 0.1).cf0).abs().max() < 1e-15);
+}
+
+#[test]
+fn out_of_range_query_names_table_and_axis() {
+    let ac = parse_model(&fixture_text(), "fixture").unwrap();
+    let err = ac.coeffs(1.7, 0.0, 0.0).unwrap_err();
+    assert!(
+        matches!(err, ModelError::OutOfRange { axis: "alpha", .. }),
+        "{err}"
+    );
+    let err = ac.coeffs(0.0, -0.61, 0.0).unwrap_err().to_string();
+    assert!(err.contains("beta") && err.contains("cf0"), "{err}");
+}
+
+fn expect_field_error(text: &str, field: &str) {
+    match parse_model(text, "bad.toml") {
+        Err(ModelFileError::Field { field: f, file, .. }) => {
+            assert_eq!(f, field);
+            assert_eq!(file, "bad.toml");
+        }
+        other => panic!("expected an error on {field}, got {other:?}"),
+    }
+}
+
+#[test]
+fn missing_field_is_named() {
+    let text = fixture_text().replace("span_m = 19.54\n", "");
+    expect_field_error(&text, "geometry.span_m");
+    let text = fixture_text().replace("cth = ", "cthx = ");
+    expect_field_error(&text, "aero.cthx");
+}
+
+#[test]
+fn non_monotone_breakpoints_are_named() {
+    let text = fixture_text().replace("beta_rad = [-0.6, -0.575,", "beta_rad = [-0.6, -0.6,");
+    expect_field_error(&text, "breakpoints.beta_rad[1]");
+}
+
+#[test]
+fn wrong_table_shape_and_unknown_table_are_named() {
+    let text = fixture_text().replace("\"cf0_y\", \"cf0_z\"]", "\"cf0_y\", \"nope\"]");
+    expect_field_error(&text, "aero.cf0[2]");
+    let mini = r#"
+format = 1
+name = "mini"
+[mass]
+mass_kg = 1000
+inertia_kgm2 = [[1, 0, 0], [0, 2, 0], [0, 0, 3]]
+[geometry]
+wing_area_m2 = 10
+span_m = 10
+chord_m = 1
+[environment]
+air_density_kgpm3 = 1.2
+gravity_mps2 = 9.81
+[breakpoints]
+alpha_rad = [0, 0.1, 0.2]
+[tables.t]
+axes = ["alpha"]
+values = [1, 2]
+[aero]
+cf0 = ["t", 0, 0]
+ct0 = [0, 0, 0]
+cfw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+cfh = [[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]]
+cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+"#;
+    expect_field_error(mini, "tables.t.values");
+    let ok = mini.replace("values = [1, 2]", "values = [1, 2, 4]");
+    let ac = parse_model(&ok, "ok.toml").unwrap();
+    assert!((ac.coeffs(0.15, 0.0, 0.0).unwrap().cf0.x - 3.0).abs() < 1e-15);
+    assert!(!ac.is_mach_dependent());
+    let bad_type = ok.replace("mass_kg = 1000", "mass_kg = \"heavy\"");
+    expect_field_error(&bad_type, "mass.mass_kg");
+    match parse_model("format = 1\nname = [", "broken.toml") {
+        Err(ModelFileError::Toml { file, .. }) => assert_eq!(file, "broken.toml"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn mach_axis_interpolates() {
+    let text = r#"
+format = 1
+name = "mach"
+[mass]
+mass_kg = 1000
+inertia_kgm2 = [[1, 0, 0], [0, 2, 0], [0, 0, 3]]
+[geometry]
+wing_area_m2 = 10
+span_m = 10
+chord_m = 1
+[environment]
+air_density_kgpm3 = 1.2
+gravity_mps2 = 9.81
+speed_of_sound_mps = 300
+[breakpoints]
+alpha_rad = [0, 1]
+mach = [0, 1, 2]
+[tables.t]
+axes = ["mach", "alpha"]
+values = [[0, 1], [10, 11], [20, 21]]
+[aero]
+cf0 = ["t", 0, 0]
+ct0 = [0, 0, 0]
+cfw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+cfh = [[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]]
+cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+"#;
+    let ac = parse_model(text, "m.toml").unwrap();
+    assert!(ac.is_mach_dependent());
+    let c = ac.coeffs(0.5, 0.0, 1.5).unwrap();
+    assert!((c.cf0.x - 15.5).abs() < 1e-12, "{}", c.cf0.x);
+    assert!(ac.coeffs(0.5, 0.0, 2.5).is_err());
+}

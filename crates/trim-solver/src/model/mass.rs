@@ -1,0 +1,100 @@
+//! Mass properties, geometry and environment of a model, and their validation.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::coeffs::ModelError;
+
+/// Mass properties, geometry and environment (eqs 28–31 for the paper's fighter).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassGeometry {
+    /// Mass m in kg.
+    pub mass_kg: f64,
+    /// Inertia about the centre of gravity in body axes, kg·m² (full, symmetric).
+    pub inertia_kgm2: Matrix3<f64>,
+    /// Wing area S in m².
+    pub wing_area_m2: f64,
+    /// Wing span b in m.
+    pub span_m: f64,
+    /// Mean chord c in m.
+    pub chord_m: f64,
+    /// Air density ρ in kg/m³.
+    pub air_density_kgpm3: f64,
+    /// Gravity g in m/s².
+    pub gravity_mps2: f64,
+    /// Speed of sound used for M = ‖v‖ / a, m/s.
+    pub speed_of_sound_mps: f64,
+}
+
+impl MassGeometry {
+    /// The paper's Section VI fighter, eqs (28)–(30).
+    pub fn paper_fighter() -> Self {
+        Self {
+            mass_kg: 19_483.0,
+            inertia_kgm2: Matrix3::new(
+                46_477.0, 81.3, 13.6, //
+                81.3, 257_605.0, 651.0, //
+                13.6, 651.0, 297_602.0,
+            ),
+            wing_area_m2: 52.5,
+            span_m: 19.54,
+            chord_m: 2.99,
+            air_density_kgpm3: 1.22,
+            gravity_mps2: 9.81,
+            speed_of_sound_mps: 335.0,
+        }
+    }
+
+    /// v_c = sqrt(mg / (½ρS)), the nomenclature's definition (eq 31 is printed inverted).
+    pub fn vc_mps(&self) -> f64 {
+        (self.mass_kg * self.gravity_mps2 / (0.5 * self.air_density_kgpm3 * self.wing_area_m2))
+            .sqrt()
+    }
+
+    /// B = diag(b, c, b) as its diagonal.
+    pub fn b_diag(&self) -> Vector3<f64> {
+        Vector3::new(self.span_m, self.chord_m, self.span_m)
+    }
+
+    /// Weight mg in N.
+    pub fn weight_n(&self) -> f64 {
+        self.mass_kg * self.gravity_mps2
+    }
+
+    /// Checks that every quantity is finite and physical; names the offending field.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let positive = [
+            ("mass_kg", self.mass_kg),
+            ("wing_area_m2", self.wing_area_m2),
+            ("span_m", self.span_m),
+            ("chord_m", self.chord_m),
+            ("air_density_kgpm3", self.air_density_kgpm3),
+            ("gravity_mps2", self.gravity_mps2),
+            ("speed_of_sound_mps", self.speed_of_sound_mps),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ModelError::Invalid {
+                    field: field.into(),
+                    expected: "a finite positive number".into(),
+                });
+            }
+        }
+        let j = &self.inertia_kgm2;
+        if j.iter().any(|x| !x.is_finite())
+            || (j - j.transpose()).abs().max() > 1e-9 * j.abs().max()
+        {
+            return Err(ModelError::Invalid {
+                field: "inertia_kgm2".into(),
+                expected: "a finite symmetric 3×3 matrix".into(),
+            });
+        }
+        let eig = j.symmetric_eigenvalues();
+        if eig.iter().any(|&l| l <= 0.0) {
+            return Err(ModelError::Invalid {
+                field: "inertia_kgm2".into(),
+                expected: "a positive definite matrix".into(),
+            });
+        }
+        Ok(())
+    }
+}
