@@ -1,8 +1,34 @@
 #!/usr/bin/env bash
-# The test command (README): every Rust test in the workspace, in the optimised test profile.
-# Cross-reader tests (Python mcap, pymcap-cli doctor, @mcap/core) run when those readers are
-# installed (.ci/install-readers.sh); CI sets TRIM_MCAP_REQUIRE_READERS=1 so that a missing
-# reader fails instead of skipping.
+# The test command (README), and all that CI runs (.ci/run calls it): the pinned third-party
+# readers installed into a cache folder, formatting, lints, the layout rules, the API docs, and
+# every test of the workspace in the release profile (the same artifacts as `cargo build
+# --release` and the benches, so polars is compiled once). Cross-reader tests are required:
+# a missing reader fails them instead of skipping them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+cache="${TRIM_MCAP_CACHE:-$HOME/.cache/trim-mcap}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$cache/target}"
+export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
+mkdir -p "$CARGO_TARGET_DIR"
+
+echo "== third-party MCAP readers (pinned; in $cache/readers)"
+bash scripts/install-readers.sh "$cache/readers"
+export PATH="$cache/readers/venv/bin:$PATH"
+export TRIM_MCAP_REQUIRE_READERS=1
+
+echo "== format"
+cargo fmt --all -- --check
+
+echo "== layout (file length, import cycles)"
+python3 scripts/check_layout.py --self-test
+python3 scripts/check_layout.py
+
+echo "== lints"
+cargo clippy --workspace --all-targets --release -- -D warnings
+
+echo "== API docs"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --release
+
+echo "== tests"
 cargo test --workspace --release

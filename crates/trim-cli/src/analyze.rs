@@ -9,8 +9,8 @@ use trim_analytics::classify::Class;
 use trim_analytics::limits::{Limits, ACTUATORS};
 use trim_analytics::summary::Summary;
 
+use crate::exit::{CliError, EXIT_LOSSES, EXIT_OK};
 use crate::inputs::expand_inputs;
-use crate::{CliError, EXIT_LOSSES, EXIT_OK};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Format {

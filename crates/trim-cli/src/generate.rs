@@ -7,7 +7,8 @@ use clap::Args;
 use trim_sweep::spec::{SweepSpec, DEFAULT_SWEEP};
 use trim_sweep::{generate, GenerateOptions};
 
-use crate::{resolve_model, CliError, EXIT_LOSSES, EXIT_OK};
+use crate::exit::{CliError, EXIT_LOSSES, EXIT_OK};
+use crate::model_arg::resolve_model;
 
 #[derive(Debug, Args)]
 pub struct GenerateArgs {

@@ -1,6 +1,7 @@
 //! `trim-mcap info FILE.mcap [--json]`: what an MCAP file holds, like `mcap info`: header,
 //! message count and time range, compression, channels with their schema and message count,
-//! metadata and attachments. Reads the summary section; a file without one is scanned.
+//! metadata and attachments. Reads the summary section; a file without one (or a truncated file)
+//! is an error naming the file (exit 1).
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
@@ -9,7 +10,7 @@ use anyhow::{anyhow, Context};
 use clap::Args;
 use serde_json::json;
 
-use crate::{CliError, EXIT_OK};
+use crate::exit::{CliError, EXIT_OK};
 
 #[derive(Debug, Args)]
 pub struct InfoArgs {

@@ -12,27 +12,22 @@
 //! | 2 | usage: bad command-line arguments |
 //! | 3 | finished, but something was lost (a sweep with failed points, a truncated file read as far as it could be trusted) |
 
+#![deny(missing_docs)]
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 mod analyze;
+mod exit;
 mod generate;
 mod info;
 mod inputs;
 mod model_arg;
 mod solve;
 
+pub use exit::{CliError, EXIT_ERROR, EXIT_LOSSES, EXIT_OK, EXIT_USAGE};
 pub use model_arg::resolve_model;
-
-/// Exit code: success.
-pub const EXIT_OK: u8 = 0;
-/// Exit code: an error (bad input file, I/O).
-pub const EXIT_ERROR: u8 = 1;
-/// Exit code: bad usage.
-pub const EXIT_USAGE: u8 = 2;
-/// Exit code: finished, but something was lost.
-pub const EXIT_LOSSES: u8 = 3;
 
 /// Every trim of a 6-DOF nonlinear aircraft in closed form, swept into MCAP.
 #[derive(Debug, Parser)]
@@ -52,38 +47,6 @@ enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// What an MCAP file holds: channels, schemas, counts, time range, compression, metadata.
     Info(info::InfoArgs),
-}
-
-/// An error with the exit code it maps to.
-#[derive(Debug)]
-pub struct CliError {
-    /// Exit code.
-    pub code: u8,
-    /// What went wrong, with its context chain.
-    pub error: anyhow::Error,
-}
-
-impl CliError {
-    /// An error (exit 1).
-    pub fn error(e: impl Into<anyhow::Error>) -> Self {
-        Self {
-            code: EXIT_ERROR,
-            error: e.into(),
-        }
-    }
-    /// A usage error (exit 2).
-    pub fn usage(e: impl Into<anyhow::Error>) -> Self {
-        Self {
-            code: EXIT_USAGE,
-            error: e.into(),
-        }
-    }
-}
-
-impl<E: Into<anyhow::Error>> From<E> for CliError {
-    fn from(e: E) -> Self {
-        Self::error(e)
-    }
 }
 
 /// Parses `std::env::args`, runs the command, returns the exit code.

@@ -3,7 +3,7 @@ use anyhow::anyhow;
 use trim_solver::model::load_model_file;
 use trim_solver::model::{Aircraft, BUILTIN_MODELS};
 
-use crate::CliError;
+use crate::exit::CliError;
 
 /// A built-in name (`paper-fighter`, `paper-transonic`) or the path of a model file.
 pub fn resolve_model(arg: &str) -> Result<Aircraft, CliError> {

@@ -10,7 +10,8 @@ use trim_solver::numeric::{multistart_mach, multistart_subsonic, MultiStart, Num
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::Root;
 
-use crate::{resolve_model, CliError, EXIT_OK};
+use crate::exit::{CliError, EXIT_OK};
+use crate::model_arg::resolve_model;
 
 #[derive(Debug, Args)]
 pub struct SolveArgs {

@@ -5,12 +5,18 @@
 //! steady flight along a vertical helix; the trim set is four-dimensional.
 //!
 //! - [`subsonic`]: given (θ, φ, α, β), the at most two trims of eqs (13)–(27).
+//! - [`mach`]: given (‖v‖, α, β, ψ̇), the at most eight trims of eqs (38)–(57), for models whose
+//!   coefficients vary with Mach number (and any other).
 //! - [`model`]: the aircraft (mass properties, geometry, aero coefficient functions), the
 //!   built-in `paper-fighter` and `paper-transonic`, and model files ([`model::file`]).
 //! - [`eom`]: the full 6-DOF dynamics of eq (4), independent of the trim algebra; every
 //!   returned trim carries its residual on them.
 //! - [`numeric`]: a Levenberg–Marquardt multi-start trim on the same equations, the
 //!   independent baseline.
+//! - [`trim`]: what both solvers return per candidate root ([`Root`], [`RootStatus`]).
+//!
+//! docs/architecture.md in the repository lists every module; docs/paper-notes.md the
+//! conventions and errata of the paper the code relies on.
 //!
 //! Frames: body axes x forward, y right, z down; e3 is the inertial down direction in body
 //! axes, e3 = [−sin θ, cos θ sin φ, cos θ cos φ].
@@ -25,6 +31,8 @@
 //!     println!("{:.2} m/s, {:.4} rad/s", root.airspeed_mps, root.turn_rate_radps);
 //! }
 //! ```
+
+#![deny(missing_docs)]
 
 mod controls;
 pub mod eom;

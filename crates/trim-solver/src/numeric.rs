@@ -2,7 +2,7 @@
 //! eq (9), with a central finite-difference Jacobian, from one start or many. This is what
 //! users without a closed form do (JSBSim's FGTrim, MATLAB's trim, scipy from a guess), and it
 //! is the independent check of the closed form: it never touches G⊥, K, D or the polynomial,
-//! only [`f_dyn`](crate::eom::f_dyn).
+//! only [`crate::eom::f_dyn`].
 //!
 //! Unknowns, subsonic (θ, φ, α, β fixed): x = [‖v‖/v_c, ψ̇v_c/g, h₁..h₄]. Mach (‖v‖, α, β, ψ̇
 //! fixed): x = [θ, φ, h₁..h₄]. Controls enter through h (eq 3) so the problem is well scaled at

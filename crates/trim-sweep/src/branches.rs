@@ -9,6 +9,9 @@ use crate::spec::Mode;
 use crate::writer::McapFile;
 use crate::{schema, viz};
 
+/// Nanoseconds of log_time per grid point: every message of a point has its grid index × this.
+pub const NS_PER_POINT: u64 = 1_000_000;
+
 /// Topic of the per-point channel.
 pub const POINTS_TOPIC: &str = "/trim/points";
 

@@ -6,11 +6,12 @@ use trim_solver::mach::MachSolver;
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::{Aircraft, Root, RootStatus};
 
+use crate::branches::NS_PER_POINT;
 use crate::branches::{branch_count, track, ChannelIds};
 use crate::messages::{PointMessage, TrimMessage};
 use crate::spec::Mode;
+use crate::viz;
 use crate::writer::{self, ChunkBuilder};
-use crate::{viz, NS_PER_POINT};
 
 /// A task's output: its chunks, in grid order, and its counts.
 pub(crate) struct Encoded {

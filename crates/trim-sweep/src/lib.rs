@@ -18,6 +18,8 @@
 //! println!("{} points, {} real trims", report.points, report.real_trims);
 //! ```
 
+#![deny(missing_docs)]
+
 mod branches;
 mod encode;
 mod json;
@@ -30,10 +32,7 @@ mod syncer;
 mod viz;
 mod writer;
 
-pub use branches::{branch_count, branch_topic, POINTS_TOPIC};
+pub use branches::{branch_count, branch_topic, NS_PER_POINT, POINTS_TOPIC};
 pub use messages::{PointMessage, TrimMessage};
 pub use metadata::model_hash;
 pub use pipeline::{generate, temp_path, GenerateOptions, GenerateReport, SweepError};
-
-/// Nanoseconds of log_time per grid point.
-pub const NS_PER_POINT: u64 = 1_000_000;

@@ -7,9 +7,9 @@ use std::io::{self, Write};
 use sha2::{Digest, Sha256};
 use trim_solver::Aircraft;
 
+use crate::branches::NS_PER_POINT;
 use crate::spec::{Mode, SweepSpec};
 use crate::writer::McapFile;
-use crate::NS_PER_POINT;
 
 /// SHA-256 of the model's definition: its file text, or its built-in name.
 pub fn model_hash(ac: &Aircraft) -> String {

@@ -25,7 +25,8 @@ pub struct GenerateOptions {
     pub progress: Option<Box<dyn Fn(u64) + Sync>>,
     /// zstd level of the chunks.
     pub zstd_level: u32,
-    /// Also write the Foxglove 3D-panel channels ([`viz`]): attitude, helix, log.
+    /// Also write the Foxglove 3D-panel channels: attitude, helix, log (README, "Looking at a
+    /// sweep in Foxglove").
     pub viz: bool,
 }
 
@@ -80,8 +81,8 @@ pub enum SweepError {
         source: std::io::Error,
     },
     /// The model cannot be swept in this mode.
-    #[error("{0}")]
-    Invalid(String),
+    #[error(transparent)]
+    Model(#[from] trim_solver::subsonic::SubsonicError),
     /// A shard `k/n` that does not exist.
     #[error("shard {k}/{n}: expected K/N with 0 ≤ K < N")]
     Shard {
@@ -109,7 +110,7 @@ pub fn generate(
     opts: &GenerateOptions,
 ) -> Result<GenerateReport, SweepError> {
     if spec.mode == Mode::Subsonic {
-        SubsonicSolver::new(ac).map_err(|e| SweepError::Invalid(e.to_string()))?;
+        SubsonicSolver::new(ac)?;
     }
     let (k, n) = opts.shard;
     if n == 0 || k >= n {

@@ -231,6 +231,9 @@ impl SweepSpec {
                 let start = num("start")?
                     .ok_or_else(|| err(&format!("{path}.start"), "a number (or give `values`)"))?;
                 let stop = num("stop")?.ok_or_else(|| err(&format!("{path}.stop"), "a number"))?;
+                if !(stop - start).is_finite() {
+                    return Err(err(&path, "start and stop whose difference is finite"));
+                }
                 let count = match (t.get("count"), num("step")?) {
                     (Some(Value::Integer(n)), None) if *n >= 1 => *n as u64,
                     (Some(Value::Integer(_)), None) => {
@@ -244,7 +247,16 @@ impl SweepSpec {
                                 "a positive step with stop ≥ start",
                             ));
                         }
-                        ((stop - start) / step + 1e-9).floor() as u64 + 1
+                        // In f64 first: a tiny step (1e-300) or a span that overflows must be
+                        // refused, not wrapped into an empty or NaN axis by the cast.
+                        let n = ((stop - start) / step + 1e-9).floor() + 1.0;
+                        if !(n.is_finite() && n <= MAX_POINTS as f64) {
+                            return Err(err(
+                                &format!("{path}.step"),
+                                &format!("a step that gives at most 2^40 values (gives {n:e})"),
+                            ));
+                        }
+                        n as u64
                     }
                     (Some(_), Some(_)) => return Err(err(&path, "`count` or `step`, not both")),
                     (None, None) => {
@@ -329,6 +341,25 @@ mod tests {
         assert_eq!(s.mode, Mode::Subsonic);
         assert_eq!(s.len(), 31 * 11 * 21 * 21);
         assert!((s.raw[0][30] - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn absurd_steps_and_spans_are_refused() {
+        let axis = |body: &str| {
+            format!(
+                "mode = \"subsonic\"\nmodel = \"paper-fighter\"\n[axes.alpha]\nunit = \"rad\"\n{body}\n[axes.beta]\nunit = \"rad\"\nvalues = [0.0]\n[axes.theta]\nunit = \"rad\"\nvalues = [0.0]\n[axes.phi]\nunit = \"rad\"\nvalues = [0.0]\n"
+            )
+        };
+        for (body, field) in [
+            ("start = 0.0\nstop = 1.0\nstep = 1e-300", "axes.alpha.step"),
+            ("start = -1.5e308\nstop = 1.5e308\ncount = 3", "axes.alpha"),
+            ("start = -1.5e308\nstop = 1.5e308\nstep = 1.0", "axes.alpha"),
+        ] {
+            assert_eq!(field_of(&axis(body)), field, "{body}");
+        }
+        // A sane step still works.
+        let ok = SweepSpec::parse(&axis("start = 0.0\nstop = 1.0\nstep = 0.25"), "s").unwrap();
+        assert_eq!(ok.raw[0], vec![0.0, 0.25, 0.5, 0.75, 1.0]);
     }
 
     #[test]

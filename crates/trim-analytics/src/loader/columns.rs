@@ -17,7 +17,7 @@ pub enum ColKind {
     Str,
     /// String holding JSON text.
     Json,
-    /// Left out by [`LoadOptions::columns`]: scanned past, not converted, no column.
+    /// Left out by [`crate::loader::LoadOptions::columns`]: scanned past, not converted, no column.
     Skip,
 }
 

@@ -22,158 +22,23 @@ use std::sync::Arc;
 use polars::prelude::*;
 
 mod columns;
+mod error;
 mod fastjson;
+mod options;
 mod parse;
 mod records;
+mod report;
 mod route;
 mod serde_row;
 
 pub use columns::{columns_from_schema, ColKind, ColSpec};
+pub use error::{BatchError, LoadError};
+pub use options::LoadOptions;
 pub use records::{ChunkError, RecordError};
-pub use route::UnknownChannel;
+pub use report::{FileReport, Loss, UnknownChannel, UnusableChannel};
 
 use parse::parse_pending;
 use route::{read_file, Pending};
-
-/// Why a file was read only in part: everything before the damage was read.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum Loss {
-    /// The record structure breaks off: a record cut short, or one that cannot be parsed.
-    #[error("the file is damaged after byte {after_byte}: {error}")]
-    Damaged {
-        /// End of the last record read in full.
-        after_byte: u64,
-        /// What is wrong with the next one.
-        error: RecordError,
-    },
-    /// A chunk cannot be trusted (its CRC, its size, its compression, its records).
-    #[error("stopped after {messages_before} messages: chunk at byte {offset}: {error}")]
-    Chunk {
-        /// Offset of the chunk's data in the file.
-        offset: u64,
-        /// Messages read before it.
-        messages_before: u64,
-        /// What is wrong with it.
-        error: ChunkError,
-    },
-    /// A message names a channel the file has not defined.
-    #[error("{}{error}", chunk.map(|c| format!("chunk at byte {c}: ")).unwrap_or_default())]
-    Message {
-        /// The chunk it is in (`None`: a top-level message).
-        chunk: Option<u64>,
-        /// Which channel it names.
-        error: UnknownChannel,
-    },
-    /// The file reads to its end, but its summary lists more (or fewer) messages.
-    #[error("the summary lists {listed} messages, {read} were read")]
-    CountMismatch {
-        /// Messages in the summary's statistics.
-        listed: u64,
-        /// Messages read.
-        read: u64,
-    },
-}
-
-/// A JSON channel that could not be loaded, and why (its messages are counted as skipped).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct UnusableChannel {
-    /// The channel's topic.
-    pub topic: String,
-    /// Why: its schema does not parse, say.
-    pub reason: String,
-}
-
-/// Why loading failed outright (not a partial read: those are [`FileReport::lost`]).
-#[derive(Debug, thiserror::Error)]
-pub enum LoadError {
-    /// A file could not be opened or is not MCAP at all.
-    #[error("{path}: {message}")]
-    File {
-        /// The file.
-        path: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A message did not parse as JSON.
-    #[error("{path}: topic {topic}, log_time {log_time}: message is not JSON: {message}")]
-    BadMessage {
-        /// The file.
-        path: String,
-        /// The topic.
-        topic: String,
-        /// Its log time.
-        log_time: u64,
-        /// The parser's message.
-        message: String,
-    },
-    /// polars refused a frame.
-    #[error("building a frame: {0}")]
-    Polars(#[from] PolarsError),
-    /// A loader thread panicked (a bug: please report it).
-    #[error("{path}: the {stage} thread panicked")]
-    Panicked {
-        /// The file being read.
-        path: String,
-        /// `reader` or `parser`.
-        stage: &'static str,
-    },
-}
-
-/// Why [`for_each_batch`] stopped: the loader, or the caller's sink (its error kept as it is).
-#[derive(Debug, thiserror::Error)]
-pub enum BatchError<E> {
-    /// Reading failed.
-    #[error(transparent)]
-    Load(LoadError),
-    /// The sink returned an error.
-    #[error(transparent)]
-    Sink(E),
-}
-
-impl<E> From<LoadError> for BatchError<E> {
-    fn from(e: LoadError) -> Self {
-        BatchError::Load(e)
-    }
-}
-
-/// What was read from one file.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct FileReport {
-    /// The file.
-    pub path: String,
-    /// Messages read into frames.
-    pub messages: u64,
-    /// Messages on topics that are not JSON + JSON Schema (not loaded).
-    pub skipped: u64,
-    /// Messages the summary section says the file holds, when it has one.
-    pub expected: Option<u64>,
-    /// Why reading stopped early, if it did: everything before that point was read.
-    pub lost: Option<Loss>,
-    /// JSON channels that could not be loaded (their messages are in `skipped`).
-    pub unusable_channels: Vec<UnusableChannel>,
-}
-
-/// Options of a load.
-#[derive(Debug, Clone)]
-pub struct LoadOptions {
-    /// Rows per batch handed to the callback (bounds memory).
-    pub batch_rows: usize,
-    /// Only these topics (all JSON topics when `None`).
-    pub topics: Option<Vec<String>>,
-    /// Only these schema columns (flattened names; all when `None`). The others are skipped
-    /// while parsing, not converted: a summary that needs a few columns reads faster.
-    pub columns: Option<Vec<String>>,
-}
-
-impl Default for LoadOptions {
-    fn default() -> Self {
-        Self {
-            batch_rows: 16_384,
-            topics: None,
-            columns: None,
-        }
-    }
-}
 
 /// Reads `files` in order and calls `sink(topic, frame)` for each batch of rows of each JSON
 /// topic. Returns what was read from each file.
@@ -185,26 +50,24 @@ pub fn for_each_batch<E>(
     let mut reports = Vec::new();
     for f in files {
         let path = f.display().to_string();
-        let file = std::fs::File::open(f).map_err(|e| LoadError::File {
+        let file = std::fs::File::open(f).map_err(|source| LoadError::Open {
             path: path.clone(),
-            message: format!("cannot open: {e}"),
+            action: "open",
+            source,
         })?;
         #[allow(
             unsafe_code,
             reason = "read-only mapping of the input; a concurrent truncation by another process is reported by the parser or faults, as with any mmap reader"
         )]
         // SAFETY: mapped read-only and never written through.
-        let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|e| LoadError::File {
+        let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|source| LoadError::Open {
             path: path.clone(),
-            message: format!("cannot map: {e}"),
+            action: "map",
+            source,
         })?;
         let buf: &[u8] = &map;
         if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
-            return Err(LoadError::File {
-                path,
-                message: "not an MCAP file (no magic at the start)".into(),
-            }
-            .into());
+            return Err(LoadError::NotMcap { path }.into());
         }
         let expected = mcap::Summary::read(buf)
             .ok()

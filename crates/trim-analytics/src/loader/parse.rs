@@ -9,8 +9,8 @@ use polars::prelude::*;
 use rayon::prelude::*;
 
 use super::columns::{ColData, ColKind, ColSpec, Node};
+use super::error::LoadError;
 use super::route::{MsgRef, Pending};
-use super::LoadError;
 
 /// Parses a batch of pending messages into one frame per channel, handed to `out`.
 pub(super) fn parse_pending(
@@ -107,7 +107,7 @@ fn build<'b>(
             path: path.to_string(),
             topic: topic.to_string(),
             log_time: m.log_time,
-            message: e.to_string(),
+            source: e,
         })?;
         times.push(m.log_time as i64);
         seqs.push(m.sequence as i64);

@@ -10,20 +10,13 @@ use rayon::prelude::*;
 use serde_json::Value;
 
 use super::columns::{columns_from_schema, tree, ColKind, ColSpec, Node};
+use super::options::LoadOptions;
 use super::records::{decompress, split, ChunkMessage, Item, RawChunk, Records};
-use super::{FileReport, LoadOptions, Loss};
+use super::report::{FileReport, Loss, UnknownChannel, UnusableChannel};
 
 /// The parser stage hung up (after an error of its own, or because the sink stopped).
 #[derive(Debug)]
 pub(super) struct ParserStopped;
-
-/// A message whose channel the file has not defined (before it, or at all).
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("a message on channel {channel_id}, which no channel record before it defines")]
-pub struct UnknownChannel {
-    /// The channel id the message names.
-    pub channel_id: u16,
-}
 
 /// A channel as the loader sees it: its topic and, for JSON + JSON Schema channels, the
 /// columns its messages become.
@@ -355,7 +348,7 @@ pub(super) fn route(
                 match schema.map(|(_, d)| serde_json::from_slice::<Value>(d)) {
                     Some(Ok(v)) => Some(v),
                     Some(Err(e)) => {
-                        report.unusable_channels.push(super::UnusableChannel {
+                        report.unusable_channels.push(UnusableChannel {
                             topic: ch.topic.clone(),
                             reason: format!("its JSON Schema does not parse: {e}"),
                         });

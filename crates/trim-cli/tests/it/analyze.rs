@@ -349,7 +349,7 @@ fn python_polars_reads_the_same_values() {
         .is_ok_and(|s| s.success());
     if !have {
         assert!(!required, "python mcap + polars not installed");
-        eprintln!("skipping: python mcap/polars not installed (.ci/install-readers.sh)");
+        eprintln!("SKIPPED, NOT PASSED: python mcap/polars not installed; scripts/test.sh installs them (scripts/install-readers.sh)");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -247,7 +247,7 @@ fn third_party_readers_accept_the_file() {
         .is_ok_and(|o| o.status.success());
     if !(have_py && have_node && have_doctor) {
         assert!(!required, "readers missing: python mcap {have_py}, node @mcap/core {have_node}, pymcap-cli {have_doctor}");
-        eprintln!("skipping: third-party readers not installed (.ci/install-readers.sh)");
+        eprintln!("SKIPPED, NOT PASSED: third-party readers not installed; scripts/test.sh installs them (scripts/install-readers.sh)");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -5,8 +5,8 @@
 use crate::linalg::Workspace;
 use nalgebra::{SMatrix, Vector3};
 
+use super::quadratics::{C, K7};
 use super::stack::{Cands, Stack8};
-use super::{C, K7};
 
 /// Roots of Σ c_k tᵏ (c ascending, degree ≤ 8) from the eigenvalues of its companion
 /// matrix, after scaling t so the coefficients are balanced. Leading coefficients at rounding

@@ -10,21 +10,21 @@
 //!   eq (57) in w = 1/(f₂ + y), built with the corrected eq (48) (docs/paper-notes.md). Its w⁹
 //!   and w¹⁰ coefficients vanish in exact arithmetic and are dropped. Roots: eigenvalues of the
 //!   scaled companion matrix, which is already upper Hessenberg, by the hand-written
-//!   balancing + Francis double-shift QR of [`crate::linalg`] (iteration cap; faer's
+//!   balancing + Francis double-shift QR of the crate's `linalg` module (iteration cap; faer's
 //!   `evd_real` as the fallback). Back-substitution: z from the two resultant quadratics,
-//!   x = −r₂(w, z), y = 1/w − f₂ ([`generic`]).
+//!   x = −r₂(w, z), y = 1/w − f₂ (`mach/generic.rs`).
 //! - Small ψ̇ (columns 5–7 negligible): eq (43), two roots; the other six are at infinity
-//!   ([`small_turn`]). Between the regimes the polynomial loses the two finite roots
+//!   (`mach/small_turn.rs`). Between the regimes the polynomial loses the two finite roots
 //!   (docs/paper-notes.md), so eq (43)'s two estimates are also polished and replace the
 //!   polynomial roots they land nearest.
 //! - rank [K_m5, K_m6, K_m7] = 1: one equation is linear; on the circle it cuts from the
-//!   sphere the other is a quartic in tan(ϑ/2): four roots ([`rank_one`]).
+//!   sphere the other is a quartic in tan(ϑ/2): four roots (`mach/rank_one.rs`).
 //!
 //! Every estimate, whichever case it came from, is polished by Newton on the original three
-//! quadratics in complex arithmetic ([`polish`]) and, if real and on the unit sphere, checked on
+//! quadratics in complex arithmetic (`mach/polish.rs`) and, if real and on the unit sphere, checked on
 //! the full equations of motion.
 
-use nalgebra::{Complex, Matrix3, SMatrix, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 
 use crate::controls::{split_controls, SplitError, G_RANK_TOL};
 use crate::linalg::Workspace;
@@ -33,17 +33,16 @@ use crate::trim::{finish_candidate, Root, RootStatus};
 
 mod generic;
 mod polish;
+mod quadratics;
 mod rank_one;
 mod small_turn;
 mod stack;
 
 use generic::generic_roots;
-use polish::{nearest, newton, residual};
+use polish::{nearest, newton};
+use quadratics::{monomials, residual, C, K7};
 use rank_one::rank_one_roots;
 use small_turn::small_turn_roots;
-
-type C = Complex<f64>;
-type K7 = SMatrix<f64, 2, 7>;
 
 /// Tolerances and switches of the Mach solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -138,10 +137,6 @@ struct Setup {
     km: K7,
     hm: SMatrix<f64, 6, 7>,
     g_pinv: SMatrix<f64, 4, 6>,
-}
-
-fn monomials<T: Copy + std::ops::Mul<Output = T>>(one: T, p: [T; 3]) -> [T; 7] {
-    [one, p[0], p[1], p[2], p[1] * p[2], p[0] * p[2], p[0] * p[1]]
 }
 
 impl<'a> MachSolver<'a> {

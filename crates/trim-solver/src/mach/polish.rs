@@ -1,30 +1,7 @@
 //! Newton polishing on the three original quadratics (eqs 41–42), in complex arithmetic: every
 //! root estimate, from whichever case, goes through it before it is checked.
 
-use super::{monomials, C, K7};
-
-pub(super) fn eval(km: &K7, p: &[C; 3]) -> [C; 3] {
-    let m = monomials(C::new(1.0, 0.0), *p);
-    let row = |r: usize| (0..7).fold(C::new(0.0, 0.0), |acc, k| acc + m[k] * km[(r, k)]);
-    [
-        row(0),
-        row(1),
-        p[0] * p[0] + p[1] * p[1] + p[2] * p[2] - 1.0,
-    ]
-}
-
-/// |z| without `hypot`'s overflow guard, which cost a fifth of a Mach solve. Overflow
-/// (|z| > 1e154) gives +∞, which every caller treats as "no better".
-#[inline]
-fn cabs(z: C) -> f64 {
-    (z.re * z.re + z.im * z.im).sqrt()
-}
-
-pub(super) fn residual(km: &K7, p: &[C; 3]) -> f64 {
-    let scale = km.amax().max(1e-300);
-    let f = eval(km, p);
-    (cabs(f[0]) / scale).max(cabs(f[1]) / scale).max(cabs(f[2]))
-}
+use super::quadratics::{cabs, eval, residual, C, K7};
 
 /// Newton on the three original quadratics (eqs 41–42), complex arithmetic, Cramer's rule.
 pub(super) fn newton(km: &K7, start: [C; 3]) -> [C; 3] {

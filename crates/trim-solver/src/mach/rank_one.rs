@@ -5,8 +5,8 @@ use crate::linalg::Workspace;
 use nalgebra::{SMatrix, Vector3};
 
 use super::generic::poly_roots;
+use super::quadratics::{monomials, C, K7};
 use super::stack::Cands;
-use super::{monomials, C, K7};
 
 /// rank [K_m5..K_m7] = 1: rotate the rows so that row 2 is linear, cut the sphere with that
 /// plane, and solve the remaining quadratic on the circle as a quartic in tan(ϑ/2).

@@ -1,7 +1,7 @@
 //! Small ψ̇ (columns 5–7 of K_m negligible): eq (43), two roots; the other six are at infinity.
 
+use super::quadratics::{C, K7};
 use super::stack::Cands;
-use super::{C, K7};
 use nalgebra::Vector3;
 
 /// Eq (43): [K_m2, K_m3, K_m4] = UΣVᵀ, e3 = V [−Σ⁻¹UᵀK_m1; ±sqrt(1 − ‖Σ⁻¹UᵀK_m1‖²)].

@@ -1,6 +1,6 @@
 //! Up to eight values on the stack: a point's roots, so that a solve allocates nothing.
 
-use super::C;
+use super::quadratics::C;
 
 /// Up to eight values on the stack (a point's roots), so that a solve allocates nothing.
 #[derive(Debug, Clone, Copy)]

@@ -49,6 +49,17 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// An error naming the first key of `t` that is not in `allowed`.
+    fn known_keys(&self, t: &Table, path: &str, allowed: &[&str]) -> Result<(), ModelFileError> {
+        match t.keys().find(|k| !allowed.contains(&k.as_str())) {
+            Some(k) => Err(self.err(
+                join(path, k),
+                format!("one of {} (unknown key)", allowed.join(", ")),
+            )),
+            None => Ok(()),
+        }
+    }
+
     fn err(&self, field: impl Into<String>, expected: impl Into<String>) -> ModelFileError {
         ModelFileError::Field {
             file: self.file.to_string(),
@@ -149,6 +160,29 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     let mass_t = cx.table(&root, "mass", "")?;
     let geo = cx.table(&root, "geometry", "")?;
     let env = cx.table(&root, "environment", "")?;
+    // A misspelt key must not fall back to a default silently (`speed_of_sound` for
+    // `speed_of_sound_mps`).
+    cx.known_keys(
+        &root,
+        "",
+        &[
+            "format",
+            "name",
+            "mass",
+            "geometry",
+            "environment",
+            "breakpoints",
+            "tables",
+            "aero",
+        ],
+    )?;
+    cx.known_keys(mass_t, "mass", &["mass_kg", "inertia_kgm2"])?;
+    cx.known_keys(geo, "geometry", &["wing_area_m2", "span_m", "chord_m"])?;
+    cx.known_keys(
+        env,
+        "environment",
+        &["air_density_kgpm3", "gravity_mps2", "speed_of_sound_mps"],
+    )?;
     let inertia_v = mass_t
         .get("inertia_kgm2")
         .ok_or_else(|| cx.err("mass.inertia_kgm2", "a 3×3 array of numbers (missing)"))?;

@@ -168,3 +168,31 @@ cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
     assert!((c.cf0.x - 15.5).abs() < 1e-12, "{}", c.cf0.x);
     assert!(ac.coeffs(0.5, 0.0, 2.5).is_err());
 }
+
+/// A misspelt key is an error naming it, at the top level and in each section.
+#[test]
+fn unknown_keys_are_named() {
+    let text = fixture_text();
+    for (from, to, field) in [
+        (
+            "speed_of_sound_mps",
+            "speed_of_sound",
+            "environment.speed_of_sound",
+        ),
+        ("[mass]\n", "[mass]\ncg = 1.0\n", "mass.cg"),
+        (
+            "[geometry]\n",
+            "[geometry]\nsweep_deg = 1.0\n",
+            "geometry.sweep_deg",
+        ),
+        ("name = ", "nmae = \"x\"\nname = ", "nmae"),
+    ] {
+        let t = if from == "speed_of_sound_mps" && !text.contains(from) {
+            text.replace("[environment]\n", "[environment]\nspeed_of_sound = 340.0\n")
+        } else {
+            text.replacen(from, to, 1)
+        };
+        assert_ne!(t, text, "{from}");
+        expect_field_error(&t, field);
+    }
+}

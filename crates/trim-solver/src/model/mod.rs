@@ -3,7 +3,7 @@
 //!
 //! - [`Aircraft`] ([`aircraft`]): a model, built in or loaded.
 //! - The paper's functions ([`paper`]), tables and their interpolation ([`table`]), the model
-//!   file ([`file`]) and the generator of the tabulated paper fighter ([`tabulate`]).
+//!   file ([`mod@file`]) and the generator of the tabulated paper fighter ([`tabulate`]).
 //!
 //! Frames: body axes, x forward, y right, z down. α and β define the airflow direction
 //! v/‖v‖ = [cos α cos β, sin β, sin α cos β] ([`frames`]).
