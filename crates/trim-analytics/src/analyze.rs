@@ -319,13 +319,27 @@ impl<'o> Analysis<'o> {
             branches: Vec::new(),
             classify: ClassifySummary::from(&self.classify),
             saturation: with_limits,
+            annotation_not_written: None,
         };
         for (_, mut b) in self.branches {
             finish_branch(&mut b, with_limits);
             summary.branches.push(b);
         }
         if let (Some(sp), Some(input)) = (self.spill, inputs.first()) {
-            sp.write(input, annotation_metadata(&summary))?;
+            // A damaged input is not annotated: copying its readable part under fresh CRCs
+            // would hide the damage from every reader of the copy.
+            let damaged = summary
+                .files
+                .first()
+                .is_some_and(|f| f.lost.is_some() || f.schema_violations > 0);
+            if damaged {
+                summary.annotation_not_written = Some(format!(
+                    "{} is damaged (see files[0]); an annotated copy would hide that",
+                    input.display()
+                ));
+            } else {
+                sp.write(input, annotation_metadata(&summary))?;
+            }
         }
         let Some(dir) = &self.opts.out_dir else {
             return Ok(summary);

@@ -59,6 +59,16 @@ pub fn analysis_topic(branch_topic: &str) -> String {
 /// Schema name of the annotation messages.
 pub const ANALYSIS_SCHEMA_NAME: &str = "trim_mcap.Analysis";
 
+/// Name of the metadata record an annotated copy carries.
+pub const ANALYSIS_METADATA_NAME: &str = "trim-mcap.analysis";
+
+/// A channel of an earlier analysis (annotating an annotated file replaces these).
+fn is_analysis(c: &mcap::Channel<'_>) -> bool {
+    c.schema
+        .as_ref()
+        .is_some_and(|s| s.name == ANALYSIS_SCHEMA_NAME)
+}
+
 /// One annotation: the trim's grid index and what the analysis says of it.
 ///
 /// Fields that do not apply (no limits file, straight flight) are left out, never `null`:
@@ -290,6 +300,10 @@ impl Spill {
         // The input's metadata and attachments, then ours.
         if let Some(s) = &summary {
             for idx in &s.metadata_indexes {
+                // An earlier analysis is replaced, not kept beside this one.
+                if idx.name == ANALYSIS_METADATA_NAME {
+                    continue;
+                }
                 let m = mcap::read::metadata(bytes, idx).map_err(inp)?;
                 w.write_metadata(&m).map_err(mc)?;
             }
@@ -299,7 +313,7 @@ impl Spill {
             }
         }
         w.write_metadata(&mcap::records::Metadata {
-            name: "trim-mcap.analysis".into(),
+            name: ANALYSIS_METADATA_NAME.into(),
             metadata: extra_metadata,
         })
         .map_err(mc)?;
@@ -357,7 +371,7 @@ impl Spill {
         if let Some(s) = &summary {
             let mut chans: Vec<_> = s.channels.values().collect();
             chans.sort_by_key(|c| c.id);
-            for c in chans {
+            for c in chans.into_iter().filter(|c| !is_analysis(c)) {
                 register(&mut w, c)?;
             }
         }
@@ -412,6 +426,9 @@ impl Spill {
         };
         for m in mcap::MessageStream::new(bytes).map_err(inp)? {
             let m = m.map_err(inp)?;
+            if is_analysis(&m.channel) {
+                continue;
+            }
             written += drain(&mut w, Some(m.log_time))?;
             let id = register(&mut w, &m.channel)?;
             w.write_to_known_channel(

@@ -44,6 +44,22 @@ pub const SUMMARY_COLUMNS: [&str; 16] = [
     "no_real_trim",
 ];
 
+/// The metadata record a sweep file opens with, and its key for the grid indices the file
+/// holds (`a..b`: the whole grid, or one shard of it).
+pub const SWEEP_METADATA: &str = "trim-mcap";
+/// See [`SWEEP_METADATA`].
+pub const SHARD_RANGE_KEY: &str = "shard_grid_index_range";
+
+/// The number of grid points a sweep file says it holds, from its own metadata.
+pub fn expected_points(
+    metadata: &std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
+) -> Option<u64> {
+    let range = metadata.get(SWEEP_METADATA)?.get(SHARD_RANGE_KEY)?;
+    let (a, b) = range.split_once("..")?;
+    let (a, b): (u64, u64) = (a.trim().parse().ok()?, b.trim().parse().ok()?);
+    b.checked_sub(a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,6 +88,30 @@ mod tests {
             let have = names(&trim_sweep::schema::point_schema(mode));
             assert!(have.iter().any(|h| h == "no_real_trim"), "{have:?}");
         }
+    }
+
+    /// A sweep file's own metadata says how many grid points it holds, and the loader finds
+    /// that many on `/trim/points`.
+    #[test]
+    fn sweep_metadata_gives_the_point_count() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.mcap");
+        let spec = trim_sweep::spec::SweepSpec::parse(
+            "mode = \"subsonic\"\nmodel = \"paper-fighter\"\n[axes.alpha]\nunit = \"deg\"\nvalues = [2.0, 4.0, 6.0]\n[axes.beta]\nunit = \"deg\"\nvalues = [0.0]\n[axes.theta]\nunit = \"deg\"\nvalues = [0.0, 5.0]\n[axes.phi]\nunit = \"deg\"\nvalues = [0.0, 10.0]\n",
+            "s.toml",
+        )
+        .unwrap();
+        let ac = trim_solver::Aircraft::paper_fighter();
+        let opts = trim_sweep::GenerateOptions {
+            shard: (1, 2),
+            ..Default::default()
+        };
+        trim_sweep::generate(&spec, &ac, &path, &opts).unwrap();
+        let (_, reports) = crate::loader::load_frames(&[path], &Default::default()).unwrap();
+        let r = &reports[0];
+        assert_eq!(r.lost, None);
+        assert_eq!(expected_points(&r.metadata), Some(6));
+        assert_eq!(r.messages_by_topic.get(POINTS_TOPIC), Some(&6));
     }
 
     /// The topic names the sweep writes are the ones the analysis routes on.

@@ -7,6 +7,7 @@ use polars::prelude::*;
 use serde::Serialize;
 
 use crate::classify::Class;
+use crate::contract::{expected_points, POINTS_TOPIC};
 use crate::derive::Derived;
 use crate::limits::{Classify, ACTUATORS};
 use crate::loader::FileReport;
@@ -77,6 +78,9 @@ pub struct Summary {
     pub classify: ClassifySummary,
     /// Whether actuator limits were given.
     pub saturation: bool,
+    /// Why an annotated copy that was asked for was not written (a damaged input).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub annotation_not_written: Option<String>,
 }
 
 /// [`FileReport`] for JSON.
@@ -92,20 +96,35 @@ pub struct FileSummary {
     pub lost: Option<String>,
     /// JSON channels that could not be loaded, each as `topic: reason`.
     pub unusable_channels: Vec<String>,
+    /// Messages dropped because they violate their channel's schema (a lost part of the
+    /// file: they are not analysed).
+    pub schema_violations: u64,
+    /// The first of them: topic, log time and field.
+    pub first_violation: Option<String>,
 }
 
 impl From<&FileReport> for FileSummary {
     fn from(r: &FileReport) -> Self {
+        // A sweep file read to its end may still hold fewer grid points than its metadata
+        // says (a writer stopped between two whole records): that is a loss too.
+        let points = r.messages_by_topic.get(POINTS_TOPIC).copied().unwrap_or(0);
+        let short = expected_points(&r.metadata)
+            .filter(|&want| points != want)
+            .map(|want| {
+                format!("the file's metadata lists {want} grid points, {points} were read")
+            });
         Self {
             path: r.path.clone(),
             messages: r.messages,
             expected: r.expected,
-            lost: r.lost.as_ref().map(|l| l.to_string()),
+            lost: r.lost.as_ref().map(|l| l.to_string()).or(short),
             unusable_channels: r
                 .unusable_channels
                 .iter()
                 .map(|u| format!("{}: {}", u.topic, u.reason))
                 .collect(),
+            schema_violations: r.schema_violations,
+            first_violation: r.first_violation.clone(),
         }
     }
 }
@@ -143,7 +162,9 @@ impl From<&Classify> for ClassifySummary {
 impl Summary {
     /// Whether any file was read only in part.
     pub fn has_losses(&self) -> bool {
-        self.files.iter().any(|f| f.lost.is_some())
+        self.files
+            .iter()
+            .any(|f| f.lost.is_some() || f.schema_violations > 0)
     }
 }
 

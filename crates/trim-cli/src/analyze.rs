@@ -11,6 +11,7 @@ use trim_analytics::summary::Summary;
 
 use crate::exit::{CliError, EXIT_LOSSES, EXIT_OK};
 use crate::inputs::expand_inputs;
+use crate::outputs::check_output;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Format {
@@ -53,30 +54,46 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
         None => None,
     };
     let files = expand_inputs(&a.files)?;
-    if let Some(out) = &a.annotate {
-        if files.len() != 1 {
-            return Err(CliError::usage(anyhow::anyhow!(
-                "--annotate takes exactly one input file, got {}",
-                files.len()
-            )));
+    let mut inputs: Vec<&std::path::Path> = files.iter().map(PathBuf::as_path).collect();
+    if let Some(p) = &a.saturation {
+        inputs.push(p);
+    }
+    // Checked before the whole input is read, not after.
+    let annotate = match &a.annotate {
+        Some(out) => {
+            if files.len() != 1 {
+                return Err(CliError::usage(anyhow::anyhow!(
+                    "--annotate takes exactly one input file, got {}",
+                    files.len()
+                )));
+            }
+            Some(check_output(out, "--annotate", &inputs)?)
         }
-        // Checked before the whole input is read, not after.
-        let dir = out
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(std::path::Path::new("."));
-        if !dir.is_dir() {
-            return Err(CliError::error(anyhow::anyhow!(
-                "{}: --annotate: the folder {} does not exist",
-                out.display(),
+        None => None,
+    };
+    let mut outputs: Vec<PathBuf> = annotate.iter().cloned().collect();
+    if let Some(dir) = &a.out {
+        outputs.extend(["trims.parquet", "trims.csv", "summary.json"].map(|n| dir.join(n)));
+    }
+    crate::cleanup::watch_all(&outputs);
+    if let Some(dir) = &a.out {
+        if dir.exists() && !dir.is_dir() {
+            return Err(CliError::usage(anyhow::anyhow!(
+                "--out {}: is not a folder",
                 dir.display()
             )));
+        }
+        for name in ["trims.parquet", "trims.csv", "summary.json"] {
+            let p = dir.join(name);
+            if p.exists() {
+                check_output(&p, "--out", &inputs)?;
+            }
         }
     }
     let opts = AnalyzeOptions {
         limits,
         out_dir: a.out.clone(),
-        annotate: a.annotate.clone(),
+        annotate,
         ..Default::default()
     };
     let summary = analyze(&files, &opts)?;
@@ -91,12 +108,23 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
         for u in &f.unusable_channels {
             eprintln!("warning: {}: channel not loaded: {u}", f.path);
         }
+        if f.schema_violations > 0 {
+            eprintln!(
+                "warning: {}: {} messages violate their schema and were not analysed; the first: {}",
+                f.path,
+                f.schema_violations,
+                f.first_violation.as_deref().unwrap_or("?")
+            );
+        }
         if let Some(l) = &f.lost {
             eprintln!(
                 "warning: {}: read {} messages, then lost the rest: {l}",
                 f.path, f.messages
             );
         }
+    }
+    if let Some(why) = &summary.annotation_not_written {
+        eprintln!("warning: --annotate: not written: {why}");
     }
     if summary.branches.is_empty() {
         eprintln!("warning: no trim branch channels (/…/branch_K) in the input");

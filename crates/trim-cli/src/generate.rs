@@ -9,6 +9,7 @@ use trim_sweep::{generate, GenerateOptions};
 
 use crate::exit::{CliError, EXIT_LOSSES, EXIT_OK};
 use crate::model_arg::resolve_model;
+use crate::outputs::check_output;
 
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
@@ -75,15 +76,18 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
             ac.name
         )));
     }
-    if let Some(dir) = a.output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if !dir.is_dir() {
-            return Err(CliError::error(anyhow!(
-                "-o {}: folder {} does not exist",
-                a.output.display(),
-                dir.display()
-            )));
-        }
+    // Checked before the sweep is solved: the output is neither an input nor a folder or a
+    // device, and its folder can be written in.
+    let mut inputs: Vec<&Path> = Vec::new();
+    if let Some(p) = &a.sweep {
+        inputs.push(p);
     }
+    let model_path = Path::new(&model_arg);
+    if model_path.is_file() {
+        inputs.push(model_path);
+    }
+    let output = check_output(&a.output, "-o", &inputs)?;
+    crate::cleanup::watch_all(std::slice::from_ref(&output));
     let shard = a.shard.unwrap_or((0, 1));
     let total = spec.len();
     let show = !a.quiet && std::io::stderr().is_terminal();
@@ -106,7 +110,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
         ..GenerateOptions::default()
     };
     let t = std::time::Instant::now();
-    let report = generate(&spec, &ac, &a.output, &opts)?;
+    let report = generate(&spec, &ac, &output, &opts)?;
     if let Some(pb) = bar {
         pb.finish_and_clear();
     }

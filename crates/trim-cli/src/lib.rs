@@ -19,11 +19,13 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod analyze;
+mod cleanup;
 mod exit;
 mod generate;
 mod info;
 mod inputs;
 mod model_arg;
+mod outputs;
 mod solve;
 
 pub use exit::{CliError, EXIT_ERROR, EXIT_LOSSES, EXIT_OK, EXIT_USAGE};
@@ -59,6 +61,7 @@ pub fn run() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    cleanup::install();
     let outcome = match cli.command {
         Command::Solve(args) => solve::run(args),
         Command::Generate(args) => generate::run(args),
@@ -68,8 +71,49 @@ pub fn run() -> ExitCode {
     match outcome {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {:#}", e.error);
+            eprintln!("error: {}", printable(&format!("{:#}", e.error)));
             ExitCode::from(e.code)
         }
+    }
+}
+
+/// An error message as it may be printed: control characters from files escaped (a terminal
+/// must not interpret them), each line cut to a short excerpt (a TOML error quotes the
+/// offending line, which may be megabytes long).
+fn printable(msg: &str) -> String {
+    const MAX_LINE: usize = 240;
+    let mut out = String::with_capacity(msg.len().min(4096));
+    for (i, line) in msg.split('\n').enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        let mut chars = line.chars();
+        for c in chars.by_ref().take(MAX_LINE) {
+            if c.is_control() && c != '\t' {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+        }
+        let rest = chars.count();
+        if rest > 0 {
+            out += &format!("… ({rest} more characters)");
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn printable_escapes_and_cuts() {
+        let p = super::printable("a\u{1b}[31mred\u{7}\n".to_string().as_str());
+        assert_eq!(p, "a\\u{1b}[31mred\\u{7}\n");
+        let long = "x".repeat(1000);
+        let p = super::printable(&long);
+        assert!(
+            p.starts_with(&"x".repeat(240)) && p.ends_with("(760 more characters)"),
+            "{p}"
+        );
     }
 }

@@ -237,22 +237,38 @@ impl ColData {
     }
 
     /// Sets the current row's value (the last slot, pushed as null at the row's start).
-    pub(super) fn set(&mut self, v: Jv<'_>) {
+    ///
+    /// Returns false, leaving the slot null, for a value of another type than the schema says
+    /// (a string where a number belongs, an integer out of range): the message violates its
+    /// schema, and the caller drops the row and reports it.
+    #[must_use]
+    pub(super) fn set(&mut self, v: Jv<'_>) -> bool {
         match (self, v) {
             (ColData::F64(c), Jv::F(x)) => set_last(c, x),
             (ColData::F64(c), Jv::I(x)) => set_last(c, x as f64),
             (ColData::F64(c), Jv::U(x)) => set_last(c, x as f64),
             (ColData::I64(c), Jv::I(x)) => set_last(c, x),
-            (ColData::I64(c), Jv::U(x)) => {
-                if let Ok(x) = i64::try_from(x) {
-                    set_last(c, x)
-                }
-            }
+            (ColData::I64(c), Jv::U(x)) => match i64::try_from(x) {
+                Ok(x) => set_last(c, x),
+                Err(_) => return false,
+            },
             (ColData::Bool(c), Jv::B(x)) => set_last(c, x),
             (ColData::Str(c), Jv::S(x)) => set_last(c, x.to_string()),
             (ColData::Str(c), Jv::Json(x)) => set_last(c, x),
-            // A value of another type than the schema says stays null.
-            _ => {}
+            (ColData::Skip, _) => {}
+            _ => return false,
+        }
+        true
+    }
+
+    /// Drops the current row's slot (a row that violated its schema).
+    pub(super) fn pop_last(&mut self) {
+        match self {
+            ColData::F64(c) => drop(c.pop()),
+            ColData::I64(c) => drop(c.pop()),
+            ColData::Bool(c) => drop(c.pop()),
+            ColData::Str(c) => drop(c.pop()),
+            ColData::Skip => {}
         }
     }
 

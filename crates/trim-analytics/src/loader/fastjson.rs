@@ -277,21 +277,30 @@ impl<'a> P<'a> {
             b'"' => {
                 let s = self.raw_str()?;
                 let s = std::str::from_utf8(s).map_err(|_| GiveUp)?;
-                col.set(Jv::S(s));
+                if !col.set(Jv::S(s)) {
+                    return Err(GiveUp);
+                }
             }
             b't' => {
                 self.literal(b"true")?;
-                col.set(Jv::B(true));
+                if !col.set(Jv::B(true)) {
+                    return Err(GiveUp);
+                }
             }
             b'f' => {
                 self.literal(b"false")?;
-                col.set(Jv::B(false));
+                if !col.set(Jv::B(false)) {
+                    return Err(GiveUp);
+                }
             }
             b'n' => self.literal(b"null")?,
-            b'{' | b'[' => self.skip(0)?,
+            // An object or array where the schema says scalar: the serde path reports it.
+            b'{' | b'[' => return Err(GiveUp),
             _ => {
                 let v = self.number()?;
-                col.set(v);
+                if !col.set(v) {
+                    return Err(GiveUp);
+                }
             }
         }
         Ok(())
@@ -310,8 +319,8 @@ impl<'a> P<'a> {
                 self.skip(depth + 1)?;
                 let v: serde_json::Value =
                     serde_json::from_slice(&self.b[start..self.i]).map_err(|_| GiveUp)?;
-                if !v.is_null() {
-                    cols[*c].set(Jv::Json(v.to_string()));
+                if !v.is_null() && !cols[*c].set(Jv::Json(v.to_string())) {
+                    return Err(GiveUp);
                 }
                 Ok(())
             }

@@ -79,6 +79,7 @@ pub fn for_each_batch<E>(
             expected,
             ..Default::default()
         };
+        let violations = std::sync::Mutex::new(parse::Violations::default());
         // Three stages, so that each overlaps the others: reading, decompressing and routing
         // on one thread (decompression fanned out to the rayon pool); parsing batches into
         // frames on another (fanned out too); the caller's sink on this one. One batch
@@ -91,10 +92,11 @@ pub fn for_each_batch<E>(
             let report = &mut report;
             let producer = scope.spawn(move || read_file(buf, opts, report, &tx_pend, &rx_spare));
             let path_p = &path;
+            let violations = &violations;
             let parser = scope.spawn(move || -> Result<(), LoadError> {
                 for p in rx_pend {
                     let mut out = |topic, df| tx_frame.send((topic, df)).is_ok();
-                    if !parse_pending(path_p, &p, buf, &mut out)? {
+                    if !parse_pending(path_p, &p, buf, violations, &mut out)? {
                         // The sink stopped.
                         return Ok(());
                     }
@@ -127,6 +129,9 @@ pub fn for_each_batch<E>(
             parsed?;
             Ok(())
         })?;
+        let v = violations.into_inner().unwrap_or_else(|e| e.into_inner());
+        report.schema_violations = v.count;
+        report.first_violation = v.first;
         if report.lost.is_none() {
             if let Some(exp) = report.expected {
                 let read = report.messages + report.skipped;

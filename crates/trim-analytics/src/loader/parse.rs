@@ -17,6 +17,7 @@ pub(super) fn parse_pending(
     path: &str,
     p: &Pending,
     file: &[u8],
+    violations: &std::sync::Mutex<Violations>,
     out: &mut impl FnMut(Arc<str>, DataFrame) -> bool,
 ) -> Result<bool, LoadError> {
     let bytes = |m: &MsgRef| -> &[u8] {
@@ -41,7 +42,7 @@ pub(super) fn parse_pending(
         .map(|&(ci, msgs)| {
             let ch = &channels[ci].0;
             let (specs, tree) = ch.cols.as_ref().expect("only JSON channels are queued");
-            build(path, &ch.topic, specs, tree, msgs, &bytes)
+            build(path, &ch.topic, specs, tree, msgs, &bytes, violations)
         })
         .collect();
     let mut parts = slices.iter().zip(parts).peekable();
@@ -69,19 +70,45 @@ const PARSE_SLICE_ROWS: usize = 4096;
 
 /// One message into the current row of `cols` (slots already pushed as null): the fast
 /// reader, or the serde path where it gives up (the reference, and the one that reports
-/// malformed JSON).
+/// malformed JSON and values of the wrong type: `Ok(Some(col))`, the first such column).
 pub(super) fn read_message(
     data: &[u8],
     tree: &Node,
     cols: &mut [ColData],
-) -> Result<(), serde_json::Error> {
+) -> Result<Option<usize>, serde_json::Error> {
     if super::fastjson::read_row(data, tree, cols).is_ok() {
-        return Ok(());
+        return Ok(None);
     }
     for c in cols.iter_mut() {
         c.clear_last();
     }
     super::serde_row::serde_row(data, tree, cols)
+}
+
+/// Messages that violated their channel's schema (a value of the wrong JSON type): dropped
+/// from the frames, counted, the first one described.
+#[derive(Debug, Default)]
+pub(super) struct Violations {
+    /// How many.
+    pub(super) count: u64,
+    /// The first, as `topic …, log_time …: field `…` …`.
+    pub(super) first: Option<String>,
+}
+
+impl Violations {
+    fn add(&mut self, topic: &str, log_time: u64, field: &str, kind: ColKind) {
+        self.count += 1;
+        let want = match kind {
+            ColKind::F64 => "a number",
+            ColKind::I64 => "an integer",
+            ColKind::Bool => "a boolean",
+            ColKind::Str => "a string",
+            ColKind::Json | ColKind::Skip => "JSON",
+        };
+        self.first.get_or_insert_with(|| {
+            format!("topic {topic}, log_time {log_time}: field `{field}` is not {want} as its schema says")
+        });
+    }
 }
 
 /// Parses a slice of one channel's messages into a frame.
@@ -92,6 +119,7 @@ fn build<'b>(
     tree: &Node,
     chunk: &[MsgRef],
     bytes: &(dyn Fn(&MsgRef) -> &'b [u8] + Sync),
+    violations: &std::sync::Mutex<Violations>,
 ) -> Result<DataFrame, LoadError> {
     let mut cols: Vec<ColData> = specs
         .iter()
@@ -103,16 +131,29 @@ fn build<'b>(
         for c in cols.iter_mut() {
             c.push_null();
         }
-        read_message(bytes(m), tree, &mut cols).map_err(|e| LoadError::BadMessage {
-            path: path.to_string(),
-            topic: topic.to_string(),
-            log_time: m.log_time,
-            source: e,
-        })?;
+        let mismatch =
+            read_message(bytes(m), tree, &mut cols).map_err(|e| LoadError::BadMessage {
+                path: path.to_string(),
+                topic: topic.to_string(),
+                log_time: m.log_time,
+                source: e,
+            })?;
+        if let Some(col) = mismatch {
+            // Never analysed as valid: the row goes, the report says why.
+            for c in cols.iter_mut() {
+                c.pop_last();
+            }
+            let spec = &specs[col];
+            violations
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .add(topic, m.log_time, &spec.name, spec.kind);
+            continue;
+        }
         times.push(m.log_time as i64);
         seqs.push(m.sequence as i64);
     }
-    let n = chunk.len();
+    let n = times.len();
     let mut columns: Vec<Column> = Vec::with_capacity(specs.len() + 3);
     columns.push(Column::new_scalar(
         "topic".into(),
@@ -164,9 +205,22 @@ mod tests {
         let fast = |b: &[u8], c: &mut [ColData]| {
             super::super::fastjson::read_row(b, &tree, c).map_err(|_| "gave up".to_string())
         };
-        let both =
-            |b: &[u8], c: &mut [ColData]| read_message(b, &tree, c).map_err(|e| e.to_string());
-        let serde = |b: &[u8], c: &mut [ColData]| serde_row(b, &tree, c).map_err(|e| e.to_string());
+        let both = |b: &[u8], c: &mut [ColData]| {
+            read_message(b, &tree, c)
+                .map_err(|e| e.to_string())
+                .and_then(|m| match m {
+                    None => Ok(()),
+                    Some(col) => Err(format!("mismatch in column {col}")),
+                })
+        };
+        let serde = |b: &[u8], c: &mut [ColData]| {
+            serde_row(b, &tree, c)
+                .map_err(|e| e.to_string())
+                .and_then(|m| match m {
+                    None => Ok(()),
+                    Some(col) => Err(format!("mismatch in column {col}")),
+                })
+        };
         // (input, the fast reader handles it itself)
         let valid = [
             (
@@ -178,18 +232,12 @@ mod tests {
                 r#"{"zz":{"q":[1,{"r":null}],"w":"v"},"e":[1e-300,2.5E+10,-0],"a":-12345678901234567890123}"#,
                 true,
             ),
-            (
-                r#"{"a":"str","n":1.5,"b":1,"s":5,"e":[1,"x",3,4],"o":null}"#,
-                true,
-            ),
             (r#"{"a":null,"e":null,"o":{}}"#, true),
-            (
-                r#"{"n":9223372036854775808,"a":18446744073709551616}"#,
-                true,
-            ),
+            (r#"{"a":18446744073709551616}"#, true),
             (r#"{"a":1,"a":2}"#, true),
             ("{}", true),
             (r#"{"a":0.1,"b":false,"n":-7,"o":{"x":1,"y":[]}}"#, true),
+            (r#"{"e":[1,2,3,4]}"#, true),
             (r#"{"s":"a\"b\\\u00e9","a":2}"#, false),
             (r#"{"s":"é","ключ":1,"a":3}"#, false),
             (r#"{"j":[1, 2,3],"a":4}"#, true),
@@ -230,6 +278,30 @@ mod tests {
                 "{text}: the fast reader accepted it"
             );
             assert!(run(text, &both).is_err(), "{text}");
+        }
+        // Values of another type than the schema says: the fast reader gives up, the serde
+        // path names the first such column (a, n, b, s, e_0.. are columns 0, 1, 2, 3, 4..).
+        for (text, col) in [
+            (r#"{"a":"fast"}"#, 0),
+            (r#"{"a":1,"n":1.5}"#, 1),
+            (r#"{"n":9223372036854775808}"#, 1),
+            (r#"{"b":1}"#, 2),
+            (r#"{"s":5}"#, 3),
+            (r#"{"e":[1,"x",3]}"#, 5),
+            (r#"{"a":{"x":1}}"#, 0),
+            (r#"{"b":[true]}"#, 2),
+        ] {
+            assert!(
+                run(text, &fast).is_err(),
+                "{text}: the fast reader accepted it"
+            );
+            let mut cols: Vec<ColData> = specs.iter().map(|s| ColData::new(s.kind, 1)).collect();
+            cols.iter_mut().for_each(ColData::push_null);
+            assert_eq!(
+                read_message(text.as_bytes(), &tree, &mut cols).unwrap(),
+                Some(col),
+                "{text}"
+            );
         }
     }
 }

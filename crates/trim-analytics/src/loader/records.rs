@@ -146,7 +146,10 @@ impl<'a> Iterator for Records<'a> {
         // Only chunks, schemas and channels are used: the rest (message indexes above all,
         // which the crate would parse into vectors) is passed on unparsed.
         use mcap::records::op;
-        if !matches!(op, op::CHUNK | op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+        if !matches!(
+            op,
+            op::CHUNK | op::SCHEMA | op::CHANNEL | op::MESSAGE | op::METADATA
+        ) {
             return Some(Ok(mcap::records::Record::Unknown {
                 opcode: op,
                 data: Cow::Borrowed(body),

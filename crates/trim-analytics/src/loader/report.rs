@@ -32,6 +32,12 @@ pub enum Loss {
         /// Which channel it names.
         error: UnknownChannel,
     },
+    /// The file ends at a record boundary without its data end record and footer: cut short.
+    #[error("the file ends at byte {size} without its data end record and footer (cut short?)")]
+    NoEnd {
+        /// The file's size.
+        size: u64,
+    },
     /// The file reads to its end, but its summary lists more (or fewer) messages.
     #[error("the summary lists {listed} messages, {read} were read")]
     CountMismatch {
@@ -66,6 +72,15 @@ pub struct FileReport {
     pub lost: Option<Loss>,
     /// JSON channels that could not be loaded (their messages are in `skipped`).
     pub unusable_channels: Vec<UnusableChannel>,
+    /// Messages dropped because a value had another JSON type than their schema says (in the
+    /// columns read): counted among `messages`, never in a frame.
+    pub schema_violations: u64,
+    /// The first of them: topic, log time and field.
+    pub first_violation: Option<String>,
+    /// Messages per topic, as routed (read or skipped).
+    pub messages_by_topic: std::collections::BTreeMap<String, u64>,
+    /// The metadata records of the data section, by name.
+    pub metadata: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
 }
 
 /// A message whose channel the file has not defined (before it, or at all).

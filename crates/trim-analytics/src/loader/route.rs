@@ -24,6 +24,8 @@ pub(super) struct Chan {
     pub(super) topic: Arc<str>,
     /// `None`: not JSON with a JSON Schema; its messages are counted as skipped.
     pub(super) cols: Option<(Arc<Vec<ColSpec>>, Arc<Node>)>,
+    /// Messages routed to this channel so far (on the reader's thread only).
+    count: std::sync::atomic::AtomicU64,
 }
 
 /// Where a message's bytes are: in the mapped file (a message outside any chunk) or in one of
@@ -109,6 +111,7 @@ pub(super) fn read_file(
     let batch_rows = opts.batch_rows.max(1);
     let mut stopped = false;
     let mut last_end = 8usize;
+    let mut ended = false;
     for rec in reader {
         let rec = match rec {
             Ok(r) => r,
@@ -192,9 +195,25 @@ pub(super) fn read_file(
                     send(&mut pending)?;
                 }
             }
-            // Message indexes, the summary section, attachments, metadata: not needed here.
+            // What the file says it is (a sweep's grid, say): kept for the report.
+            Record::Metadata(m) => {
+                report.metadata.insert(m.name, m.metadata);
+            }
+            Record::Unknown { opcode, .. }
+                if opcode == mcap::records::op::DATA_END || opcode == mcap::records::op::FOOTER =>
+            {
+                ended = true;
+            }
+            // Message indexes, the summary section, attachments: not needed here.
             _ => {}
         }
+    }
+    // A file cut exactly at a record boundary reads cleanly to its end: only the missing data
+    // end record and footer show that something is gone.
+    if !ended && report.lost.is_none() {
+        report.lost = Some(Loss::NoEnd {
+            size: buf.len() as u64,
+        });
     }
     if !stopped && !group.is_empty() {
         // A damaged tail (report.lost already set) still leaves these chunks intact.
@@ -211,6 +230,12 @@ pub(super) fn read_file(
     }
     if pending.rows > 0 {
         send(&mut pending)?;
+    }
+    for ch in channels.values() {
+        *report
+            .messages_by_topic
+            .entry(ch.topic.to_string())
+            .or_default() += ch.count.load(std::sync::atomic::Ordering::Relaxed);
     }
     Ok(())
 }
@@ -291,6 +316,7 @@ fn route_message(
             return Ok(());
         }
     }
+    ch.count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     if ch.cols.is_none() {
         report.skipped += 1;
         return Ok(());
@@ -375,6 +401,7 @@ pub(super) fn route(
                 Arc::new(Chan {
                     topic: ch.topic.as_str().into(),
                     cols,
+                    count: Default::default(),
                 }),
             );
         }

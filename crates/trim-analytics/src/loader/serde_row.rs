@@ -9,6 +9,16 @@ use super::columns::{find_key, ColData, Jv, Node};
 
 struct Row<'c> {
     cols: &'c mut [ColData],
+    /// The first column whose value had another type than the schema says.
+    mismatch: Option<usize>,
+}
+
+impl Row<'_> {
+    fn set(&mut self, col: usize, v: Jv<'_>) {
+        if !self.cols[col].set(v) {
+            self.mismatch.get_or_insert(col);
+        }
+    }
 }
 
 struct NodeSeed<'n, 'r, 'c> {
@@ -21,12 +31,13 @@ impl<'de> serde::de::DeserializeSeed<'de> for NodeSeed<'_, '_, '_> {
     fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
         match self.node {
             Node::Leaf(c) => d.deserialize_any(LeafVisitor {
-                col: &mut self.row.cols[*c],
+                col: *c,
+                row: self.row,
             }),
             Node::Json(c) => {
                 let v = Value::deserialize(d)?;
                 if !v.is_null() {
-                    self.row.cols[*c].set(Jv::Json(v.to_string()));
+                    self.row.set(*c, Jv::Json(v.to_string()));
                 }
                 Ok(())
             }
@@ -42,33 +53,34 @@ impl<'de> serde::de::DeserializeSeed<'de> for NodeSeed<'_, '_, '_> {
     }
 }
 
-struct LeafVisitor<'c> {
-    col: &'c mut ColData,
+struct LeafVisitor<'r, 'c> {
+    col: usize,
+    row: &'r mut Row<'c>,
 }
 
-impl<'de> serde::de::Visitor<'de> for LeafVisitor<'_> {
+impl<'de> serde::de::Visitor<'de> for LeafVisitor<'_, '_> {
     type Value = ();
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str("a JSON value")
     }
     fn visit_f64<E>(self, v: f64) -> Result<(), E> {
-        self.col.set(Jv::F(v));
+        self.row.set(self.col, Jv::F(v));
         Ok(())
     }
     fn visit_i64<E>(self, v: i64) -> Result<(), E> {
-        self.col.set(Jv::I(v));
+        self.row.set(self.col, Jv::I(v));
         Ok(())
     }
     fn visit_u64<E>(self, v: u64) -> Result<(), E> {
-        self.col.set(Jv::U(v));
+        self.row.set(self.col, Jv::U(v));
         Ok(())
     }
     fn visit_bool<E>(self, v: bool) -> Result<(), E> {
-        self.col.set(Jv::B(v));
+        self.row.set(self.col, Jv::B(v));
         Ok(())
     }
     fn visit_str<E>(self, v: &str) -> Result<(), E> {
-        self.col.set(Jv::S(v));
+        self.row.set(self.col, Jv::S(v));
         Ok(())
     }
     fn visit_unit<E>(self) -> Result<(), E> {
@@ -77,16 +89,22 @@ impl<'de> serde::de::Visitor<'de> for LeafVisitor<'_> {
     fn visit_none<E>(self) -> Result<(), E> {
         Ok(())
     }
-    // An object or array where the schema says scalar: stays null.
+    // An object or array where the schema says scalar: a schema violation.
     fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<(), A::Error> {
         while m
             .next_entry::<serde::de::IgnoredAny, serde::de::IgnoredAny>()?
             .is_some()
         {}
+        if !matches!(self.row.cols[self.col], ColData::Skip) {
+            self.row.mismatch.get_or_insert(self.col);
+        }
         Ok(())
     }
     fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut s: A) -> Result<(), A::Error> {
         while s.next_element::<serde::de::IgnoredAny>()?.is_some() {}
+        if !matches!(self.row.cols[self.col], ColData::Skip) {
+            self.row.mismatch.get_or_insert(self.col);
+        }
         Ok(())
     }
 }
@@ -186,14 +204,18 @@ impl<'de> serde::de::Visitor<'de> for ArrVisitor<'_, '_, '_> {
     }
 }
 
-/// The serde path alone.
+/// The serde path alone: `Ok(Some(col))` when the value of column `col` (the first such) has
+/// another type than the schema says.
 pub(super) fn serde_row(
     data: &[u8],
     tree: &Node,
     cols: &mut [ColData],
-) -> Result<(), serde_json::Error> {
+) -> Result<Option<usize>, serde_json::Error> {
     let mut de = serde_json::Deserializer::from_slice(data);
-    let mut row = Row { cols };
+    let mut row = Row {
+        cols,
+        mismatch: None,
+    };
     serde::de::DeserializeSeed::deserialize(
         NodeSeed {
             node: tree,
@@ -201,5 +223,6 @@ pub(super) fn serde_row(
         },
         &mut de,
     )?;
-    de.end()
+    de.end()?;
+    Ok(row.mismatch)
 }
