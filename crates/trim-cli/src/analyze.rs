@@ -2,7 +2,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::Context;
+
 use clap::{Args, ValueEnum};
 use trim_analytics::analyze::{analyze, AnalyzeOptions};
 use trim_analytics::classify::Class;
@@ -47,8 +47,7 @@ pub struct AnalyzeArgs {
 pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
     let limits = match &a.saturation {
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("{}: cannot read limits file", p.display()))?;
+            let text = crate::inputs::read_text(p, "limits file")?;
             Some(Limits::parse(&text, &p.display().to_string())?)
         }
         None => None,

@@ -2,7 +2,7 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
 use clap::Args;
 use trim_sweep::spec::{SweepSpec, DEFAULT_SWEEP};
 use trim_sweep::{generate, GenerateOptions};
@@ -30,6 +30,55 @@ pub struct GenerateArgs {
     /// Off by default: it roughly triples the file.
     #[arg(long)]
     viz: bool,
+    /// Run a sweep even when its estimated size exceeds the free disk space or its estimated
+    /// time exceeds a day.
+    #[arg(long)]
+    force: bool,
+}
+
+/// What a sweep will take, from rates measured on this project's 2-core machine with the
+/// default and Section IX sweeps (README, "generate"): bytes per point of the file and points
+/// per second, by mode and `--viz`.
+fn estimate(mode: trim_sweep::spec::Mode, viz: bool, points: u64) -> (f64, f64) {
+    use trim_sweep::spec::Mode;
+    let (bytes_per_point, points_per_s) = match (mode, viz) {
+        (Mode::Subsonic, false) => (240.0, 3.0e5),
+        (Mode::Subsonic, true) => (2.1e3, 2.0e4),
+        (Mode::Mach, false) => (400.0, 3.0e4),
+        (Mode::Mach, true) => (1.0e3, 1.5e4),
+    };
+    let p = points as f64;
+    (p * bytes_per_point, p / points_per_s)
+}
+
+/// Refuses, unless `--force`, a sweep whose estimated file does not fit on the output's file
+/// system or that would run for more than a day.
+fn check_size(
+    spec: &SweepSpec,
+    viz: bool,
+    shard: (u64, u64),
+    output: &Path,
+    force: bool,
+) -> Result<(), CliError> {
+    let points = spec.len() / shard.1.max(1);
+    let (bytes, secs) = estimate(spec.mode, viz, points);
+    let dir = output
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let free = fs4::available_space(dir).ok();
+    let too_big = free.is_some_and(|f| bytes > f as f64);
+    let too_long = secs > 86_400.0;
+    if (too_big || too_long) && !force {
+        let free = free.map_or("unknown".to_string(), |f| format!("{:.3e} bytes", f as f64));
+        return Err(CliError::usage(anyhow!(
+            "the sweep has {points} points: about {bytes:.2e} bytes and {:.1} hours on a \
+             2-core machine ({free} free in {}); pass --force to run it anyway",
+            secs / 3600.0,
+            dir.display()
+        )));
+    }
+    Ok(())
 }
 
 fn parse_shard(s: &str) -> Result<(u64, u64), String> {
@@ -45,8 +94,7 @@ fn parse_shard(s: &str) -> Result<(u64, u64), String> {
 pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     let (text, name, base) = match &a.sweep {
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("{}: cannot read sweep file", p.display()))?;
+            let text = crate::inputs::read_text(p, "sweep file")?;
             (
                 text,
                 p.display().to_string(),
@@ -87,6 +135,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
         inputs.push(model_path);
     }
     let output = check_output(&a.output, "-o", &inputs)?;
+    check_size(&spec, a.viz, a.shard.unwrap_or((0, 1)), &output, a.force)?;
     crate::cleanup::watch_all(std::slice::from_ref(&output));
     let shard = a.shard.unwrap_or((0, 1));
     let total = spec.len();

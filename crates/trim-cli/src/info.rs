@@ -25,7 +25,29 @@ fn time_s(ns: u64) -> f64 {
     ns as f64 / 1e9
 }
 
+/// Reads every record of the data section and checks every chunk (decompressed, CRC): a
+/// damaged file is an error here, not a summary that looks whole.
+fn verify(path: &std::path::Path) -> Result<(), CliError> {
+    let opts = trim_analytics::loader::LoadOptions {
+        // No topic is parsed: only the records and the chunks are checked.
+        topics: Some(Vec::new()),
+        ..Default::default()
+    };
+    let reports = trim_analytics::loader::for_each_batch(&[path.to_path_buf()], &opts, |_, _| {
+        Ok::<(), std::convert::Infallible>(())
+    })
+    .map_err(|e| CliError::error(anyhow!("{e}")))?;
+    match reports.first().and_then(|r| r.lost.as_ref()) {
+        Some(loss) => Err(CliError::error(anyhow!(
+            "{}: damaged: {loss}",
+            path.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 pub fn run(a: InfoArgs) -> Result<u8, CliError> {
+    verify(&a.file)?;
     let name = a.file.display().to_string();
     let file = std::fs::File::open(&a.file).with_context(|| format!("{name}: cannot open"))?;
     #[allow(

@@ -74,6 +74,31 @@ fn glob_match(pat: &str, name: &str) -> bool {
     true
 }
 
+/// The largest input file (sweep, model or limits file) read: the F-16's model, every table
+/// included, is a few hundred kilobytes.
+pub const MAX_INPUT_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads a text input (`what`: "sweep file", ...), refusing one over
+/// [`MAX_INPUT_FILE_BYTES`] before reading it.
+pub fn read_text(path: &Path, what: &str) -> anyhow::Result<String> {
+    use std::io::Read;
+    let f = std::fs::File::open(path)
+        .with_context(|| format!("{}: cannot read {what}", path.display()))?;
+    let mut text = String::new();
+    // One byte more than the cap, to tell a file at the cap from a larger one.
+    f.take(MAX_INPUT_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .with_context(|| format!("{}: cannot read {what} (not UTF-8 text?)", path.display()))?;
+    if text.len() as u64 > MAX_INPUT_FILE_BYTES {
+        anyhow::bail!(
+            "{}: {what} larger than {} MiB; input files are limited to that",
+            path.display(),
+            MAX_INPUT_FILE_BYTES >> 20
+        );
+    }
+    Ok(text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,5 +121,17 @@ mod tests {
         let pat = dir.path().join("*.mcap");
         let got = expand_inputs(&[f.clone(), dir.path().to_path_buf(), pat, f.clone()]).unwrap();
         assert_eq!(got, vec![f, dir.path().join("b.mcap")]);
+    }
+
+    #[test]
+    fn large_inputs_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("big.toml");
+        let f = std::fs::File::create(&p).unwrap();
+        f.set_len(MAX_INPUT_FILE_BYTES + 1).unwrap();
+        let e = read_text(&p, "sweep file").unwrap_err().to_string();
+        assert!(e.contains("larger than 16 MiB"), "{e}");
+        std::fs::write(&p, "mode = 1\n").unwrap();
+        assert_eq!(read_text(&p, "sweep file").unwrap(), "mode = 1\n");
     }
 }

@@ -1,6 +1,6 @@
 //! `--model NAME|FILE`: a built-in model by name, or a model file.
 use anyhow::anyhow;
-use trim_solver::model::load_model_file;
+use trim_solver::model::parse_model;
 use trim_solver::model::{Aircraft, BUILTIN_MODELS};
 
 use crate::exit::CliError;
@@ -17,5 +17,6 @@ pub fn resolve_model(arg: &str) -> Result<Aircraft, CliError> {
             BUILTIN_MODELS.join(", ")
         )));
     }
-    Ok(load_model_file(path)?)
+    let text = crate::inputs::read_text(path, "model file")?;
+    Ok(parse_model(&text, &path.display().to_string())?)
 }

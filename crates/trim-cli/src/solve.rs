@@ -129,16 +129,35 @@ fn finite(name: &str, x: f64) -> Result<f64, CliError> {
     }
 }
 
+/// The physical range of a solve's inputs: beyond it a value is a typo, not flight (and the
+/// algebra would overflow). Angles within one turn, airspeed below 10 km/s (Mach ~30),
+/// heading rate below 1000 rad/s.
+const MAX_ANGLE_RAD: f64 = 2.0 * std::f64::consts::PI;
+const MAX_AIRSPEED_MPS: f64 = 1.0e4;
+const MAX_TURN_RATE_RADPS: f64 = 1.0e3;
+
+/// `x` (in SI units, after `--deg`) checked against `[-max, max]`.
+fn within(name: &str, x: f64, max: f64, unit: &str) -> Result<f64, CliError> {
+    if x.abs() <= max {
+        Ok(x)
+    } else {
+        Err(CliError::usage(anyhow!(
+            "--{name}: {x:e} {unit} is outside the physical range ±{max} {unit}"
+        )))
+    }
+}
+
 fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
     let k = if a.common.deg {
         std::f64::consts::PI / 180.0
     } else {
         1.0
     };
-    let theta = finite("theta", a.theta)? * k;
-    let phi = finite("phi", a.phi)? * k;
-    let alpha = finite("alpha", a.alpha)? * k;
-    let beta = finite("beta", a.beta)? * k;
+    let angle = |name: &str, x: f64| within(name, finite(name, x)? * k, MAX_ANGLE_RAD, "rad");
+    let theta = angle("theta", a.theta)?;
+    let phi = angle("phi", a.phi)?;
+    let alpha = angle("alpha", a.alpha)?;
+    let beta = angle("beta", a.beta)?;
     let ac = resolve_model(&a.common.model)?;
     let inputs = json!({"theta_rad": theta, "phi_rad": phi, "alpha_rad": alpha, "beta_rad": beta});
     if a.common.method == Method::Numeric {
@@ -172,8 +191,9 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
     } else {
         1.0
     };
-    let alpha = finite("alpha", a.alpha)? * k;
-    let beta = finite("beta", a.beta)? * k;
+    let angle = |name: &str, x: f64| within(name, finite(name, x)? * k, MAX_ANGLE_RAD, "rad");
+    let alpha = angle("alpha", a.alpha)?;
+    let beta = angle("beta", a.beta)?;
     let ac = resolve_model(&a.common.model)?;
     let (vc, g) = (ac.vc_mps(), ac.mass.gravity_mps2);
     let airspeed = match (a.speed_ratio, a.airspeed_mps) {
@@ -186,11 +206,13 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
             "airspeed must be non-negative, got {airspeed} m/s"
         )));
     }
+    let airspeed = within("airspeed-mps", airspeed, MAX_AIRSPEED_MPS, "m/s")?;
     let turn = match (a.turn_rate_ratio, a.turn_rate_radps) {
         (Some(r), _) => finite("turn-rate-ratio", r)? * g / vc,
         (_, Some(p)) => finite("turn-rate-radps", p)?,
         _ => unreachable!("clap requires one of the turn-rate arguments"),
     };
+    let turn = within("turn-rate-radps", turn, MAX_TURN_RATE_RADPS, "rad/s")?;
     let mut inputs = json!({
         "airspeed_mps": airspeed, "speed_ratio": airspeed / vc, "alpha_rad": alpha, "beta_rad": beta,
         "turn_rate_radps": turn, "turn_rate_ratio": turn * vc / g, "mach": ac.mach(airspeed),

@@ -1,6 +1,7 @@
 //! End-to-end tests of the `trim-mcap` binary: one binary, a module per topic.
 mod analyze;
 mod generate;
+mod hostile;
 mod info;
 mod solve;
 

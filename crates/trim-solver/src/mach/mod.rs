@@ -240,6 +240,11 @@ impl<'a> MachSolver<'a> {
             }
         };
         let km = st.km;
+        // Inputs far outside flight (ψ̇ of 1e300) overflow K_m: the case split below would
+        // compare NaNs and fall into the small-ψ̇ case. Such a point has no answer.
+        if !km.iter().all(|x| x.is_finite()) {
+            return out;
+        }
         let lin_norm = km.fixed_view::<2, 4>(0, 0).norm();
         let quad = km.fixed_view::<2, 3>(0, 4).into_owned();
         let quad_norm = quad.norm();

@@ -304,6 +304,9 @@ fn bad_inputs_get_a_status() {
         [100.0, f64::INFINITY, 0.0, 0.1],
         [-5.0, 0.1, 0.0, 0.1],
         [100.0, 0.1, 0.0, f64::NAN],
+        // ψ̇v_c/g = 1e300: K_m overflows; not the small-ψ̇ case.
+        [100.0, 0.1, 0.0, 1e300 * 9.81 / ac.vc_mps()],
+        [1e300, 0.1, 0.0, 0.1],
     ] {
         let sol = s.solve(args[0], args[1], args[2], args[3]);
         assert!(sol
