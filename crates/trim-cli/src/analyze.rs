@@ -2,7 +2,6 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-
 use clap::{Args, ValueEnum};
 use trim_analytics::analyze::{analyze, AnalyzeOptions};
 use trim_analytics::classify::Class;

@@ -24,6 +24,8 @@ use polars::prelude::*;
 mod columns;
 mod error;
 mod fastjson;
+#[cfg(test)]
+mod fuzz_tests;
 mod options;
 mod parse;
 mod records;
@@ -34,7 +36,7 @@ mod serde_row;
 pub use columns::{columns_from_schema, ColKind, ColSpec};
 pub use error::{BatchError, LoadError};
 pub use options::LoadOptions;
-pub use records::{ChunkError, RecordError};
+pub use records::{ChunkError, RecordError, MAX_CHUNK_BYTES};
 pub use report::{FileReport, Loss, UnknownChannel, UnusableChannel};
 
 use parse::parse_pending;
@@ -69,11 +71,7 @@ pub fn for_each_batch<E>(
         if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
             return Err(LoadError::NotMcap { path }.into());
         }
-        let expected = mcap::Summary::read(buf)
-            .ok()
-            .flatten()
-            .and_then(|s| s.stats)
-            .map(|s| s.message_count);
+        let expected = records::summary_message_count(buf);
         let mut report = FileReport {
             path: path.clone(),
             expected,

@@ -73,9 +73,38 @@ pub enum ChunkError {
     Record(#[from] RecordError),
 }
 
-/// The most one chunk may hold uncompressed: MCAP chunks are megabytes; a corrupt header must
-/// not make the reader allocate without bound.
-pub(crate) const MAX_CHUNK_BYTES: u64 = 1 << 32;
+/// The most one chunk may hold uncompressed (1 GiB): MCAP chunks are megabytes (trim-mcap
+/// writes 4 MiB); a corrupt header must not make the reader allocate without bound.
+pub const MAX_CHUNK_BYTES: u64 = 1 << 30;
+
+/// zstd's largest ratio: a block decodes to at most 128 KiB and takes at least 4 bytes.
+const ZSTD_MAX_RATIO: u64 = 32 * 1024;
+
+/// The message count of a file's Statistics record, found through the footer and read in
+/// place with every length checked against the file (the `mcap` crate's `Summary::read`
+/// allocates what a corrupt length field claims). `None`: no summary, or no statistics.
+pub(super) fn summary_message_count(buf: &[u8]) -> Option<u64> {
+    // Footer: opcode, length 20, summary_start, summary_offset_start, summary_crc; magic.
+    let footer = buf.len().checked_sub(8 + 9 + 20)?;
+    if buf[footer] != mcap::records::op::FOOTER || &buf[buf.len() - 8..] != mcap::MAGIC {
+        return None;
+    }
+    let start = u64::from_le_bytes(buf[footer + 9..footer + 17].try_into().ok()?);
+    if start == 0 || start >= footer as u64 {
+        return None;
+    }
+    let mut pos = start as usize;
+    while pos + 9 <= footer {
+        let op = buf[pos];
+        let len = u64::from_le_bytes(buf[pos + 1..pos + 9].try_into().ok()?);
+        let body = buf.get(pos + 9..)?.get(..usize::try_from(len).ok()?)?;
+        if op == mcap::records::op::STATISTICS {
+            return Some(u64::from_le_bytes(body.get(..8)?.try_into().ok()?));
+        }
+        pos += 9 + body.len();
+    }
+    None
+}
 
 /// A chunk as found in the file: header and compressed bytes (borrowed from the mapping).
 pub(super) struct RawChunk<'a> {
@@ -97,6 +126,11 @@ impl<'a> Records<'a> {
     /// The records of `buf` from byte `pos` on.
     pub(super) fn new(buf: &'a [u8], pos: usize) -> Self {
         Self { buf, pos }
+    }
+
+    /// The offset of the next record.
+    pub(super) fn pos(&self) -> usize {
+        self.pos
     }
 }
 
@@ -243,6 +277,20 @@ pub(super) fn decompress(c: &RawChunk<'_>, data: &mut Vec<u8>) -> Result<(), Chu
     match c.header.compression.as_str() {
         "" => data.extend_from_slice(&c.data),
         "zstd" => {
+            // Checked before allocating: what zstd can expand these bytes to at most, and
+            // the size the frame itself records, when it does.
+            let bound = (c.data.len() as u64).saturating_mul(ZSTD_MAX_RATIO);
+            if size > bound {
+                return Err(ChunkError::ImplausibleSize { size, limit: bound });
+            }
+            if let Ok(Some(n)) = zstd::zstd_safe::get_frame_content_size(&c.data) {
+                if n != size {
+                    return Err(ChunkError::SizeMismatch {
+                        header: size,
+                        decompressed: n,
+                    });
+                }
+            }
             data.reserve(size as usize);
             zstd::bulk::Decompressor::new()
                 .and_then(|mut d| d.decompress_to_buffer(&c.data[..], data))

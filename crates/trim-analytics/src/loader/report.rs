@@ -32,6 +32,15 @@ pub enum Loss {
         /// Which channel it names.
         error: UnknownChannel,
     },
+    /// The data section's CRC (in its data end record) differs from the bytes': a record
+    /// outside the chunks (a schema, a channel, a chunk header) was changed.
+    #[error("data section CRC mismatch (data end record {saved:08x}, file {calculated:08x})")]
+    DataSectionCrc {
+        /// The CRC in the data end record.
+        saved: u32,
+        /// The CRC of the data section's bytes.
+        calculated: u32,
+    },
     /// The file ends at a record boundary without its data end record and footer: cut short.
     #[error("the file ends at byte {size} without its data end record and footer (cut short?)")]
     NoEnd {

@@ -101,7 +101,7 @@ pub(super) fn read_file(
         Ok(())
     };
     // The magic was checked by the caller; records follow it.
-    let reader = Records::new(buf, 8);
+    let mut reader = Records::new(buf, 8);
     let mut schemas: BTreeMap<u16, (String, Vec<u8>)> = BTreeMap::new();
     let mut channels: BTreeMap<u16, Arc<Chan>> = BTreeMap::new();
     let mut pending = Pending::default();
@@ -110,15 +110,17 @@ pub(super) fn read_file(
     let base = buf.as_ptr() as usize;
     let batch_rows = opts.batch_rows.max(1);
     let mut stopped = false;
-    let mut last_end = 8usize;
     let mut ended = false;
-    for rec in reader {
+    loop {
+        // Where the next record starts: the end of the last one read in full.
+        let at = reader.pos();
+        let Some(rec) = reader.next() else { break };
         let rec = match rec {
             Ok(r) => r,
             Err(e) => {
                 // Chunks already found but not yet decompressed are still read below.
                 report.lost = Some(Loss::Damaged {
-                    after_byte: last_end as u64,
+                    after_byte: at as u64,
                     error: e,
                 });
                 break;
@@ -131,7 +133,6 @@ pub(super) fn read_file(
                     std::borrow::Cow::Borrowed(d) => d.as_ptr() as usize - base,
                     std::borrow::Cow::Owned(_) => 0,
                 };
-                last_end = offset + data.len();
                 group_bytes += header.uncompressed_size;
                 group.push(RawChunk {
                     offset,
@@ -199,9 +200,23 @@ pub(super) fn read_file(
             Record::Metadata(m) => {
                 report.metadata.insert(m.name, m.metadata);
             }
-            Record::Unknown { opcode, .. }
-                if opcode == mcap::records::op::DATA_END || opcode == mcap::records::op::FOOTER =>
-            {
+            Record::Unknown { opcode, data } if opcode == mcap::records::op::DATA_END => {
+                ended = true;
+                // The data section's CRC covers what no chunk CRC does: the records outside
+                // chunks (schemas, channels, metadata) and the chunk headers. Zero: not given.
+                let at = data.as_ptr() as usize - base - 9;
+                let saved = data
+                    .get(..4)
+                    .map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")))
+                    .unwrap_or(0);
+                if saved != 0 && report.lost.is_none() {
+                    let calculated = crc32fast::hash(&buf[..at]);
+                    if calculated != saved {
+                        report.lost = Some(Loss::DataSectionCrc { saved, calculated });
+                    }
+                }
+            }
+            Record::Unknown { opcode, .. } if opcode == mcap::records::op::FOOTER => {
                 ended = true;
             }
             // Message indexes, the summary section, attachments: not needed here.
@@ -279,6 +294,7 @@ fn take_group(
             }
         };
         let idx = pending.bufs.len();
+        let rows_before = pending.rows;
         for item in items {
             let r = match item {
                 Item::Record(r) => route(*r, idx, 0, schemas, channels, pending, opts, report),
@@ -292,7 +308,13 @@ fn take_group(
                 return false;
             }
         }
-        pending.bufs.push(data);
+        // A chunk none of whose messages is queued gives its buffer back at once: chunks of
+        // no interest (or a decompression bomb of them) must not pile up until a batch fills.
+        if pending.rows == rows_before {
+            pending.spare.push(data);
+        } else {
+            pending.bufs.push(data);
+        }
     }
     true
 }

@@ -12,8 +12,8 @@ fn stderr(o: &std::process::Output) -> String {
 /// `path` written again through the `mcap` crate, each message's data passed through `edit`.
 fn rewrite(path: &Path, out: &Path, mut edit: impl FnMut(&str, usize, Vec<u8>) -> Vec<u8>) {
     let bytes = std::fs::read(path).unwrap();
-    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap()))
-        .unwrap();
+    let mut w =
+        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap())).unwrap();
     let mut ids = std::collections::BTreeMap::new();
     for (k, m) in mcap::MessageStream::new(&bytes).unwrap().enumerate() {
         let m = m.unwrap();
@@ -86,7 +86,13 @@ fn outputs_never_replace_an_input_a_folder_or_a_device() {
     };
     for out in [sweep.as_path(), dir.path(), Path::new("/dev/null")] {
         let o = run(out);
-        assert_eq!(o.status.code(), Some(2), "{}: {}", out.display(), stderr(&o));
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{}: {}",
+            out.display(),
+            stderr(&o)
+        );
     }
     assert_eq!(std::fs::read_to_string(&sweep).unwrap(), SMALL);
     {
@@ -114,7 +120,11 @@ fn outputs_never_replace_an_input_a_folder_or_a_device() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("an input of this run"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("an input of this run"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -166,7 +176,12 @@ fn a_file_cut_at_a_record_boundary_or_holding_only_the_magic_is_a_loss() {
         assert_eq!(o.status.code(), Some(3), "{name}: {}", stderr(&o));
         assert!(stderr(&o).contains("cut short"), "{name}: {}", stderr(&o));
         let info = bin().arg("info").arg(&p).output().unwrap();
-        assert_eq!(info.status.code(), Some(1), "info {name}: {}", stderr(&info));
+        assert_eq!(
+            info.status.code(),
+            Some(1),
+            "info {name}: {}",
+            stderr(&info)
+        );
     }
     // A shard whose metadata promises more points than it holds: drop the last /trim/points
     // message (a writer that stopped between two records and closed the file).
@@ -194,15 +209,18 @@ fn a_file_cut_at_a_record_boundary_or_holding_only_the_magic_is_a_loss() {
     rewrite_filtered(&dir.path().join("s.mcap"), &short, &keep);
     let (o, v) = analyze_json(&short, &[]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    let lost = v["files"][0]["lost"].as_str().unwrap_or_default().to_string();
+    let lost = v["files"][0]["lost"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
     assert!(lost.contains("grid points"), "{lost}");
 }
 
 /// Like [`rewrite`], keeping only the messages whose index is marked.
 fn rewrite_filtered(path: &Path, out: &Path, keep: &[bool]) {
     let bytes = std::fs::read(path).unwrap();
-    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap()))
-        .unwrap();
+    let mut w =
+        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap())).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     for idx in &summary.metadata_indexes {
         w.write_metadata(&mcap::read::metadata(&bytes, idx).unwrap())
@@ -371,7 +389,11 @@ fn interrupted_runs_leave_no_temporary_file_and_stale_ones_are_removed() {
     let o = gen(dir.path(), SMALL, "s.mcap", &["-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stale.exists());
-    assert!(stderr(&o).contains("interrupted earlier run"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("interrupted earlier run"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -384,9 +406,36 @@ fn absurd_requests_are_refused_up_front() {
     assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
     assert!(!dir.path().join("huge.mcap").exists());
     for args in [
-        &["--turn-rate-ratio", "1e300", "--speed-ratio", "3", "--alpha", "0.1", "--beta", "0"][..],
-        &["--turn-rate-ratio", "0.1", "--airspeed-mps", "1e12", "--alpha", "0.1", "--beta", "0"],
-        &["--turn-rate-ratio", "0.1", "--speed-ratio", "3", "--alpha", "1e9", "--beta", "0"],
+        &[
+            "--turn-rate-ratio",
+            "1e300",
+            "--speed-ratio",
+            "3",
+            "--alpha",
+            "0.1",
+            "--beta",
+            "0",
+        ][..],
+        &[
+            "--turn-rate-ratio",
+            "0.1",
+            "--airspeed-mps",
+            "1e12",
+            "--alpha",
+            "0.1",
+            "--beta",
+            "0",
+        ],
+        &[
+            "--turn-rate-ratio",
+            "0.1",
+            "--speed-ratio",
+            "3",
+            "--alpha",
+            "1e9",
+            "--beta",
+            "0",
+        ],
     ] {
         let o = bin()
             .args(["solve", "mach", "--model", "paper-transonic"])

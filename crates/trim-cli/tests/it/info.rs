@@ -69,7 +69,7 @@ fn info_on_truncated_or_foreign_files_fails_clearly() {
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let other = dir.path().join("sweep.toml");
-    for (file, what) in [(&cut, "truncated"), (&other, "no MCAP magic")] {
+    for (file, what) in [(&cut, "damaged"), (&other, "not an MCAP file")] {
         let out = bin().arg("info").arg(file).output().unwrap();
         assert_eq!(out.status.code(), Some(1));
         let err = String::from_utf8_lossy(&out.stderr);

@@ -232,6 +232,12 @@ impl<'a> MachSolver<'a> {
         {
             return out;
         }
+        // The equations hold ‖v‖² and ψ̇² (and their product with the coefficients): inputs
+        // whose squares overflow are no flight condition, whatever the case split would say.
+        let vc = self.ac.vc_mps();
+        if !((airspeed_mps / vc).powi(2) * (turn_rate_radps * vc).powi(2)).is_finite() {
+            return out;
+        }
         let st = match self.setup(airspeed_mps, alpha, beta, turn_rate_radps) {
             Ok(s) => s,
             Err(status) => {
