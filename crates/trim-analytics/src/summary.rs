@@ -117,7 +117,12 @@ impl From<&FileReport> for FileSummary {
             path: r.path.clone(),
             messages: r.messages,
             expected: r.expected,
-            lost: r.lost.as_ref().map(|l| l.to_string()).or(short),
+            // Both when both apply: the damage, and how much of the grid it cost.
+            lost: match (r.lost.as_ref(), short) {
+                (Some(l), Some(s)) => Some(format!("{l}; {s}")),
+                (Some(l), None) => Some(l.to_string()),
+                (None, s) => s,
+            },
             unusable_channels: r
                 .unusable_channels
                 .iter()

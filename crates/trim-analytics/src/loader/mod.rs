@@ -179,6 +179,7 @@ pub fn branch_of_topic(topic: &str) -> Option<u32> {
 mod tests {
     use super::*;
     use serde_json::json;
+    use std::path::Path;
 
     /// Files not written by trim-mcap: unchunked (every message a top-level record) and
     /// chunked without compression, with a nested object, a non-JSON channel (skipped) and
@@ -270,6 +271,84 @@ mod tests {
             assert!(!frames.contains_key("/raw"));
         }
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// An unchunked file written by the `mcap` crate, with `patch` applied to its bytes
+    /// (messages are then top-level records, so their fields can be edited in place).
+    fn unchunked(dir: &Path, schema: &[u8], patch: impl Fn(&mut Vec<u8>)) -> PathBuf {
+        let path = dir.join("f.mcap");
+        let mut w = mcap::WriteOptions::new()
+            .use_chunks(false)
+            .create(std::io::BufWriter::new(
+                std::fs::File::create(&path).unwrap(),
+            ))
+            .unwrap();
+        let sid = w.add_schema("S", "jsonschema", schema).unwrap();
+        let ch = w.add_channel(sid, "/a", "json", &BTreeMap::new()).unwrap();
+        for i in 0..3u64 {
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: i,
+                    publish_time: i,
+                },
+                br#"{"x":1.0}"#,
+            )
+            .unwrap();
+        }
+        w.finish().unwrap();
+        drop(w);
+        let mut b = std::fs::read(&path).unwrap();
+        patch(&mut b);
+        std::fs::write(&path, b).unwrap();
+        path
+    }
+
+    /// A JSON channel whose schema is not JSON is said in the report, not turned into an
+    /// empty frame.
+    #[test]
+    fn a_schema_that_does_not_parse_is_reported() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = unchunked(dir.path(), b"{not json", |_| {});
+        let (frames, reports) = load_frames(&[path], &Default::default()).unwrap();
+        assert!(frames.is_empty());
+        let u = &reports[0].unusable_channels;
+        assert_eq!(u.len(), 1, "{u:?}");
+        assert_eq!(u[0].topic, "/a");
+        assert!(u[0].reason.contains("does not parse"), "{}", u[0].reason);
+        assert_eq!(reports[0].skipped, 3);
+    }
+
+    /// A message naming a channel the file never defined is a loss with its channel id, not
+    /// a panic; what came before it is read.
+    #[test]
+    fn a_message_on_an_undefined_channel_is_a_loss() {
+        let dir = tempfile::tempdir().unwrap();
+        let schema = br#"{"type":"object","properties":{"x":{"type":"number"}}}"#;
+        // The second Message record's channel id set to 99.
+        let path = unchunked(dir.path(), schema, |b| {
+            let mut pos = 8;
+            let mut seen = 0;
+            while pos + 9 <= b.len() {
+                let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().unwrap()) as usize;
+                if b[pos] == mcap::records::op::MESSAGE {
+                    seen += 1;
+                    if seen == 2 {
+                        b[pos + 9..pos + 11].copy_from_slice(&99u16.to_le_bytes());
+                        return;
+                    }
+                }
+                pos += 9 + len;
+            }
+            panic!("no second message");
+        });
+        let (frames, reports) = load_frames(&[path], &Default::default()).unwrap();
+        match &reports[0].lost {
+            Some(Loss::Message { chunk: None, error }) => assert_eq!(error.channel_id, 99),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(frames["/a"].height(), 1);
     }
 
     #[test]
