@@ -32,7 +32,7 @@ fn kernel_matches_faer_svd() {
             k[0][0], k[1][0], k[0][1], k[1][1], k[0][2], k[1][2], k[0][3], k[1][3],
         ];
         let (mut u, mut s, mut v) = ([0.0; 4], [0.0; 2], [0.0; 16]);
-        let mut vv = [0.0; 49];
+        let mut vv = [0.0; 16];
         ws.svd(&cm, 2, 4, &mut u, &mut s, &mut vv[..16]).unwrap();
         v.copy_from_slice(&vv[..16]);
         for i in 0..2 {

@@ -36,15 +36,9 @@ impl Workspace {
             Par::Seq,
             Default::default(),
         );
-        let svd27 = svd::svd_scratch::<f64>(
-            2,
-            7,
-            ComputeSvdVectors::Full,
-            ComputeSvdVectors::Full,
-            Par::Seq,
-            Default::default(),
-        );
-        let mut req = StackReq::any_of(&[svd64, svd27]);
+        // The 6×4 G is the largest SVD (the 2×4 right kernel is written by hand, and the
+        // rank-one case's 2×3 block goes through nalgebra).
+        let mut req = svd64;
         for n in 1..=MAX_EIG_DIM {
             req = StackReq::any_of(&[
                 req,
@@ -62,7 +56,7 @@ impl Workspace {
         }
     }
 
-    /// Full SVD of a column-major `m × n` matrix (m ≤ 6, n ≤ 7): `u` (m×m, column-major),
+    /// Full SVD of a column-major `m × n` matrix (m ≤ 6, n ≤ 4): `u` (m×m, column-major),
     /// singular values in decreasing order (min(m, n) of them), `v` (n×n, column-major).
     pub fn svd(
         &mut self,
