@@ -8,19 +8,12 @@ use std::path::Path;
 
 use super::{load_frames, LoadOptions};
 
-/// A fixed-seed xorshift: the same damage every run.
-struct Rng(u64);
+/// The seeded generator of the numerical baseline: the same damage every run.
+use trim_solver::numeric::Rng;
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
+/// A whole number below `n`.
+fn below(rng: &mut Rng, n: usize) -> usize {
+    ((rng.uniform() * n.max(1) as f64) as usize).min(n.max(1) - 1)
 }
 
 fn sweep_file(path: &Path) {
@@ -36,45 +29,45 @@ fn sweep_file(path: &Path) {
 /// One kind of damage, described for the failure message.
 fn damage(rng: &mut Rng, b: &mut Vec<u8>) -> String {
     let n = b.len();
-    match rng.below(6) {
+    match below(rng, 6) {
         0 => {
-            let k = 1 + rng.below(4);
-            let at: Vec<usize> = (0..k).map(|_| rng.below(n)).collect();
+            let k = 1 + below(rng, 4);
+            let at: Vec<usize> = (0..k).map(|_| below(rng, n)).collect();
             for &i in &at {
-                b[i] ^= 1 << rng.below(8);
+                b[i] ^= 1 << below(rng, 8);
             }
             format!("bits flipped at {at:?}")
         }
         1 => {
-            let cut = rng.below(n);
+            let cut = below(rng, n);
             b.truncate(cut);
             format!("cut at {cut}")
         }
         2 => {
             // A length or count field claiming the impossible.
-            let at = rng.below(n.saturating_sub(8));
-            let v = [u64::MAX, u32::MAX as u64, 1 << 40, 0][rng.below(4)];
-            let w = if rng.below(2) == 0 { 8 } else { 4 };
+            let at = below(rng, n.saturating_sub(8));
+            let v = [u64::MAX, u32::MAX as u64, 1 << 40, 0][below(rng, 4)];
+            let w = if below(rng, 2) == 0 { 8 } else { 4 };
             b[at..at + w].copy_from_slice(&v.to_le_bytes()[..w]);
             format!("{w} bytes at {at} set to {v:#x}")
         }
         3 => {
-            let at = rng.below(n);
-            let len = rng.below(64).min(n - at);
+            let at = below(rng, n);
+            let len = below(rng, 64).min(n - at);
             b[at..at + len].fill(0);
             format!("{len} bytes zeroed at {at}")
         }
         4 => {
-            let at = rng.below(n);
-            let len = rng.below(256).min(n - at);
+            let at = below(rng, n);
+            let len = below(rng, 256).min(n - at);
             let piece = b[at..at + len].to_vec();
-            let to = rng.below(n);
+            let to = below(rng, n);
             b.splice(to..to, piece);
             format!("{len} bytes from {at} repeated at {to}")
         }
         _ => {
-            let at = rng.below(n);
-            let len = rng.below(512).min(n - at);
+            let at = below(rng, n);
+            let len = below(rng, 512).min(n - at);
             b.drain(at..at + len);
             format!("{len} bytes removed at {at}")
         }
@@ -93,7 +86,7 @@ fn damaged_files_never_panic_and_never_pass_as_whole() {
     };
     let (want, reports) = load_frames(std::slice::from_ref(&good), &opts).unwrap();
     assert!(reports[0].lost.is_none());
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
     let bad = dir.path().join("bad.mcap");
     let start = std::time::Instant::now();
     let (mut runs, mut reported, mut harmless) = (0, 0, 0);

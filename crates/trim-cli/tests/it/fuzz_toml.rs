@@ -4,27 +4,21 @@
 //! file it came from.
 use std::path::Path;
 
-struct Rng(u64);
+/// The seeded generator of the numerical baseline: the same damage every run.
+use trim_solver::numeric::Rng;
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
+/// A whole number below `n`.
+fn below(rng: &mut Rng, n: usize) -> usize {
+    ((rng.uniform() * n.max(1) as f64) as usize).min(n.max(1) - 1)
 }
 
 fn damage(rng: &mut Rng, text: &str) -> String {
     let mut c: Vec<char> = text.chars().collect();
     let n = c.len();
-    match rng.below(5) {
+    match below(rng, 5) {
         0 => {
-            let at = rng.below(n);
-            let len = rng.below(40).min(n - at);
+            let at = below(rng, n);
+            let len = below(rng, 40).min(n - at);
             c.drain(at..at + len);
         }
         1 => {
@@ -32,14 +26,14 @@ fn damage(rng: &mut Rng, text: &str) -> String {
                 '=', '[', ']', '{', '}', '"', '\n', '.', '#', '-', 'e', '9', ',', ' ', 'x',
                 '\u{1b}', 'é', '0',
             ];
-            let at = rng.below(n);
-            for _ in 0..1 + rng.below(6) {
-                c.insert(at, BITS[rng.below(BITS.len())]);
+            let at = below(rng, n);
+            for _ in 0..1 + below(rng, 6) {
+                c.insert(at, BITS[below(rng, BITS.len())]);
             }
         }
         2 => {
             let lines: Vec<&str> = text.lines().collect();
-            let k = rng.below(lines.len());
+            let k = below(rng, lines.len());
             let mut out = lines[..=k].join("\n");
             out.push('\n');
             out += &lines[k..].join("\n");
@@ -48,7 +42,7 @@ fn damage(rng: &mut Rng, text: &str) -> String {
         3 => {
             // A number replaced by an extreme one.
             let digits: Vec<usize> = (0..n).filter(|&i| c[i].is_ascii_digit()).collect();
-            if let Some(&at) = digits.get(rng.below(digits.len())) {
+            if let Some(&at) = digits.get(below(rng, digits.len())) {
                 let end = (at..n)
                     .find(|&i| !(c[i].is_ascii_digit() || c[i] == '.'))
                     .unwrap_or(n);
@@ -60,12 +54,12 @@ fn damage(rng: &mut Rng, text: &str) -> String {
                     "99999999999999999999",
                     "1e-320",
                     "0",
-                ][rng.below(7)];
+                ][below(rng, 7)];
                 c.splice(at..end, with.chars());
             }
         }
         _ => {
-            let at = rng.below(n);
+            let at = below(rng, n);
             c.truncate(at);
         }
     }
@@ -114,7 +108,7 @@ fn damaged_input_files_never_panic_and_errors_name_the_file() {
             },
         ),
     ];
-    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
     let start = std::time::Instant::now();
     for (name, text, parse) in &parsers {
         let (mut runs, mut errors) = (0, 0);

@@ -9,30 +9,29 @@ fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// `path` written again through the `mcap` crate, each message's data passed through `edit`.
-fn rewrite(path: &Path, out: &Path, mut edit: impl FnMut(&str, usize, Vec<u8>) -> Vec<u8>) {
+/// `path` written again through the `mcap` crate, metadata kept, each message's data passed
+/// through `edit` (`None`: the message is left out).
+fn rewrite(path: &Path, out: &Path, mut edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>) {
     let bytes = std::fs::read(path).unwrap();
     let mut w =
         mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap())).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    for idx in &summary.metadata_indexes {
+        w.write_metadata(&mcap::read::metadata(&bytes, idx).unwrap())
+            .unwrap();
+    }
     let mut ids = std::collections::BTreeMap::new();
     for (k, m) in mcap::MessageStream::new(&bytes).unwrap().enumerate() {
         let m = m.unwrap();
+        let Some(data) = edit(&m.channel.topic, k, m.data.into_owned()) else {
+            continue;
+        };
         let id = *ids.entry(m.channel.id).or_insert_with(|| {
-            let sid = m
-                .channel
-                .schema
-                .as_ref()
-                .map(|s| w.add_schema(&s.name, &s.encoding, &s.data).unwrap())
-                .unwrap_or(0);
-            w.add_channel(
-                sid,
-                &m.channel.topic,
-                &m.channel.message_encoding,
-                &m.channel.metadata,
-            )
-            .unwrap()
+            let s = m.channel.schema.as_ref().unwrap();
+            let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+            w.add_channel(sid, &m.channel.topic, "json", &m.channel.metadata)
+                .unwrap()
         });
-        let data = edit(&m.channel.topic, k, m.data.into_owned());
         w.write_to_known_channel(
             &mcap::records::MessageHeader {
                 channel_id: id,
@@ -136,12 +135,12 @@ fn a_message_that_violates_its_schema_is_lost_not_analysed() {
     let mut done = false;
     rewrite(&good, &bad, |topic, _, data| {
         if done || !topic.contains("/branch_") {
-            return data;
+            return Some(data);
         }
         done = true;
         let mut v: serde_json::Value = serde_json::from_slice(&data).unwrap();
         v["speed_ratio"] = "fast".into();
-        serde_json::to_vec(&v).unwrap()
+        Some(serde_json::to_vec(&v).unwrap())
     });
     let (o, all) = analyze_json(&good, &[]);
     assert!(o.status.success());
@@ -186,8 +185,6 @@ fn a_file_cut_at_a_record_boundary_or_holding_only_the_magic_is_a_loss() {
     // A shard whose metadata promises more points than it holds: drop the last /trim/points
     // message (a writer that stopped between two records and closed the file).
     let short = dir.path().join("short.mcap");
-    let points = bytes.len(); // any marker: the index of the last message is found below
-    let _ = points;
     let n = crate::generate::messages(&dir.path().join("s.mcap")).len();
     let total_points = crate::generate::messages(&dir.path().join("s.mcap"))
         .iter()
@@ -206,7 +203,9 @@ fn a_file_cut_at_a_record_boundary_or_holding_only_the_magic_is_a_loss() {
             }
         }
     }
-    rewrite_filtered(&dir.path().join("s.mcap"), &short, &keep);
+    rewrite(&dir.path().join("s.mcap"), &short, |_, k, data| {
+        keep[k].then_some(data)
+    });
     let (o, v) = analyze_json(&short, &[]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let lost = v["files"][0]["lost"]
@@ -214,42 +213,6 @@ fn a_file_cut_at_a_record_boundary_or_holding_only_the_magic_is_a_loss() {
         .unwrap_or_default()
         .to_string();
     assert!(lost.contains("grid points"), "{lost}");
-}
-
-/// Like [`rewrite`], keeping only the messages whose index is marked.
-fn rewrite_filtered(path: &Path, out: &Path, keep: &[bool]) {
-    let bytes = std::fs::read(path).unwrap();
-    let mut w =
-        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap())).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    for idx in &summary.metadata_indexes {
-        w.write_metadata(&mcap::read::metadata(&bytes, idx).unwrap())
-            .unwrap();
-    }
-    let mut ids = std::collections::BTreeMap::new();
-    for (k, m) in mcap::MessageStream::new(&bytes).unwrap().enumerate() {
-        let m = m.unwrap();
-        if !keep[k] {
-            continue;
-        }
-        let id = *ids.entry(m.channel.id).or_insert_with(|| {
-            let s = m.channel.schema.as_ref().unwrap();
-            let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
-            w.add_channel(sid, &m.channel.topic, "json", &m.channel.metadata)
-                .unwrap()
-        });
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: id,
-                sequence: m.sequence,
-                log_time: m.log_time,
-                publish_time: m.publish_time,
-            },
-            &m.data,
-        )
-        .unwrap();
-    }
-    w.finish().unwrap();
 }
 
 #[test]
