@@ -279,13 +279,7 @@ impl Spill {
             path: self.out.clone(),
             source,
         };
-        let f = File::open(input).map_err(inp_io)?;
-        #[allow(
-            unsafe_code,
-            reason = "read-only mapping of the input, as in the loader"
-        )]
-        // SAFETY: mapped read-only and never written through.
-        let map = unsafe { memmap2::Mmap::map(&f) }.map_err(inp_io)?;
+        let map = crate::loader::Input::open(input).map_err(inp_io)?;
         let bytes: &[u8] = &map;
         let summary = mcap::Summary::read(bytes).map_err(inp)?;
         let file = out.create().map_err(out_io)?;

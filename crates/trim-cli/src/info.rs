@@ -49,14 +49,8 @@ fn verify(path: &std::path::Path) -> Result<(), CliError> {
 pub fn run(a: InfoArgs) -> Result<u8, CliError> {
     verify(&a.file)?;
     let name = a.file.display().to_string();
-    let file = std::fs::File::open(&a.file).with_context(|| format!("{name}: cannot open"))?;
-    #[allow(
-        unsafe_code,
-        reason = "the file is mapped read-only; if another process truncates it while mapped, the parser reports an error or the process faults, as with every mmap reader"
-    )]
-    // SAFETY: read-only mapping, never written through.
-    let map =
-        unsafe { memmap2::Mmap::map(&file) }.with_context(|| format!("{name}: cannot map"))?;
+    let map = trim_analytics::loader::Input::open(&a.file)
+        .with_context(|| format!("{name}: cannot read"))?;
     let buf: &[u8] = &map;
     let bad = |what: String| CliError::error(anyhow!("{name}: not a complete MCAP file ({what})"));
     if buf.len() < 8 || &buf[..8] != mcap::MAGIC {

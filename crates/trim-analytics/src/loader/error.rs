@@ -10,7 +10,7 @@ pub enum LoadError {
     Open {
         /// The file.
         path: String,
-        /// `open` or `map`.
+        /// What failed (`read`).
         action: &'static str,
         /// The OS error.
         source: std::io::Error,

@@ -26,6 +26,7 @@ mod error;
 mod fastjson;
 #[cfg(test)]
 mod fuzz_tests;
+mod input;
 mod options;
 mod parse;
 mod records;
@@ -35,6 +36,7 @@ mod serde_row;
 
 pub use columns::{columns_from_schema, ColKind, ColSpec};
 pub use error::{BatchError, LoadError};
+pub use input::{Input, MAX_READ_BYTES};
 pub use options::LoadOptions;
 pub use records::{ChunkError, RecordError, MAX_CHUNK_BYTES};
 pub use report::{FileReport, Loss, UnknownChannel, UnusableChannel};
@@ -52,19 +54,9 @@ pub fn for_each_batch<E>(
     let mut reports = Vec::new();
     for f in files {
         let path = f.display().to_string();
-        let file = std::fs::File::open(f).map_err(|source| LoadError::Open {
+        let map = input::Input::open(f).map_err(|source| LoadError::Open {
             path: path.clone(),
-            action: "open",
-            source,
-        })?;
-        #[allow(
-            unsafe_code,
-            reason = "read-only mapping of the input; a concurrent truncation by another process is reported by the parser or faults, as with any mmap reader"
-        )]
-        // SAFETY: mapped read-only and never written through.
-        let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|source| LoadError::Open {
-            path: path.clone(),
-            action: "map",
+            action: "read",
             source,
         })?;
         let buf: &[u8] = &map;

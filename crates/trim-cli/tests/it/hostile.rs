@@ -409,3 +409,79 @@ fn absurd_requests_are_refused_up_front() {
         assert!(stderr(&o).contains("physical range"), "{}", stderr(&o));
     }
 }
+
+/// Length fields inside records that claim far more than the record holds (the compression
+/// name and the records of a chunk, the strings of summary records): an error or a loss naming
+/// the damage, never an abort on a huge allocation.
+#[test]
+fn huge_length_fields_inside_records_are_errors_not_aborts() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(gen(dir.path(), SMALL, "s.mcap", &["-q"]).status.success());
+    let bytes = std::fs::read(dir.path().join("s.mcap")).unwrap();
+    // Every top-level record: (offset, opcode, body length).
+    let mut records = Vec::new();
+    let mut pos = 8;
+    while pos + 9 <= bytes.len() - 8 {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        records.push((pos, bytes[pos], len));
+        pos += 9 + len;
+    }
+    use mcap::records::op;
+    let data_end = records.iter().find(|r| r.1 == op::DATA_END).unwrap().0;
+    // The first record of a kind in the data section (`summary` false) or in the summary.
+    let first = |code: u8, summary: bool| {
+        records
+            .iter()
+            .find(|r| r.1 == code && (r.0 > data_end) == summary)
+            .map(|r| r.0)
+            .unwrap()
+    };
+    // (record, offset of a length field inside its body, width): a chunk's compression name
+    // (after three u64 and a u32) and its records' length; a summary Schema's name and a
+    // summary Channel's topic.
+    let chunk = first(op::CHUNK, false);
+    let schema = first(op::SCHEMA, true);
+    let channel = first(op::CHANNEL, true);
+    for (at, width, value, what) in [
+        (chunk + 9 + 16, 8, 1u64 << 32, "chunk of 4 GiB uncompressed"),
+        (
+            chunk + 9 + 16,
+            8,
+            u64::MAX,
+            "chunk of 2^64 bytes uncompressed",
+        ),
+        (chunk + 9 + 28, 4, u64::MAX, "chunk compression"),
+        (chunk + 9 + 32 + 4, 8, u64::MAX, "chunk records"),
+        (schema + 9 + 2, 4, u64::MAX, "summary schema name"),
+        (channel + 9 + 4, 4, u64::MAX, "summary channel topic"),
+    ] {
+        let mut b = bytes.clone();
+        b[at..at + width].copy_from_slice(&value.to_le_bytes()[..width]);
+        let p = dir.path().join("huge.mcap");
+        std::fs::write(&p, &b).unwrap();
+        // analyze reads the data section: damage there is a loss (3); the summary it does not
+        // need, so damage there leaves what it reads intact (0).
+        let o = bin().arg("analyze").arg(&p).output().unwrap();
+        let want: &[i32] = if what.starts_with("chunk") {
+            &[3]
+        } else {
+            &[0]
+        };
+        assert!(
+            o.status.code().is_some_and(|c| want.contains(&c)),
+            "analyze, {what}: {:?} {}",
+            o.status,
+            stderr(&o)
+        );
+        // info describes the summary: damage there is an error naming the file (1).
+        let o = bin().arg("info").arg(&p).output().unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "info, {what}: {:?} {}",
+            o.status,
+            stderr(&o)
+        );
+        assert!(stderr(&o).contains("huge.mcap"), "{}", stderr(&o));
+    }
+}
