@@ -10,8 +10,10 @@ use std::sync::Mutex;
 /// The outputs of this run (final names); their temporaries are what a signal removes.
 static OUTPUTS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// Starts the thread that removes this run's temporaries on SIGINT, SIGTERM or SIGHUP.
+/// Starts the thread that removes this run's temporaries on SIGINT, SIGTERM or SIGHUP, and
+/// the SIGBUS handler.
 pub fn install() {
+    on_sigbus();
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
         // Without the handler a signal kills the run as before; the next run cleans up.
@@ -31,6 +33,26 @@ pub fn install() {
                 std::process::exit(128 + sig);
             }
         });
+}
+
+/// A memory-mapped input (files over 2 GiB are mapped) truncated by another process while it
+/// is read raises SIGBUS. Returning from the handler would fault again, so it says what
+/// happened and exits with 1; the temporaries it leaves are removed by the next run.
+fn on_sigbus() {
+    const MSG: &[u8] = b"error: an input file was truncated or became unreadable while it was \
+read (SIGBUS); no output was written; the next run removes the temporary files left\n";
+    #[allow(
+        unsafe_code,
+        reason = "a SIGBUS action must be async-signal-safe: it only calls write(2) and _exit(2)"
+    )]
+    // SAFETY: the action calls only async-signal-safe functions (write, _exit) and touches no
+    // memory but a static message.
+    let _ = unsafe {
+        signal_hook::low_level::register(signal_hook::consts::SIGBUS, || {
+            libc::write(2, MSG.as_ptr().cast(), MSG.len());
+            signal_hook::low_level::exit(1);
+        })
+    };
 }
 
 /// Registers an output of this run, and removes the temporaries that runs which are no longer

@@ -312,7 +312,7 @@ fn interrupted_runs_leave_no_temporary_file_and_stale_ones_are_removed() {
     let sweep = dir.path().join("long.toml");
     std::fs::write(&sweep, LONG).unwrap();
     let out = dir.path().join("long.mcap");
-    for sig in ["INT", "TERM", "HUP"] {
+    for sig in ["INT", "TERM", "HUP", "BUS"] {
         let mut child = bin()
             .arg("generate")
             .arg("--sweep")
@@ -337,8 +337,16 @@ fn interrupted_runs_leave_no_temporary_file_and_stale_ones_are_removed() {
             .status()
             .unwrap();
         assert!(kill.success());
-        let status = child.wait().unwrap();
-        assert!(!status.success(), "{sig}: {status:?}");
+        let o = child.wait_with_output().unwrap();
+        if sig == "BUS" {
+            // What a truncated mapped input raises: a message and exit 1, not a silent death
+            // (its temporary is left for the next run, tested below).
+            assert_eq!(o.status.code(), Some(1), "{sig}: {:?}", o.status);
+            assert!(stderr(&o).contains("SIGBUS"), "{}", stderr(&o));
+            assert!(!out.exists());
+            continue;
+        }
+        assert!(!o.status.success(), "{sig}: {:?}", o.status);
         let left: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -346,6 +354,14 @@ fn interrupted_runs_leave_no_temporary_file_and_stale_ones_are_removed() {
             .collect();
         assert!(left.is_empty(), "{sig}: {left:?}");
     }
+    // The SIGBUS run's temporary is removed by the next run into the folder.
+    let o = gen(dir.path(), SMALL, "long.mcap", &["-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("interrupted earlier run"),
+        "{}",
+        stderr(&o)
+    );
     // What a SIGKILL leaves: a temporary of a process that is gone, removed by the next run.
     let stale = dir.path().join(".s.mcap.tmp-4194311");
     std::fs::write(&stale, b"half a file").unwrap();
