@@ -313,7 +313,7 @@ fn interrupted_runs_leave_no_temporary_file_and_stale_ones_are_removed() {
     std::fs::write(&sweep, LONG).unwrap();
     let out = dir.path().join("long.mcap");
     for sig in ["INT", "TERM", "HUP", "BUS"] {
-        let mut child = bin()
+        let child = bin()
             .arg("generate")
             .arg("--sweep")
             .arg(&sweep)
