@@ -34,7 +34,7 @@ pub enum AnalyzeError {
     #[error(transparent)]
     Load(#[from] LoadError),
     /// An output could not be written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The output (the name asked for, not its temporary name).
         path: PathBuf,
@@ -42,7 +42,7 @@ pub enum AnalyzeError {
         source: std::io::Error,
     },
     /// polars failed on a batch of a topic or on an output.
-    #[error("{what}: {source}")]
+    #[error("{what}")]
     Polars {
         /// The topic or output.
         what: String,

@@ -26,7 +26,7 @@ use crate::output::TempOutput;
 #[derive(Debug, thiserror::Error)]
 pub enum AnnotateError {
     /// Reading or writing a file.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -34,7 +34,7 @@ pub enum AnnotateError {
         source: std::io::Error,
     },
     /// The `mcap` crate failed reading the input or writing the output.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Mcap {
         /// The file.
         path: PathBuf,
@@ -42,7 +42,7 @@ pub enum AnnotateError {
         source: mcap::McapError,
     },
     /// A batch lacks a column the annotation needs.
-    #[error("topic {topic}: {source}")]
+    #[error("topic {topic}")]
     Column {
         /// The topic.
         topic: String,

@@ -36,7 +36,7 @@ fn verify(path: &std::path::Path) -> Result<(), CliError> {
     let reports = trim_analytics::loader::for_each_batch(&[path.to_path_buf()], &opts, |_, _| {
         Ok::<(), std::convert::Infallible>(())
     })
-    .map_err(|e| CliError::error(anyhow!("{e}")))?;
+    .map_err(CliError::error)?;
     match reports.first().and_then(|r| r.lost.as_ref()) {
         Some(loss) => Err(CliError::error(anyhow!(
             "{}: damaged: {loss}",

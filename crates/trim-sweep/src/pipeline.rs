@@ -73,7 +73,7 @@ impl GenerateReport {
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// The output could not be created or written.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: String,

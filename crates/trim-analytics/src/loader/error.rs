@@ -6,7 +6,7 @@ use polars::prelude::PolarsError;
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
     /// A file could not be opened or mapped.
-    #[error("{path}: cannot {action}: {source}")]
+    #[error("{path}: cannot {action}")]
     Open {
         /// The file.
         path: String,
@@ -22,7 +22,7 @@ pub enum LoadError {
         path: String,
     },
     /// A message did not parse as JSON.
-    #[error("{path}: topic {topic}, log_time {log_time}: message is not JSON: {source}")]
+    #[error("{path}: topic {topic}, log_time {log_time}: message is not JSON")]
     BadMessage {
         /// The file.
         path: String,
@@ -34,7 +34,7 @@ pub enum LoadError {
         source: serde_json::Error,
     },
     /// polars refused a frame.
-    #[error("building a frame: {0}")]
+    #[error("building a frame")]
     Polars(#[from] PolarsError),
     /// A loader thread panicked (a bug: please report it).
     #[error("{path}: the {stage} thread panicked")]
@@ -62,3 +62,6 @@ impl<E> From<LoadError> for BatchError<E> {
         BatchError::Load(e)
     }
 }
+
+// The OS or parser error of each variant is its `source`, not part of its message: printed as
+// a chain (`{:#}`), it appears once.

@@ -501,3 +501,40 @@ fn huge_length_fields_inside_records_are_errors_not_aborts() {
         assert!(stderr(&o).contains("huge.mcap"), "{}", stderr(&o));
     }
 }
+
+/// An error names the user's path and says the OS error once.
+#[test]
+fn errors_name_the_path_and_say_the_os_error_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.mcap");
+    let sweep = dir.path().join("missing.toml");
+    for args in [
+        vec!["analyze".into(), missing.display().to_string()],
+        vec!["info".into(), missing.display().to_string()],
+        vec![
+            "generate".into(),
+            "--sweep".into(),
+            sweep.display().to_string(),
+        ],
+        vec![
+            "solve".into(),
+            "subsonic".into(),
+            "--theta".into(),
+            "0".into(),
+            "--phi".into(),
+            "0".into(),
+            "--alpha".into(),
+            "0".into(),
+            "--beta".into(),
+            "0".into(),
+            "--model".into(),
+            dir.path().display().to_string(),
+        ],
+    ] {
+        let o = bin().args(&args).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(dir.path().to_str().unwrap()), "{args:?}: {e}");
+        assert!(e.matches("os error").count() <= 1, "{args:?}: {e}");
+    }
+}

@@ -17,7 +17,7 @@ pub const MODEL_FORMAT: i64 = 1;
 #[derive(Debug, thiserror::Error)]
 pub enum ModelFileError {
     /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("{file}: cannot read")]
     Io {
         /// The path.
         file: String,
