@@ -337,10 +337,38 @@ mod tests {
         });
         let (frames, reports) = load_frames(&[path], &Default::default()).unwrap();
         match &reports[0].lost {
-            Some(Loss::Message { chunk: None, error }) => assert_eq!(error.channel_id, 99),
+            Some(Loss::Message {
+                chunk: None,
+                error: UnknownChannel::Channel { channel_id: 99 },
+                at,
+            }) => assert!(*at > 8),
             other => panic!("{other:?}"),
         }
         assert_eq!(frames["/a"].height(), 1);
+        // A channel naming a schema that was never written: a loss too.
+        let path = unchunked(dir.path(), schema, |b| {
+            let mut pos = 8;
+            while pos + 9 <= b.len() {
+                let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().unwrap()) as usize;
+                if b[pos] == mcap::records::op::CHANNEL {
+                    b[pos + 11..pos + 13].copy_from_slice(&7u16.to_le_bytes());
+                    return;
+                }
+                pos += 9 + len;
+            }
+        });
+        let (_, reports) = load_frames(&[path], &Default::default()).unwrap();
+        assert!(
+            matches!(
+                reports[0].lost,
+                Some(Loss::Message {
+                    error: UnknownChannel::Schema { schema_id: 7, .. },
+                    ..
+                })
+            ),
+            "{:?}",
+            reports[0].lost
+        );
     }
 
     #[test]

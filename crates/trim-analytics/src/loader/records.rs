@@ -204,7 +204,7 @@ pub(super) enum Item {
     Message(ChunkMessage),
     // Boxed: a `Record` is several times the size of a message's entry, and chunks hold
     // thousands of messages to one channel record.
-    Record(Box<mcap::records::Record<'static>>),
+    Record(usize, Box<mcap::records::Record<'static>>),
 }
 
 /// A message located in a buffer (a chunk's, or the mapped file for top-level messages).
@@ -243,6 +243,7 @@ pub(super) fn split(data: &[u8]) -> Result<Vec<Item>, RecordError> {
                 continue;
             }
         }
+        let at = records.pos();
         let Some(rec) = records.next() else { break };
         match rec? {
             mcap::records::Record::Message { header, data: d } => {
@@ -256,7 +257,7 @@ pub(super) fn split(data: &[u8]) -> Result<Vec<Item>, RecordError> {
                 }));
             }
             r @ (mcap::records::Record::Schema { .. } | mcap::records::Record::Channel(_)) => {
-                items.push(Item::Record(Box::new(r.into_owned())));
+                items.push(Item::Record(at, Box::new(r.into_owned())));
             }
             _ => {}
         }

@@ -25,11 +25,13 @@ pub enum Loss {
         error: ChunkError,
     },
     /// A message names a channel the file has not defined.
-    #[error("{}{error}", chunk.map(|c| format!("chunk at byte {c}: ")).unwrap_or_default())]
+    #[error("{}record at byte {at}: {error}", chunk.map(|c| format!("chunk at byte {c}: ")).unwrap_or_default())]
     Message {
-        /// The chunk it is in (`None`: a top-level message).
+        /// The chunk it is in (`None`: a top-level record).
         chunk: Option<u64>,
-        /// Which channel it names.
+        /// The record's offset: in the file, or in the chunk's decompressed records.
+        at: u64,
+        /// What it names that is missing.
         error: UnknownChannel,
     },
     /// The data section's CRC (in its data end record) differs from the bytes': a record
@@ -92,10 +94,23 @@ pub struct FileReport {
     pub metadata: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
 }
 
-/// A message whose channel the file has not defined (before it, or at all).
+/// A record that names another the file has not defined (before it, or at all).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("a message on channel {channel_id}, which no channel record before it defines")]
-pub struct UnknownChannel {
-    /// The channel id the message names.
-    pub channel_id: u16,
+pub enum UnknownChannel {
+    /// A message on an undefined channel.
+    #[error("a message on channel {channel_id}, which no channel record before it defines")]
+    Channel {
+        /// The channel id the message names.
+        channel_id: u16,
+    },
+    /// A channel naming an undefined schema.
+    #[error(
+        "channel {channel_id} names schema {schema_id}, which no schema record before it defines"
+    )]
+    Schema {
+        /// The channel.
+        channel_id: u16,
+        /// The schema id it names.
+        schema_id: u16,
+    },
 }

@@ -186,6 +186,7 @@ pub(super) fn read_file(
                 ) {
                     report.lost = Some(Loss::Message {
                         chunk: None,
+                        at: at as u64,
                         error: e,
                     });
                     stopped = true;
@@ -296,13 +297,21 @@ fn take_group(
         let idx = pending.bufs.len();
         let rows_before = pending.rows;
         for item in items {
-            let r = match item {
-                Item::Record(r) => route(*r, idx, 0, schemas, channels, pending, opts, report),
-                Item::Message(m) => route_message(m, idx, channels, pending, opts, report),
+            let (at, r) = match item {
+                Item::Record(at, r) => (
+                    at,
+                    route(*r, idx, 0, schemas, channels, pending, opts, report),
+                ),
+                // The record starts before its 9-byte header and 22-byte message header.
+                Item::Message(m) => (
+                    m.start - 31,
+                    route_message(m, idx, channels, pending, opts, report),
+                ),
             };
             if let Err(e) = r {
                 report.lost = Some(Loss::Message {
                     chunk: Some(c.offset as u64),
+                    at: at as u64,
                     error: e,
                 });
                 return false;
@@ -329,7 +338,7 @@ fn route_message(
     report: &mut FileReport,
 ) -> Result<(), UnknownChannel> {
     let Some(ch) = channels.get(&m.channel_id) else {
-        return Err(UnknownChannel {
+        return Err(UnknownChannel::Channel {
             channel_id: m.channel_id,
         });
     };
@@ -388,6 +397,13 @@ pub(super) fn route(
                 return Ok(());
             }
             let schema = schemas.get(&ch.schema_id);
+            // Schema 0 is "no schema"; any other must have come before.
+            if ch.schema_id != 0 && schema.is_none() {
+                return Err(UnknownChannel::Schema {
+                    channel_id: ch.id,
+                    schema_id: ch.schema_id,
+                });
+            }
             let usable =
                 ch.message_encoding == "json" && schema.is_some_and(|(enc, _)| enc == "jsonschema");
             // A JSON channel whose schema is not JSON is not loaded, and the report says so:
