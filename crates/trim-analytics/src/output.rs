@@ -27,11 +27,21 @@ pub struct TempOutput {
 }
 
 impl TempOutput {
-    /// An output that will be `path`.
+    /// An output that will be `path`. A symlink is followed: the file it points to is
+    /// replaced and the link stays (renaming over the link would turn it into a file).
     pub fn new(path: &Path) -> Self {
+        let target = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                std::fs::canonicalize(path).unwrap_or_else(|_| {
+                    let link = std::fs::read_link(path).unwrap_or_default();
+                    path.parent().unwrap_or(Path::new(".")).join(link)
+                })
+            }
+            _ => path.to_path_buf(),
+        };
         Self {
-            tmp: temp_path(path),
-            path: path.to_path_buf(),
+            tmp: temp_path(&target),
+            path: target,
             committed: false,
         }
     }
@@ -96,5 +106,14 @@ mod tests {
         write_file(&p, b"new").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // Through a symlink: the target is replaced, the link stays a link.
+        let link = dir.path().join("link.json");
+        std::os::unix::fs::symlink(&p, &link).unwrap();
+        write_file(&link, b"newer").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&p).unwrap(), b"newer");
     }
 }
