@@ -76,10 +76,6 @@ def expand_use(tree):
 def paths_in(code, is_root):
     """Every path a file's code names (as strings `a::b::c`)."""
     paths = []
-    for line in code.split("\n"):
-        s = line.strip()
-        if re.match(r"^(pub(\([a-z]+\))?\s+)?mod\s+" + IDENT + r"\s*;", s):
-            continue
     uses = list(re.finditer(r"(?m)^\s*(pub(\([a-z]+\))?\s+)?use\s+([^;]+);", code))
     for m in uses:
         if is_root and m.group(1):

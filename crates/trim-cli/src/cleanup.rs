@@ -151,4 +151,23 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 4);
         assert_eq!(temporaries(&out, |p| p == me).len(), 1);
     }
+
+    /// The temporary names the libraries write are the ones a signal or the next run
+    /// removes (the naming is a convention between three crates; this ties them).
+    #[test]
+    fn the_libraries_temporaries_are_recognised() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("o.mcap");
+        for t in [
+            trim_sweep::temp_path(&out),
+            trim_analytics::output::temp_path(&out),
+        ] {
+            std::fs::write(&t, b"x").unwrap();
+            assert_eq!(
+                temporaries(&out, |p| p == std::process::id()),
+                vec![t.clone()]
+            );
+            std::fs::remove_file(&t).unwrap();
+        }
+    }
 }

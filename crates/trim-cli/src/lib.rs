@@ -107,7 +107,7 @@ fn printable(msg: &str) -> String {
 mod tests {
     #[test]
     fn printable_escapes_and_cuts() {
-        let p = super::printable("a\u{1b}[31mred\u{7}\n".to_string().as_str());
+        let p = super::printable("a\u{1b}[31mred\u{7}\n");
         assert_eq!(p, "a\\u{1b}[31mred\\u{7}\n");
         let long = "x".repeat(1000);
         let p = super::printable(&long);

@@ -232,10 +232,11 @@ impl<'a> MachSolver<'a> {
         {
             return out;
         }
-        // The equations hold ‖v‖² and ψ̇² (and their product with the coefficients): inputs
-        // whose squares overflow are no flight condition, whatever the case split would say.
+        // The equations hold ‖v‖², ψ̇² and their product: inputs for which any of them
+        // overflows are no flight condition, whatever the case split would say.
         let vc = self.ac.vc_mps();
-        if !((airspeed_mps / vc).powi(2) * (turn_rate_radps * vc).powi(2)).is_finite() {
+        let (v2, w2) = ((airspeed_mps / vc).powi(2), (turn_rate_radps * vc).powi(2));
+        if !(v2.is_finite() && w2.is_finite() && (v2 * w2).is_finite()) {
             return out;
         }
         let st = match self.setup(airspeed_mps, alpha, beta, turn_rate_radps) {
