@@ -65,7 +65,10 @@ pub fn f_dyn(
             expected: "(alpha, beta) for the coefficient look-up at zero airspeed".into(),
         })?
     };
-    let c = ac.coeffs(alpha, beta, ac.mach(speed))?;
+    // Piecewise-linear control tables: the cell the deflections lie in (either neighbour at a
+    // breakpoint, where both give the same coefficients).
+    let cell = ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad]);
+    let c = ac.coeffs_in_cell(alpha, beta, ac.mach(speed), cell)?;
     let p = &ac.mass;
     let mg = p.weight_n();
     let b = p.b_diag();
@@ -87,7 +90,8 @@ pub fn f_dyn(
     let torque = b.component_mul(&torque_over_b);
     let j = &p.inertia_kgm2;
     let vdot = -w.cross(&v) + state.e3 * p.gravity_mps2 + force / p.mass_kg;
-    let j_wdot = -w.cross(&(j * w)) + torque;
+    // Euler's equation with the engine's angular momentum: J ω̇ = −ω × (Jω + h_eng) + τ.
+    let j_wdot = -w.cross(&(j * w + ac.engine_momentum_kgm2ps)) + torque;
     let wdot = j.lu().solve(&j_wdot).ok_or_else(|| ModelError::Invalid {
         field: "inertia_kgm2".into(),
         expected: "an invertible matrix".into(),

@@ -1,7 +1,12 @@
-//! A complete aircraft: mass properties and where its coefficients come from (the paper's
-//! functions or a model file's tables), with the built-in models.
+//! A complete aircraft: mass properties, where its coefficients come from (the paper's
+//! functions or a model file's tables), the CG, the engine and the atmosphere, with the
+//! built-in models.
 
+use nalgebra::{Matrix3, Vector3};
+
+use super::atmosphere::Atmosphere;
 use super::coeffs::{AeroCoeffs, ModelError};
+use super::engine::{Engine, ThrottleSetting};
 use super::mass::MassGeometry;
 use super::paper::{eq58_factor, paper_fighter_coeffs};
 use super::table::TabularAero;
@@ -22,36 +27,78 @@ pub enum Aero {
 pub struct Aircraft {
     /// Name shown in outputs (`paper-fighter`, or the file's `name`).
     pub name: String,
-    /// Mass, inertia, geometry and environment.
+    /// Mass, inertia, geometry and the air at [`Aircraft::altitude_m`].
     pub mass: MassGeometry,
-    /// The coefficient functions.
+    /// The coefficient functions, about the data's reference point.
     pub aero: Aero,
     /// The model file's text, when it came from a file (recorded and attached by `generate`).
     pub source_text: Option<String>,
+    /// Centre of gravity relative to the aero data's reference point, body axes, m. The aero
+    /// moments are transferred to it (τ_cg = τ_ref − r × F_aero); thrust acts through it.
+    pub cg_m: Vector3<f64>,
+    /// Engine angular momentum h_eng, body axes, kg·m²/s: the gyroscopic moment −ω × h_eng.
+    pub engine_momentum_kgm2ps: Vector3<f64>,
+    /// Thrust tables and throttle gearing, when the model has them.
+    pub engine: Option<Engine>,
+    /// How the air follows altitude.
+    pub atmosphere: Atmosphere,
+    /// The altitude the air in [`Aircraft::mass`] is taken at, m.
+    pub altitude_m: f64,
 }
 
 /// Names of the built-in models.
-pub const BUILTIN_MODELS: [&str; 2] = ["paper-fighter", "paper-transonic"];
+pub const BUILTIN_MODELS: [&str; 3] = ["paper-fighter", "paper-transonic", "stevens-lewis-f16"];
+
+/// The Stevens & Lewis F-16 model file, written by `cargo run -p trim-solver --example
+/// write_f16_model` from the book's tables (fixtures/aircraft/source/).
+pub const STEVENS_LEWIS_F16_TOML: &str =
+    include_str!("../../../../fixtures/aircraft/stevens-lewis-f16.toml");
 
 impl Aircraft {
+    /// A model with its CG at the reference point, no engine, constant air.
+    pub fn new(name: String, mass: MassGeometry, aero: Aero) -> Self {
+        let atmosphere = Atmosphere::Constant {
+            density_kgpm3: mass.air_density_kgpm3,
+            speed_of_sound_mps: mass.speed_of_sound_mps,
+        };
+        Self {
+            name,
+            mass,
+            aero,
+            source_text: None,
+            cg_m: Vector3::zeros(),
+            engine_momentum_kgm2ps: Vector3::zeros(),
+            engine: None,
+            atmosphere,
+            altitude_m: 0.0,
+        }
+    }
+
     /// The paper's Section VI subsonic fighter (`paper-fighter`).
     pub fn paper_fighter() -> Self {
-        Self {
-            name: "paper-fighter".into(),
-            mass: MassGeometry::paper_fighter(),
-            aero: Aero::PaperFighter,
-            source_text: None,
-        }
+        Self::new(
+            "paper-fighter".into(),
+            MassGeometry::paper_fighter(),
+            Aero::PaperFighter,
+        )
     }
 
     /// The paper's Section IX Mach-scaled fighter (`paper-transonic`).
     pub fn paper_transonic() -> Self {
-        Self {
-            name: "paper-transonic".into(),
-            mass: MassGeometry::paper_fighter(),
-            aero: Aero::PaperTransonic,
-            source_text: None,
-        }
+        Self::new(
+            "paper-transonic".into(),
+            MassGeometry::paper_fighter(),
+            Aero::PaperTransonic,
+        )
+    }
+
+    /// The Stevens, Lewis & Johnson low-fidelity F-16 (`stevens-lewis-f16`), at sea level with
+    /// the data's CG (xcg = 0.35 c̄).
+    pub fn stevens_lewis_f16() -> Self {
+        let mut ac = super::file::parse_model(STEVENS_LEWIS_F16_TOML, "stevens-lewis-f16")
+            .expect("the built-in F-16 model file parses (tested)");
+        ac.source_text = None;
+        ac
     }
 
     /// A built-in model by name.
@@ -59,8 +106,45 @@ impl Aircraft {
         match name {
             "paper-fighter" => Some(Self::paper_fighter()),
             "paper-transonic" => Some(Self::paper_transonic()),
+            "stevens-lewis-f16" => Some(Self::stevens_lewis_f16()),
             _ => None,
         }
+    }
+
+    /// The same aircraft with the air of altitude `altitude_m`. A model with constant air
+    /// (format 1, the paper's fighter) has no altitude other than its own.
+    pub fn at_altitude(&self, altitude_m: f64) -> Result<Self, ModelError> {
+        if !self.atmosphere.varies_with_altitude() && altitude_m != self.altitude_m {
+            return Err(ModelError::Invalid {
+                field: "altitude_m".into(),
+                expected: format!(
+                    "a model with an atmosphere (`{}` has a constant air density)",
+                    self.name
+                ),
+            });
+        }
+        let air = self.atmosphere.air(altitude_m)?;
+        let mut ac = self.clone();
+        ac.mass.air_density_kgpm3 = air.density_kgpm3;
+        ac.mass.speed_of_sound_mps = air.speed_of_sound_mps;
+        ac.altitude_m = altitude_m;
+        Ok(ac)
+    }
+
+    /// The same aircraft with its CG at `cg_m` from the data's reference point.
+    pub fn with_cg(&self, cg_m: Vector3<f64>) -> Result<Self, ModelError> {
+        let span = self.mass.span_m.max(self.mass.chord_m);
+        if cg_m.iter().any(|x| !x.is_finite() || x.abs() > span) {
+            return Err(ModelError::Invalid {
+                field: "cg_m".into(),
+                expected: format!(
+                    "finite offsets within the span ({span} m) of the reference point"
+                ),
+            });
+        }
+        let mut ac = self.clone();
+        ac.cg_m = cg_m;
+        Ok(ac)
     }
 
     /// Whether the coefficients vary with Mach number.
@@ -69,6 +153,39 @@ impl Aircraft {
             Aero::PaperFighter => false,
             Aero::PaperTransonic => true,
             Aero::Tabular(t) => t.is_mach_dependent(),
+        }
+    }
+
+    /// The tables, for tabular models.
+    pub fn tabular(&self) -> Option<&TabularAero> {
+        match &self.aero {
+            Aero::Tabular(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// Number of control cells: segments of the control axis that some table is piecewise
+    /// linear in (1 for models affine in every control).
+    pub fn cell_count(&self) -> usize {
+        self.tabular().map_or(1, TabularAero::cell_count)
+    }
+
+    /// The column of h (1 aileron, 2 elevator, 3 rudder) the cells divide, if any.
+    pub fn cell_control(&self) -> Option<usize> {
+        self.tabular().and_then(TabularAero::cell_control)
+    }
+
+    /// The deflection range of cell `k`, rad (±∞ at extrapolated ends).
+    pub fn cell_bounds(&self, k: usize) -> (f64, f64) {
+        self.tabular()
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |t| t.cell_bounds(k))
+    }
+
+    /// The cell holding the deflections `[δa, δe, δr]` (rad).
+    pub fn cell_of(&self, deflections_rad: [f64; 3]) -> usize {
+        match (self.tabular(), self.cell_control()) {
+            (Some(t), Some(col)) => t.cell_of(deflections_rad[col - 1]),
+            _ => 0,
         }
     }
 
@@ -82,17 +199,57 @@ impl Aircraft {
         airspeed_mps / self.mass.speed_of_sound_mps
     }
 
-    /// The coefficients at (α, β, M). `mach` is ignored by Mach-independent models.
+    /// The coefficients at (α, β, M) about the CG, for models with one control cell (cell 0
+    /// otherwise; see [`Aircraft::coeffs_in_cell`]).
     pub fn coeffs(&self, alpha: f64, beta: f64, mach: f64) -> Result<AeroCoeffs, ModelError> {
+        self.coeffs_in_cell(alpha, beta, mach, 0)
+    }
+
+    /// The coefficients at (α, β, M) about the CG on control cell `cell`: affine in every
+    /// control there. `mach` is ignored by Mach-independent models.
+    pub fn coeffs_in_cell(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+    ) -> Result<AeroCoeffs, ModelError> {
         for (name, value) in [("alpha", alpha), ("beta", beta), ("mach", mach)] {
             if !value.is_finite() {
                 return Err(ModelError::NotFinite { name, value });
             }
         }
-        match &self.aero {
-            Aero::PaperFighter => Ok(paper_fighter_coeffs(alpha, beta)),
-            Aero::PaperTransonic => Ok(paper_fighter_coeffs(alpha, beta).scaled(eq58_factor(mach))),
-            Aero::Tabular(t) => t.coeffs(alpha, beta, mach),
+        let mut c = match &self.aero {
+            Aero::PaperFighter => paper_fighter_coeffs(alpha, beta),
+            Aero::PaperTransonic => paper_fighter_coeffs(alpha, beta).scaled(eq58_factor(mach)),
+            Aero::Tabular(t) => t.coeffs(alpha, beta, mach, cell)?,
+        };
+        if self.cg_m != Vector3::zeros() {
+            transfer_to_cg(&mut c, &self.cg_m, &self.mass.b_diag());
         }
+        Ok(c)
+    }
+
+    /// The throttle a thrust needs at an airspeed (Mach at this altitude), for models with an
+    /// engine.
+    pub fn throttle_for(&self, thrust_n: f64, airspeed_mps: f64) -> Option<ThrottleSetting> {
+        self.engine
+            .as_ref()?
+            .throttle_for(thrust_n, self.mach(airspeed_mps), self.altitude_m)
+    }
+}
+
+/// Moves the moment coefficients from the reference point to the CG at `r` from it:
+/// τ_cg = τ_ref − r × F. Torques are B ⊙ (coefficients) · q̄S and forces q̄S · (coefficients),
+/// so each torque column loses B⁻¹ (r × force column). The thrust column (h₁) is left alone:
+/// thrust acts through the CG.
+fn transfer_to_cg(c: &mut AeroCoeffs, r: &Vector3<f64>, b: &Vector3<f64>) {
+    let m: Matrix3<f64> = Matrix3::from_diagonal(&b.map(|x| 1.0 / x)) * r.cross_matrix();
+    c.ct0 -= m * c.cf0;
+    c.ctw -= m * c.cfw;
+    for k in 1..4 {
+        let col = m * c.cfh.column(k);
+        let mut t = c.cth.column_mut(k);
+        t -= col;
     }
 }

@@ -1,17 +1,21 @@
-//! Aircraft model files (TOML, format documented in docs/model-format.md): mass properties,
-//! geometry, environment and the coefficient elements, each a constant or a named table.
-//! Errors name the file, the field and what was expected.
+//! Aircraft model files (TOML, formats 1 and 2, documented in docs/model-format.md): mass
+//! properties, geometry, environment and the coefficient elements, each a constant, a named
+//! table or (format 2) a sum of terms; format 2 adds the CG, an atmosphere, an engine, control
+//! axes and extrapolation (`file_v2.rs`). Errors name the file, the field and what was expected.
 
 use nalgebra::Matrix3;
 use toml::{Table, Value};
 
 use super::aircraft::{Aero, Aircraft};
 use super::coeffs::ModelError;
+use super::file_v2;
 use super::mass::MassGeometry;
-use super::table::{Elem, Table1, TabularAero, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, N_ELEMS};
+use super::table::{
+    Table1, TabularAero, Term, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FORMAT1_AXES, N_ELEMS,
+};
 
-/// The format version this crate reads and writes.
-pub const MODEL_FORMAT: i64 = 1;
+/// The newest model-file format this crate reads (it reads every older one too).
+pub const MODEL_FORMAT: i64 = 2;
 
 /// A model file that could not be read; names the file, the field and what was expected.
 #[derive(Debug, thiserror::Error)]
@@ -44,13 +48,20 @@ pub enum ModelFileError {
     },
 }
 
-struct Ctx<'a> {
+pub(super) struct Ctx<'a> {
     file: &'a str,
+    /// The file's format version.
+    pub(super) format: i64,
 }
 
 impl Ctx<'_> {
     /// An error naming the first key of `t` that is not in `allowed`.
-    fn known_keys(&self, t: &Table, path: &str, allowed: &[&str]) -> Result<(), ModelFileError> {
+    pub(super) fn known_keys(
+        &self,
+        t: &Table,
+        path: &str,
+        allowed: &[&str],
+    ) -> Result<(), ModelFileError> {
         match t.keys().find(|k| !allowed.contains(&k.as_str())) {
             Some(k) => Err(self.err(
                 join(path, k),
@@ -60,7 +71,11 @@ impl Ctx<'_> {
         }
     }
 
-    fn err(&self, field: impl Into<String>, expected: impl Into<String>) -> ModelFileError {
+    pub(super) fn err(
+        &self,
+        field: impl Into<String>,
+        expected: impl Into<String>,
+    ) -> ModelFileError {
         ModelFileError::Field {
             file: self.file.to_string(),
             field: field.into(),
@@ -68,7 +83,12 @@ impl Ctx<'_> {
         }
     }
 
-    fn table<'t>(&self, t: &'t Table, key: &str, path: &str) -> Result<&'t Table, ModelFileError> {
+    pub(super) fn table<'t>(
+        &self,
+        t: &'t Table,
+        key: &str,
+        path: &str,
+    ) -> Result<&'t Table, ModelFileError> {
         match t.get(key) {
             Some(Value::Table(x)) => Ok(x),
             Some(_) => Err(self.err(join(path, key), "a table")),
@@ -76,7 +96,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn number(&self, v: &Value, field: &str) -> Result<f64, ModelFileError> {
+    pub(super) fn number(&self, v: &Value, field: &str) -> Result<f64, ModelFileError> {
         let x = match v {
             Value::Float(f) => *f,
             Value::Integer(i) => *i as f64,
@@ -89,14 +109,19 @@ impl Ctx<'_> {
         }
     }
 
-    fn num_field(&self, t: &Table, key: &str, path: &str) -> Result<f64, ModelFileError> {
+    pub(super) fn num_field(
+        &self,
+        t: &Table,
+        key: &str,
+        path: &str,
+    ) -> Result<f64, ModelFileError> {
         match t.get(key) {
             Some(v) => self.number(v, &join(path, key)),
             None => Err(self.err(join(path, key), "a number (missing)")),
         }
     }
 
-    fn array<'t>(
+    pub(super) fn array<'t>(
         &self,
         v: &'t Value,
         field: &str,
@@ -120,7 +145,7 @@ impl Ctx<'_> {
     }
 }
 
-fn join(path: &str, key: &str) -> String {
+pub(super) fn join(path: &str, key: &str) -> String {
     if path.is_empty() {
         key.to_string()
     } else {
@@ -140,18 +165,25 @@ pub fn load_model_file(path: &std::path::Path) -> Result<Aircraft, ModelFileErro
 
 /// Parses a model file's text; `file` names it in errors.
 pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
-    let cx = Ctx { file };
     let root: Table = text
         .parse()
         .map_err(|e: toml::de::Error| ModelFileError::Toml {
             file: file.to_string(),
             message: e.to_string().trim().replace('\n', " "),
         })?;
-    match root.get("format") {
-        Some(Value::Integer(MODEL_FORMAT)) => {}
-        Some(_) => return Err(cx.err("format", format!("the integer {MODEL_FORMAT}"))),
-        None => return Err(cx.err("format", format!("the integer {MODEL_FORMAT} (missing)"))),
-    }
+    let format = match root.get("format") {
+        Some(Value::Integer(f @ 1..=MODEL_FORMAT)) => *f,
+        other => {
+            let cx = Ctx { file, format: 1 };
+            let missing = if other.is_none() { " (missing)" } else { "" };
+            return Err(cx.err(
+                "format",
+                format!("the integer 1 or {MODEL_FORMAT}{missing}"),
+            ));
+        }
+    };
+    let cx = Ctx { file, format };
+    let v2 = format >= 2;
     let name = match root.get("name") {
         Some(Value::String(s)) if !s.is_empty() => s.clone(),
         _ => return Err(cx.err("name", "a non-empty string")),
@@ -174,15 +206,16 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
             "breakpoints",
             "tables",
             "aero",
-        ],
+            "engine",
+        ][..if v2 { 9 } else { 8 }],
     )?;
     cx.known_keys(mass_t, "mass", &["mass_kg", "inertia_kgm2"])?;
-    cx.known_keys(geo, "geometry", &["wing_area_m2", "span_m", "chord_m"])?;
     cx.known_keys(
-        env,
-        "environment",
-        &["air_density_kgpm3", "gravity_mps2", "speed_of_sound_mps"],
+        geo,
+        "geometry",
+        &["wing_area_m2", "span_m", "chord_m", "cg_m"][..if v2 { 4 } else { 3 }],
     )?;
+    let atmosphere = file_v2::atmosphere(&cx, env)?;
     let inertia_v = mass_t
         .get("inertia_kgm2")
         .ok_or_else(|| cx.err("mass.inertia_kgm2", "a 3×3 array of numbers (missing)"))?;
@@ -200,12 +233,18 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         wing_area_m2: cx.num_field(geo, "wing_area_m2", "geometry")?,
         span_m: cx.num_field(geo, "span_m", "geometry")?,
         chord_m: cx.num_field(geo, "chord_m", "geometry")?,
-        air_density_kgpm3: cx.num_field(env, "air_density_kgpm3", "environment")?,
+        air_density_kgpm3: 0.0,
         gravity_mps2: cx.num_field(env, "gravity_mps2", "environment")?,
-        speed_of_sound_mps: match env.get("speed_of_sound_mps") {
-            Some(v) => cx.number(v, "environment.speed_of_sound_mps")?,
-            None => 340.29,
-        },
+        speed_of_sound_mps: 0.0,
+    };
+    // The run's air: sea level until `Aircraft::at_altitude` says otherwise.
+    let air = atmosphere
+        .air(0.0)
+        .map_err(|e| cx.err("environment.atmosphere", e.to_string()))?;
+    let mass = MassGeometry {
+        air_density_kgpm3: air.density_kgpm3,
+        speed_of_sound_mps: air.speed_of_sound_mps,
+        ..mass
     };
     mass.validate().map_err(|e| match e {
         ModelError::Invalid { field, expected } => {
@@ -220,19 +259,26 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     })?;
 
     // Breakpoints: strictly increasing finite lists.
-    let mut breakpoints: [Option<Vec<f64>>; 3] = [None, None, None];
+    let n_axes = if v2 { AXES.len() } else { FORMAT1_AXES + 2 };
+    let axis_ok = |ax: usize| v2 || ax < FORMAT1_AXES || ax == 3;
+    let mut breakpoints: [Option<Vec<f64>>; 7] = Default::default();
+    let mut extrapolate = false;
     if let Some(bp_v) = root.get("breakpoints") {
         let Value::Table(bp_t) = bp_v else {
             return Err(cx.err("breakpoints", "a table"));
         };
-        for key in bp_t.keys() {
-            if !BREAKPOINT_KEYS.contains(&key.as_str()) {
-                return Err(cx.err(
-                    format!("breakpoints.{key}"),
-                    "one of alpha_rad, beta_rad, mach",
-                ));
-            }
+        let keys: Vec<&str> = (0..AXES.len())
+            .filter(|&a| axis_ok(a))
+            .map(|a| BREAKPOINT_KEYS[a])
+            .chain(v2.then_some("extrapolate"))
+            .collect();
+        cx.known_keys(bp_t, "breakpoints", &keys)?;
+        if let Some(v) = bp_t.get("extrapolate") {
+            extrapolate = v
+                .as_bool()
+                .ok_or_else(|| cx.err("breakpoints.extrapolate", "true or false"))?;
         }
+        let _ = n_axes;
         for (ax, key) in BREAKPOINT_KEYS.iter().enumerate() {
             let Some(v) = bp_t.get(*key) else { continue };
             let field = format!("breakpoints.{key}");
@@ -274,20 +320,24 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
                 .get("axes")
                 .ok_or_else(|| cx.err(format!("{path}.axes"), "a list of axis names (missing)"))?;
             let axes_arr = cx.array(axes_v, &format!("{path}.axes"), None)?;
+            let names: Vec<String> = (0..AXES.len())
+                .filter(|&a| axis_ok(a))
+                .map(|a| format!("\"{}\"", AXES[a]))
+                .collect();
             if axes_arr.is_empty() || axes_arr.len() > 3 {
                 return Err(cx.err(
                     format!("{path}.axes"),
-                    "one to three of \"alpha\", \"beta\", \"mach\"",
+                    format!("one to three of {}", names.join(", ")),
                 ));
             }
             let mut axes = Vec::new();
             for (i, a) in axes_arr.iter().enumerate() {
                 let field = format!("{path}.axes[{i}]");
                 let ax = match a {
-                    Value::String(s) => AXES.iter().position(|n| n == s),
+                    Value::String(s) => AXES.iter().position(|n| n == s).filter(|&a| axis_ok(a)),
                     _ => None,
                 }
-                .ok_or_else(|| cx.err(&field, "\"alpha\", \"beta\" or \"mach\""))?;
+                .ok_or_else(|| cx.err(&field, format!("one of {}", names.join(", "))))?;
                 if axes.contains(&ax) {
                     return Err(cx.err(field, "each axis at most once"));
                 }
@@ -337,7 +387,7 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
             return Err(cx.err(format!("aero.{key}"), "one of cf0, ct0, cfw, ctw, cfh, cth"));
         }
     }
-    let mut elems = [Elem::Const(0.0); N_ELEMS];
+    let mut elems: Vec<Vec<Term>> = Vec::with_capacity(N_ELEMS);
     let mut used = vec![false; tables.len()];
     let mut k = 0;
     for (key, nr, nc) in COEFF_SHAPES {
@@ -365,18 +415,19 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
                     .collect()
             };
             for (cell, cfield) in cells {
-                elems[k] = match cell {
-                    Value::String(s) => {
-                        let t = *table_index.get(s).ok_or_else(|| {
-                            cx.err(&cfield, format!("a number or the name of a table under [tables] (no table `{s}`)"))
-                        })?;
-                        used[t] = true;
-                        Elem::Table(t)
+                let terms = file_v2::element(&cx, cell, &cfield, &table_index)?;
+                for t in terms.iter().filter_map(|t| t.table) {
+                    used[t] = true;
+                    // A control axis makes the element affine per cell: its slope joins
+                    // C^{fh} / C^{τh}, so only the control-free arrays may hold one.
+                    if k >= 6 && tables[t].axes.iter().any(|&a| a >= 4) {
+                        return Err(cx.err(
+                            &cfield,
+                            format!("no table over a control axis here (table `{}`): control axes belong in cf0 and ct0", tables[t].name),
+                        ));
                     }
-                    other => Elem::Const(cx.number(other, &cfield).map_err(|_| {
-                        cx.err(&cfield, "a number or the name of a table under [tables]")
-                    })?),
-                };
+                }
+                elems.push(terms);
                 k += 1;
             }
         }
@@ -387,12 +438,31 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
             "a table that some aero coefficient uses",
         ));
     }
-    Ok(Aircraft {
+    file_v2::check_control_axes(&cx, &tables, &breakpoints)?;
+    let engine = match root.get("engine") {
+        Some(v) => Some(file_v2::engine(&cx, v)?),
+        None => None,
+    };
+    let mut ac = Aircraft::new(
         name,
         mass,
-        aero: Aero::Tabular(Box::new(TabularAero::new(breakpoints, elems, tables))),
-        source_text: Some(text.to_string()),
-    })
+        Aero::Tabular(Box::new(TabularAero::new(
+            breakpoints,
+            elems,
+            tables,
+            extrapolate,
+        ))),
+    );
+    ac.source_text = Some(text.to_string());
+    ac.atmosphere = atmosphere;
+    if let Some(v) = geo.get("cg_m") {
+        ac.cg_m = file_v2::vector3(&cx, v, "geometry.cg_m")?;
+    }
+    if let Some((e, h)) = engine {
+        ac.engine = Some(e);
+        ac.engine_momentum_kgm2ps = h;
+    }
+    Ok(ac)
 }
 
 fn flatten(

@@ -1,7 +1,9 @@
 //! The aircraft model of eqs (1)–(3): mass properties, geometry and the aero coefficient
 //! functions C^{f0}, C^{τ0}, C^{fω}, C^{τω}, C^{fh}, C^{τh} of (α, β) and, optionally, Mach.
 //!
-//! - [`Aircraft`] ([`aircraft`]): a model, built in or loaded.
+//! - [`Aircraft`] ([`aircraft`]): a model, built in or loaded, with its CG, engine
+//!   ([`engine`]) and atmosphere ([`atmosphere`]).
+//! - [`f16`]: the Stevens & Lewis F-16 model file written from the book's tables.
 //! - The paper's functions ([`paper`]), tables and their interpolation ([`table`]), the model
 //!   file ([`mod@file`]) and the generator of the tabulated paper fighter ([`tabulate`]).
 //!
@@ -9,16 +11,23 @@
 //! v/‖v‖ = [cos α cos β, sin β, sin α cos β] ([`frames`]).
 
 pub mod aircraft;
+pub mod atmosphere;
 pub mod coeffs;
+pub mod engine;
+pub mod f16;
 pub mod file;
+mod file_v2;
 pub mod frames;
 pub mod mass;
 pub mod paper;
 pub mod table;
 pub mod tabulate;
+pub mod units;
 
-pub use aircraft::{Aero, Aircraft, BUILTIN_MODELS};
+pub use aircraft::{Aero, Aircraft, BUILTIN_MODELS, STEVENS_LEWIS_F16_TOML};
+pub use atmosphere::{Air, Atmosphere};
 pub use coeffs::{AeroCoeffs, ModelError};
+pub use engine::{Engine, ThrottleSetting};
 pub use file::{load_model_file, parse_model, ModelFileError, MODEL_FORMAT};
 pub use frames::{airflow_direction, angles_from_velocity, e3_from_euler, euler_from_e3};
 pub use mass::MassGeometry;

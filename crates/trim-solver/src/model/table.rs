@@ -1,13 +1,37 @@
-//! Coefficients from tables: every element of the six arrays a constant or a named table over
-//! breakpoints in α, β and optionally Mach, interpolated multilinearly. Tables never
-//! extrapolate: a query outside the breakpoints is an error naming the table and the axis.
+//! Coefficients from tables: every element of the six arrays a sum of terms, each a constant
+//! or a named table over breakpoints, times optional factors in β. Tables are interpolated
+//! multilinearly; whether they extrapolate beyond their end breakpoints is the model's choice
+//! (format 1: never, a query outside is an error naming the table and the axis).
+//!
+//! A table may have one *control axis* (aileron, elevator or rudder deflection): on each cell
+//! of that axis, the segment between two breakpoints, the coefficient is affine in the control,
+//! so the cell's intercept joins the element and its slope joins the control's column of
+//! C^{fh} / C^{τh} (eqs 1–3 keep their form per cell, docs/model-format.md). With
+//! extrapolation the end cells extend to ±∞.
 
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 
 use super::coeffs::{AeroCoeffs, ModelError};
 
-pub(super) const AXES: [&str; 3] = ["alpha", "beta", "mach"];
-pub(super) const BREAKPOINT_KEYS: [&str; 3] = ["alpha_rad", "beta_rad", "mach"];
+/// Axis names in model files, in index order.
+pub(super) const AXES: [&str; 7] = [
+    "alpha", "beta", "abs_beta", "mach", "aileron", "elevator", "rudder",
+];
+/// Breakpoint keys, one per axis.
+pub(super) const BREAKPOINT_KEYS: [&str; 7] = [
+    "alpha_rad",
+    "beta_rad",
+    "abs_beta_rad",
+    "mach",
+    "aileron_rad",
+    "elevator_rad",
+    "rudder_rad",
+];
+/// The axes format 1 knows.
+pub(super) const FORMAT1_AXES: usize = 2;
+const MACH_AXIS: usize = 3;
+/// First control axis; control axis `k` is column `k − FIRST_CONTROL_AXIS + 1` of C^{fh}.
+pub(super) const FIRST_CONTROL_AXIS: usize = 4;
 
 /// The 48 coefficient elements in a fixed order: cf0, ct0 (3 each), cfw, ctw (3×3 row-major),
 /// cfh, cth (3×4 row-major).
@@ -21,11 +45,42 @@ pub(super) const COEFF_SHAPES: [(&str, usize, usize); 6] = [
 ];
 pub(super) const N_ELEMS: usize = 48;
 
-/// One coefficient element: a constant, or the index of a table.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Elem {
-    Const(f64),
-    Table(usize),
+/// One term of an element: `scale · table(…) · poly(β) · (sign β if odd)`.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Term {
+    /// Index of a table, or none (the term is `scale · poly(β)`).
+    pub(super) table: Option<usize>,
+    pub(super) scale: f64,
+    /// Coefficients of a polynomial in β (rad), constant first; empty means 1.
+    pub(super) beta_poly: Vec<f64>,
+    /// Multiplied by sign(β) (with sign(0) = +1): tables over |β| of odd functions.
+    pub(super) odd_in_beta: bool,
+}
+
+impl Term {
+    pub(super) fn constant(c: f64) -> Self {
+        Self {
+            table: None,
+            scale: c,
+            beta_poly: Vec::new(),
+            odd_in_beta: false,
+        }
+    }
+
+    fn factor(&self, beta: f64) -> f64 {
+        let mut f = self.scale;
+        if !self.beta_poly.is_empty() {
+            f *= self
+                .beta_poly
+                .iter()
+                .rev()
+                .fold(0.0, |acc, c| acc * beta + c);
+        }
+        if self.odd_in_beta && beta < 0.0 {
+            f = -f;
+        }
+        f
+    }
 }
 
 /// One named table.
@@ -38,54 +93,136 @@ pub(super) struct Table1 {
     pub(super) values: Vec<f64>,
 }
 
-/// Coefficients given as constants and tables over breakpoints.
+/// Coefficients given as sums of constants and tables over breakpoints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TabularAero {
-    breakpoints: [Option<Vec<f64>>; 3],
-    elems: [Elem; N_ELEMS],
+    breakpoints: [Option<Vec<f64>>; 7],
+    /// Per element, the range of its terms in `terms`.
+    elems: [(usize, usize); N_ELEMS],
+    terms: Vec<Term>,
     tables: Vec<Table1>,
     /// For each axis, the first table that uses it (for error messages and range checks).
-    axis_user: [Option<usize>; 3],
+    axis_user: [Option<usize>; 7],
+    extrapolate: bool,
+    /// The control axis some table uses, if any.
+    control_axis: Option<usize>,
 }
 
 impl TabularAero {
-    /// Tables over `breakpoints` (per axis, where some table uses it) and the element map.
+    /// Tables over `breakpoints` (per axis, where some table uses it) and each element's terms.
     pub(super) fn new(
-        breakpoints: [Option<Vec<f64>>; 3],
-        elems: [Elem; N_ELEMS],
+        breakpoints: [Option<Vec<f64>>; 7],
+        elem_terms: Vec<Vec<Term>>,
         tables: Vec<Table1>,
+        extrapolate: bool,
     ) -> Self {
-        let mut axis_user = [None; 3];
+        let mut axis_user = [None; 7];
         for (ti, t) in tables.iter().enumerate() {
             for &ax in &t.axes {
                 axis_user[ax].get_or_insert(ti);
             }
         }
+        let control_axis = (FIRST_CONTROL_AXIS..AXES.len()).find(|&a| axis_user[a].is_some());
+        let mut elems = [(0, 0); N_ELEMS];
+        let mut terms = Vec::new();
+        for (e, ts) in elems.iter_mut().zip(elem_terms) {
+            *e = (terms.len(), ts.len());
+            terms.extend(ts);
+        }
         Self {
             breakpoints,
             elems,
+            terms,
             tables,
             axis_user,
+            extrapolate,
+            control_axis,
         }
     }
 
     /// Whether any table has a Mach axis.
     pub fn is_mach_dependent(&self) -> bool {
-        self.axis_user[2].is_some()
+        self.axis_user[MACH_AXIS].is_some()
     }
 
-    /// Coefficients at (α, β, M) by multilinear interpolation.
-    pub fn coeffs(&self, alpha: f64, beta: f64, mach: f64) -> Result<AeroCoeffs, ModelError> {
-        let q = [alpha, beta, mach];
+    /// Whether tables extrapolate linearly beyond their end breakpoints.
+    pub fn extrapolates(&self) -> bool {
+        self.extrapolate
+    }
+
+    /// The column of h (1 aileron, 2 elevator, 3 rudder) whose deflection some table is
+    /// piecewise linear in, if any.
+    pub fn cell_control(&self) -> Option<usize> {
+        self.control_axis.map(|a| a - FIRST_CONTROL_AXIS + 1)
+    }
+
+    /// Number of cells (1 without a control axis).
+    pub fn cell_count(&self) -> usize {
+        match self.control_axis {
+            Some(a) => self.bp(a).len() - 1,
+            None => 1,
+        }
+    }
+
+    /// The control range of cell `k` in rad (±∞ for extrapolated end cells).
+    pub fn cell_bounds(&self, k: usize) -> (f64, f64) {
+        let Some(a) = self.control_axis else {
+            return (f64::NEG_INFINITY, f64::INFINITY);
+        };
+        let bp = self.bp(a);
+        let lo = if k == 0 && self.extrapolate {
+            f64::NEG_INFINITY
+        } else {
+            bp[k]
+        };
+        let hi = if k + 2 == bp.len() && self.extrapolate {
+            f64::INFINITY
+        } else {
+            bp[k + 1]
+        };
+        (lo, hi)
+    }
+
+    /// The cell holding deflection `x` of the control axis (end cells take what is beyond).
+    pub fn cell_of(&self, x: f64) -> usize {
+        match self.control_axis {
+            Some(a) => {
+                let bp = self.bp(a);
+                bp.partition_point(|&b| b <= x).clamp(1, bp.len() - 1) - 1
+            }
+            None => 0,
+        }
+    }
+
+    /// The breakpoints of an axis some table uses (the parser guarantees them).
+    fn bp(&self, axis: usize) -> &[f64] {
+        self.breakpoints[axis].as_deref().unwrap_or(&[])
+    }
+
+    /// Breakpoints of α, when some table uses it.
+    pub fn alpha_breakpoints(&self) -> Option<&[f64]> {
+        self.axis_user[0].map(|_| self.bp(0))
+    }
+
+    /// Coefficients at (α, β, M) on control cell `cell` (ignored without a control axis).
+    pub fn coeffs(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+    ) -> Result<AeroCoeffs, ModelError> {
+        let q = [alpha, beta, beta.abs(), mach];
         // Interval index and weight along each axis that some table uses.
-        let mut loc = [(0usize, 0.0f64); 3];
-        for ax in 0..3 {
-            let (Some(user), Some(bp)) = (self.axis_user[ax], &self.breakpoints[ax]) else {
+        let mut loc = [(0usize, 0.0f64); 7];
+        for ax in 0..q.len() {
+            let Some(user) = self.axis_user[ax] else {
                 continue;
             };
+            let bp = self.bp(ax);
             let x = q[ax];
             let (lo, hi) = (bp[0], bp[bp.len() - 1]);
-            if !(x >= lo && x <= hi) {
+            if !self.extrapolate && !(x >= lo && x <= hi) {
                 return Err(ModelError::OutOfRange {
                     table: self.tables[user].name.clone(),
                     axis: AXES[ax],
@@ -95,30 +232,53 @@ impl TabularAero {
                 });
             }
             if bp.len() == 1 {
-                loc[ax] = (0, 0.0);
                 continue;
             }
             let i = bp.partition_point(|&b| b <= x).clamp(1, bp.len() - 1) - 1;
             loc[ax] = (i, (x - bp[i]) / (bp[i + 1] - bp[i]));
         }
         let mut out = [0.0; N_ELEMS];
-        for (o, e) in out.iter_mut().zip(&self.elems) {
-            *o = match *e {
-                Elem::Const(c) => c,
-                Elem::Table(t) => self.interp(&self.tables[t], &loc),
-            };
+        for e in 0..N_ELEMS {
+            let (start, len) = self.elems[e];
+            for term in &self.terms[start..start + len] {
+                let f = term.factor(beta);
+                let Some(ti) = term.table else {
+                    out[e] += f;
+                    continue;
+                };
+                let t = &self.tables[ti];
+                match self.control_axis.filter(|a| t.axes.contains(a)) {
+                    None => out[e] += f * self.interp(t, &loc),
+                    Some(a) => {
+                        // Affine on the cell: value at its two breakpoints → intercept, slope.
+                        let bp = self.bp(a);
+                        let k = cell.min(bp.len() - 2);
+                        let mut l = loc;
+                        l[a] = (k, 0.0);
+                        let v0 = self.interp(t, &l);
+                        l[a] = (k, 1.0);
+                        let v1 = self.interp(t, &l);
+                        let slope = (v1 - v0) / (bp[k + 1] - bp[k]);
+                        out[e] += f * (v0 - slope * bp[k]);
+                        // The parser allows control axes in cf0 / ct0 only.
+                        let col = a - FIRST_CONTROL_AXIS + 1;
+                        let target = if e < 3 { 24 + e * 4 } else { 36 + (e - 3) * 4 } + col;
+                        out[target] += f * slope;
+                    }
+                }
+            }
         }
         Ok(unpack(&out))
     }
 
-    fn interp(&self, t: &Table1, loc: &[(usize, f64); 3]) -> f64 {
+    fn interp(&self, t: &Table1, loc: &[(usize, f64); 7]) -> f64 {
         let d = t.axes.len();
         let mut sum = 0.0;
         for corner in 0..(1usize << d) {
             let mut w = 1.0;
             let mut flat = 0usize;
             for (k, &ax) in t.axes.iter().enumerate() {
-                let n = self.breakpoints[ax].as_ref().map_or(1, Vec::len);
+                let n = self.bp(ax).len().max(1);
                 let (i, f) = loc[ax];
                 let up = (corner >> k) & 1 == 1;
                 let idx = if up { (i + 1).min(n - 1) } else { i };

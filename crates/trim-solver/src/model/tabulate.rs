@@ -5,7 +5,6 @@ use std::fmt::Write as _;
 
 use nalgebra::{Matrix3, Matrix3x4};
 
-use super::file::MODEL_FORMAT;
 use super::mass::MassGeometry;
 use super::paper::paper_fighter_coeffs;
 
@@ -19,7 +18,7 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
         s,
         "# The paper's Section VI fighter (eqs 28-37) tabulated over alpha and beta.\n\
          # Written by trim_solver::model::tabulate_paper_fighter; format: docs/model-format.md.\n\
-         format = {MODEL_FORMAT}\nname = \"paper-fighter-tabular\"\n"
+         format = 1\nname = \"paper-fighter-tabular\"\n"
     );
     let j = m.inertia_kgm2;
     let _ = writeln!(s, "[mass]\nmass_kg = {:?}", m.mass_kg);

@@ -1,6 +1,7 @@
 //! Integration tests of trim-solver: one binary, a module per topic.
 mod common;
 mod completeness;
+mod f16;
 mod integration;
 mod mach;
 mod numeric;

@@ -1,0 +1,201 @@
+//! Atmospheres: air density and speed of sound at an altitude.
+//!
+//! - [`Atmosphere::Constant`]: one density and speed of sound, whatever the altitude (format-1
+//!   model files and the paper's fighter, which give them as constants).
+//! - [`Atmosphere::StevensLewisAdc`]: the book formula of Stevens, Lewis & Johnson's F-16 model
+//!   (subroutine `ADC`), written in feet and slugs there and converted exactly here.
+//! - [`Atmosphere::UsStandard1976`]: the 1976 U.S. Standard Atmosphere below 86 km, from
+//!   geometric altitude (converted to geopotential altitude with r₀ = 6 356 766 m).
+
+use super::coeffs::ModelError;
+use super::units::{FT_M, SLUG_KG};
+
+/// How density and speed of sound follow altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Atmosphere {
+    /// Fixed values (no altitude dependence).
+    Constant {
+        /// ρ in kg/m³.
+        density_kgpm3: f64,
+        /// a in m/s.
+        speed_of_sound_mps: f64,
+    },
+    /// Stevens, Lewis & Johnson's `ADC`: tfac = 1 − 0.703e-5 h[ft], T = 519 tfac °R (390 °R at
+    /// and above 35 000 ft), ρ = 2.377e-3 tfac^4.14 slug/ft³, a = √(1.4 · 1716.3 · T) ft/s.
+    StevensLewisAdc,
+    /// U.S. Standard Atmosphere 1976 (NASA-TM-X-74335), 0–86 km geometric.
+    UsStandard1976,
+}
+
+/// Air at one altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Air {
+    /// ρ in kg/m³.
+    pub density_kgpm3: f64,
+    /// a in m/s.
+    pub speed_of_sound_mps: f64,
+}
+
+/// Altitude range of the 1976 standard atmosphere as implemented (geometric, m).
+pub const US1976_RANGE_M: (f64, f64) = (-5_000.0, 86_000.0);
+
+impl Atmosphere {
+    /// The name used in model files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Atmosphere::Constant { .. } => "constant",
+            Atmosphere::StevensLewisAdc => "stevens-lewis-adc",
+            Atmosphere::UsStandard1976 => "us-standard-1976",
+        }
+    }
+
+    /// Whether density depends on altitude.
+    pub fn varies_with_altitude(&self) -> bool {
+        !matches!(self, Atmosphere::Constant { .. })
+    }
+
+    /// Density and speed of sound at geometric altitude `altitude_m`.
+    pub fn air(&self, altitude_m: f64) -> Result<Air, ModelError> {
+        if !altitude_m.is_finite() {
+            return Err(ModelError::NotFinite {
+                name: "altitude_m",
+                value: altitude_m,
+            });
+        }
+        match *self {
+            Atmosphere::Constant {
+                density_kgpm3,
+                speed_of_sound_mps,
+            } => Ok(Air {
+                density_kgpm3,
+                speed_of_sound_mps,
+            }),
+            Atmosphere::StevensLewisAdc => adc(altitude_m),
+            Atmosphere::UsStandard1976 => us1976(altitude_m),
+        }
+    }
+}
+
+fn out_of_range(value: f64, min: f64, max: f64, table: &str) -> ModelError {
+    ModelError::OutOfRange {
+        table: table.into(),
+        axis: "altitude_m",
+        value,
+        min,
+        max,
+    }
+}
+
+/// The book's `ADC`; valid while tfac > 0 (below 142 000 ft), refused above 30 km where the
+/// formula is far outside the data it was fitted to (the F-16's engine tables end at 50 000 ft).
+fn adc(altitude_m: f64) -> Result<Air, ModelError> {
+    let (lo, hi) = (-1_000.0, 30_000.0);
+    if !(lo..=hi).contains(&altitude_m) {
+        return Err(out_of_range(altitude_m, lo, hi, "stevens-lewis-adc"));
+    }
+    let h_ft = altitude_m / FT_M;
+    let tfac = 1.0 - 0.703e-5 * h_ft;
+    let temp_r = if h_ft >= 35_000.0 {
+        390.0
+    } else {
+        519.0 * tfac
+    };
+    let rho_slugpft3 = 2.377e-3 * tfac.powf(4.14);
+    let a_ftps = (1.4 * 1716.3 * temp_r).sqrt();
+    Ok(Air {
+        density_kgpm3: rho_slugpft3 * SLUG_KG / (FT_M * FT_M * FT_M),
+        speed_of_sound_mps: a_ftps * FT_M,
+    })
+}
+
+/// 1976 standard: base geopotential altitude (m), base temperature (K), lapse rate (K/m).
+const LAYERS: [(f64, f64, f64); 7] = [
+    (0.0, 288.15, -0.0065),
+    (11_000.0, 216.65, 0.0),
+    (20_000.0, 216.65, 0.001),
+    (32_000.0, 228.65, 0.0028),
+    (47_000.0, 270.65, 0.0),
+    (51_000.0, 270.65, -0.0028),
+    (71_000.0, 214.65, -0.002),
+];
+
+fn us1976(altitude_m: f64) -> Result<Air, ModelError> {
+    let (lo, hi) = US1976_RANGE_M;
+    if !(lo..=hi).contains(&altitude_m) {
+        return Err(out_of_range(altitude_m, lo, hi, "us-standard-1976"));
+    }
+    const R0: f64 = 6_356_766.0;
+    const G0: f64 = 9.80665;
+    // R* / M₀ of the standard: 8.31432 / 0.0289644.
+    const R: f64 = 8.31432e3 / 28.9644;
+    let h = R0 * altitude_m / (R0 + altitude_m);
+    let mut p = 101_325.0;
+    let mut layer = LAYERS[0];
+    for (i, &(hb, tb, lapse)) in LAYERS.iter().enumerate() {
+        layer = (hb, tb, lapse);
+        let top = LAYERS.get(i + 1).map_or(f64::INFINITY, |l| l.0);
+        if h < top {
+            break;
+        }
+        // Pressure at the next layer's base.
+        let dh = top - hb;
+        p *= if lapse == 0.0 {
+            (-G0 * dh / (R * tb)).exp()
+        } else {
+            (tb / (tb + lapse * dh)).powf(G0 / (R * lapse))
+        };
+    }
+    let (hb, tb, lapse) = layer;
+    let t = tb + lapse * (h - hb);
+    let p = if lapse == 0.0 {
+        p * (-G0 * (h - hb) / (R * tb)).exp()
+    } else {
+        p * (tb / t).powf(G0 / (R * lapse))
+    };
+    Ok(Air {
+        density_kgpm3: p / (R * t),
+        speed_of_sound_mps: (1.4 * R * t).sqrt(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// U.S. Standard Atmosphere 1976 (NOAA/NASA/USAF, 1976), Table I at geometric altitudes:
+    /// density (kg/m³) and speed of sound (m/s) to the printed digits.
+    #[test]
+    fn us1976_reproduces_the_published_table() {
+        let cases = [
+            (0.0, 1.2250, 340.29),
+            (5_000.0, 0.73643, 320.55),
+            (10_000.0, 0.41351, 299.53),
+            (11_000.0, 0.36480, 295.15),
+            (20_000.0, 0.088910, 295.07),
+        ];
+        for (z, rho, a) in cases {
+            let air = Atmosphere::UsStandard1976.air(z).unwrap();
+            let rel = (air.density_kgpm3 - rho).abs() / rho;
+            assert!(rel < 1e-4, "z={z}: rho {} vs {rho}", air.density_kgpm3);
+            assert!(
+                (air.speed_of_sound_mps - a).abs() < 0.006,
+                "z={z}: a {}",
+                air.speed_of_sound_mps
+            );
+        }
+        assert!(Atmosphere::UsStandard1976.air(90_000.0).is_err());
+    }
+
+    /// The book's ADC at sea level gives its own constants: 2.377e-3 slug/ft³ and
+    /// √(1.4 · 1716.3 · 519) ft/s; at 35 000 ft the temperature stops falling.
+    #[test]
+    fn adc_matches_its_formula() {
+        let sl = Atmosphere::StevensLewisAdc.air(0.0).unwrap();
+        assert!((sl.density_kgpm3 - 2.377e-3 * 515.378_818_393).abs() < 1e-6);
+        assert!((sl.speed_of_sound_mps / FT_M - (1.4f64 * 1716.3 * 519.0).sqrt()).abs() < 1e-9);
+        let a35 = Atmosphere::StevensLewisAdc.air(35_000.0 * FT_M).unwrap();
+        let a40 = Atmosphere::StevensLewisAdc.air(40_000.0 * FT_M).unwrap();
+        assert_eq!(a35.speed_of_sound_mps, a40.speed_of_sound_mps);
+        assert!(a40.density_kgpm3 < a35.density_kgpm3);
+    }
+}

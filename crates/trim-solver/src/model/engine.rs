@@ -1,0 +1,149 @@
+//! An engine given as thrust tables at power levels over (Mach, altitude), and the throttle →
+//! power gearing: what throttle a trim's thrust needs, and whether that thrust lies within the
+//! engine's range there.
+//!
+//! Thrust is piecewise linear in power between the levels (the F-16's idle, military and
+//! maximum tables at 0, 50 and 100 % power: T = T_idle + (T_mil − T_idle)·P/50 below 50,
+//! T_mil + (T_max − T_mil)(P − 50)/50 above). The tables are interpolated bilinearly and
+//! extrapolate linearly beyond their breakpoints (the book's scheme). At a trim the power
+//! lag has settled (power = its command), so the thrust is the trim control and the throttle
+//! follows from it by inverting both maps.
+
+/// One segment of the throttle → power gearing: power = slope · throttle + offset for throttle
+/// up to `upto` (and from the previous segment's `upto`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GearSegment {
+    /// Upper throttle of the segment.
+    pub upto: f64,
+    /// dP/dthrottle.
+    pub slope: f64,
+    /// P at throttle 0 on this segment's line.
+    pub offset: f64,
+}
+
+/// Thrust tables and gearing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Engine {
+    /// Mach breakpoints (strictly increasing).
+    pub mach: Vec<f64>,
+    /// Altitude breakpoints, m (strictly increasing).
+    pub altitude_m: Vec<f64>,
+    /// Power levels of the tables, increasing (the F-16: 0, 50, 100).
+    pub power_levels: Vec<f64>,
+    /// Per power level, thrust in N over (Mach, altitude), row-major (Mach outer).
+    pub thrust_n: Vec<Vec<f64>>,
+    /// Throttle → power, segments in increasing throttle; throttle 0 to the last `upto`.
+    pub gearing: Vec<GearSegment>,
+}
+
+/// What a thrust needs of the engine at one Mach and altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThrottleSetting {
+    /// The throttle (0–1 within the engine's range; beyond it, the gearing's end segments
+    /// extended, so the figure says how far outside).
+    pub throttle: f64,
+    /// Power level (0–100 for the F-16).
+    pub power: f64,
+    /// Thrust at the lowest power level, N.
+    pub min_thrust_n: f64,
+    /// Thrust at the highest power level, N.
+    pub max_thrust_n: f64,
+    /// The thrust lies outside [min_thrust_n, max_thrust_n].
+    pub outside_range: bool,
+}
+
+fn segment(bp: &[f64], x: f64) -> (usize, f64) {
+    if bp.len() == 1 {
+        return (0, 0.0);
+    }
+    let i = bp.partition_point(|&b| b <= x).clamp(1, bp.len() - 1) - 1;
+    (i, (x - bp[i]) / (bp[i + 1] - bp[i]))
+}
+
+impl Engine {
+    /// Thrust at power level `k`, bilinear in (Mach, altitude), extrapolating.
+    fn level_thrust(&self, k: usize, mach: f64, altitude_m: f64) -> f64 {
+        let (i, fi) = segment(&self.mach, mach);
+        let (j, fj) = segment(&self.altitude_m, altitude_m);
+        let n = self.altitude_m.len();
+        let t = &self.thrust_n[k];
+        let at = |r: usize, c: usize| t[r.min(self.mach.len() - 1) * n + c.min(n - 1)];
+        let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
+        let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
+        lo * (1.0 - fi) + hi * fi
+    }
+
+    /// Thrust at `power`, N (piecewise linear between levels, extrapolated beyond).
+    pub fn thrust_at_power(&self, power: f64, mach: f64, altitude_m: f64) -> f64 {
+        let (k, f) = segment(&self.power_levels, power);
+        let a = self.level_thrust(k, mach, altitude_m);
+        if self.power_levels.len() == 1 {
+            return a;
+        }
+        a + (self.level_thrust(k + 1, mach, altitude_m) - a) * f
+    }
+
+    /// Power from throttle by the gearing (end segments extended).
+    pub fn power_at_throttle(&self, throttle: f64) -> f64 {
+        let seg = self
+            .gearing
+            .iter()
+            .find(|s| throttle <= s.upto)
+            .unwrap_or(self.gearing.last().expect("validated: gearing not empty"));
+        seg.slope * throttle + seg.offset
+    }
+
+    /// The throttle that gives `thrust_n` at (Mach, altitude), or `None` where the thrust is
+    /// not monotonic in power there (the tables cross) and no unique setting exists.
+    pub fn throttle_for(
+        &self,
+        thrust_n: f64,
+        mach: f64,
+        altitude_m: f64,
+    ) -> Option<ThrottleSetting> {
+        let levels: Vec<f64> = (0..self.power_levels.len())
+            .map(|k| self.level_thrust(k, mach, altitude_m))
+            .collect();
+        if levels.windows(2).any(|w| !(w[1] > w[0])) || !thrust_n.is_finite() {
+            return None;
+        }
+        // Power: invert the piecewise-linear thrust(power).
+        let (k, f) = segment(&levels, thrust_n);
+        let power = if levels.len() == 1 {
+            self.power_levels[0]
+        } else {
+            let (p0, p1) = (self.power_levels[k], self.power_levels[k + 1]);
+            p0 + (p1 - p0) * f
+        };
+        // Throttle: the first gearing segment whose power range holds it (the F-16's
+        // gearing jumps by 0.0012 % at 0.77; in that overlap the lower throttle is taken).
+        let mut lo = f64::NEG_INFINITY;
+        let mut throttle = f64::NAN;
+        for (i, s) in self.gearing.iter().enumerate() {
+            let hi = if i + 1 == self.gearing.len() {
+                f64::INFINITY
+            } else {
+                s.upto
+            };
+            let t = (power - s.offset) / s.slope;
+            if t >= lo && t <= hi {
+                throttle = t;
+                break;
+            }
+            if t < lo {
+                // In a gap of a discontinuous gearing: the segment boundary.
+                throttle = lo;
+                break;
+            }
+            lo = s.upto;
+        }
+        let (min_thrust_n, max_thrust_n) = (levels[0], *levels.last().expect("not empty"));
+        Some(ThrottleSetting {
+            throttle,
+            power,
+            min_thrust_n,
+            max_thrust_n,
+            outside_range: !(thrust_n >= min_thrust_n && thrust_n <= max_thrust_n),
+        })
+    }
+}

@@ -1,0 +1,300 @@
+//! The parts of the model file that format 2 adds (docs/model-format.md): the atmosphere,
+//! coefficient elements as sums of terms, control axes, and the engine.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
+use toml::{Table, Value};
+
+use super::atmosphere::Atmosphere;
+use super::engine::{Engine, GearSegment};
+use super::file::{Ctx, ModelFileError};
+use super::table::{Table1, Term, AXES, BREAKPOINT_KEYS, FIRST_CONTROL_AXIS};
+
+/// `[environment]`: constant air (format 1's keys) or, in format 2, a named atmosphere.
+pub(super) fn atmosphere(cx: &Ctx<'_>, env: &Table) -> Result<Atmosphere, ModelFileError> {
+    let constant = ["air_density_kgpm3", "gravity_mps2", "speed_of_sound_mps"];
+    if cx.format >= 2 && env.contains_key("atmosphere") {
+        cx.known_keys(env, "environment", &["atmosphere", "gravity_mps2"])?;
+        return match env.get("atmosphere") {
+            Some(Value::String(s)) if s == "stevens-lewis-adc" => Ok(Atmosphere::StevensLewisAdc),
+            Some(Value::String(s)) if s == "us-standard-1976" => Ok(Atmosphere::UsStandard1976),
+            _ => Err(cx.err(
+                "environment.atmosphere",
+                "\"us-standard-1976\" or \"stevens-lewis-adc\"",
+            )),
+        };
+    }
+    let allowed: &[&str] = if cx.format >= 2 {
+        &[
+            "air_density_kgpm3",
+            "gravity_mps2",
+            "speed_of_sound_mps",
+            "atmosphere",
+        ]
+    } else {
+        &constant
+    };
+    cx.known_keys(env, "environment", allowed)?;
+    let density_kgpm3 = cx.num_field(env, "air_density_kgpm3", "environment")?;
+    let speed_of_sound_mps = match env.get("speed_of_sound_mps") {
+        Some(v) => cx.number(v, "environment.speed_of_sound_mps")?,
+        None => 340.29,
+    };
+    Ok(Atmosphere::Constant {
+        density_kgpm3,
+        speed_of_sound_mps,
+    })
+}
+
+/// A 3-vector of numbers.
+pub(super) fn vector3(
+    cx: &Ctx<'_>,
+    v: &Value,
+    field: &str,
+) -> Result<Vector3<f64>, ModelFileError> {
+    let a = cx.array(v, field, Some(3))?;
+    let mut out = Vector3::zeros();
+    for (i, x) in a.iter().enumerate() {
+        out[i] = cx.number(x, &format!("{field}[{i}]"))?;
+    }
+    Ok(out)
+}
+
+/// One coefficient element: a number, a table's name, or (format 2) one term as an inline
+/// table or a sum of them as an array.
+pub(super) fn element(
+    cx: &Ctx<'_>,
+    v: &Value,
+    field: &str,
+    tables: &BTreeMap<String, usize>,
+) -> Result<Vec<Term>, ModelFileError> {
+    let what = if cx.format >= 2 {
+        "a number, the name of a table under [tables], a term {table, scale, beta_poly, odd_in_beta} or an array of terms"
+    } else {
+        "a number or the name of a table under [tables]"
+    };
+    let lookup = |s: &str, f: &str| {
+        tables
+            .get(s)
+            .copied()
+            .ok_or_else(|| cx.err(f, format!("{what} (no table `{s}`)")))
+    };
+    match v {
+        Value::String(s) => Ok(vec![Term {
+            table: Some(lookup(s, field)?),
+            ..Term::constant(1.0)
+        }]),
+        Value::Integer(_) | Value::Float(_) => Ok(vec![Term::constant(cx.number(v, field)?)]),
+        Value::Table(t) if cx.format >= 2 => Ok(vec![term(cx, t, field, &lookup)?]),
+        Value::Array(a) if cx.format >= 2 => a
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let f = format!("{field}[{i}]");
+                match x {
+                    Value::Table(t) => term(cx, t, &f, &lookup),
+                    _ => Err(cx.err(f, "a term {table, scale, beta_poly, odd_in_beta}")),
+                }
+            })
+            .collect(),
+        _ => Err(cx.err(field, what)),
+    }
+}
+
+fn term(
+    cx: &Ctx<'_>,
+    t: &Table,
+    field: &str,
+    lookup: &dyn Fn(&str, &str) -> Result<usize, ModelFileError>,
+) -> Result<Term, ModelFileError> {
+    cx.known_keys(t, field, &["table", "scale", "beta_poly", "odd_in_beta"])?;
+    let table = match t.get("table") {
+        Some(Value::String(s)) => Some(lookup(s, &format!("{field}.table"))?),
+        Some(_) => return Err(cx.err(format!("{field}.table"), "the name of a table")),
+        None => None,
+    };
+    let scale = match t.get("scale") {
+        Some(v) => cx.number(v, &format!("{field}.scale"))?,
+        None => 1.0,
+    };
+    let mut beta_poly = Vec::new();
+    if let Some(v) = t.get("beta_poly") {
+        let f = format!("{field}.beta_poly");
+        for (i, c) in cx.array(v, &f, None)?.iter().enumerate() {
+            beta_poly.push(cx.number(c, &format!("{f}[{i}]"))?);
+        }
+    }
+    let odd_in_beta = match t.get("odd_in_beta") {
+        Some(v) => v
+            .as_bool()
+            .ok_or_else(|| cx.err(format!("{field}.odd_in_beta"), "true or false"))?,
+        None => false,
+    };
+    Ok(Term {
+        table,
+        scale,
+        beta_poly,
+        odd_in_beta,
+    })
+}
+
+/// At most one control axis in a model (cells are its segments), with at least two
+/// breakpoints, and at most one per table (two would make a table bilinear in the controls).
+pub(super) fn check_control_axes(
+    cx: &Ctx<'_>,
+    tables: &[Table1],
+    breakpoints: &[Option<Vec<f64>>; 7],
+) -> Result<(), ModelFileError> {
+    let mut seen: Option<(usize, &str)> = None;
+    for t in tables {
+        let controls: Vec<usize> = t
+            .axes
+            .iter()
+            .copied()
+            .filter(|&a| a >= FIRST_CONTROL_AXIS)
+            .collect();
+        if controls.len() > 1 {
+            return Err(cx.err(
+                format!("tables.{}.axes", t.name),
+                "at most one control axis per table",
+            ));
+        }
+        let Some(&a) = controls.first() else { continue };
+        match seen {
+            Some((b, other)) if b != a => {
+                return Err(cx.err(
+                    format!("tables.{}.axes", t.name),
+                    format!(
+                        "the model's one control axis `{}` (table `{other}` uses it)",
+                        AXES[b]
+                    ),
+                ))
+            }
+            _ => seen = Some((a, &t.name)),
+        }
+        if breakpoints[a].as_ref().map_or(0, Vec::len) < 2 {
+            return Err(cx.err(
+                format!("breakpoints.{}", BREAKPOINT_KEYS[a]),
+                "at least two breakpoints on a control axis",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn numbers(cx: &Ctx<'_>, t: &Table, key: &str, path: &str) -> Result<Vec<f64>, ModelFileError> {
+    let field = format!("{path}.{key}");
+    let v = t
+        .get(key)
+        .ok_or_else(|| cx.err(&field, "an array of numbers (missing)"))?;
+    let a = cx.array(v, &field, None)?;
+    if a.is_empty() {
+        return Err(cx.err(field, "a non-empty array of numbers"));
+    }
+    a.iter()
+        .enumerate()
+        .map(|(i, x)| cx.number(x, &format!("{field}[{i}]")))
+        .collect()
+}
+
+fn increasing(cx: &Ctx<'_>, xs: &[f64], field: &str) -> Result<(), ModelFileError> {
+    match xs.windows(2).position(|w| w[1] <= w[0]) {
+        Some(i) => Err(cx.err(format!("{field}[{}]", i + 1), "strictly increasing values")),
+        None => Ok(()),
+    }
+}
+
+/// `[engine]`: thrust tables per power level over (mach, altitude_m), the gearing and the
+/// engine's angular momentum.
+pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), ModelFileError> {
+    let p = "engine";
+    if cx.format < 2 {
+        return Err(cx.err(p, "no [engine] in format 1 (use format = 2)"));
+    }
+    let Value::Table(t) = v else {
+        return Err(cx.err(p, "a table"));
+    };
+    cx.known_keys(
+        t,
+        p,
+        &[
+            "angular_momentum_kgm2ps",
+            "mach",
+            "altitude_m",
+            "power_levels",
+            "thrust_n",
+            "throttle_to_power",
+        ],
+    )?;
+    let momentum = match t.get("angular_momentum_kgm2ps") {
+        Some(v) => vector3(cx, v, "engine.angular_momentum_kgm2ps")?,
+        None => Vector3::zeros(),
+    };
+    let mach = numbers(cx, t, "mach", p)?;
+    let altitude_m = numbers(cx, t, "altitude_m", p)?;
+    let power_levels = numbers(cx, t, "power_levels", p)?;
+    for (xs, k) in [
+        (&mach, "mach"),
+        (&altitude_m, "altitude_m"),
+        (&power_levels, "power_levels"),
+    ] {
+        increasing(cx, xs, &format!("{p}.{k}"))?;
+    }
+    let tv = t.get("thrust_n").ok_or_else(|| {
+        cx.err(
+            "engine.thrust_n",
+            "one Mach × altitude table per power level (missing)",
+        )
+    })?;
+    let levels = cx.array(tv, "engine.thrust_n", Some(power_levels.len()))?;
+    let mut thrust_n = Vec::new();
+    for (k, lv) in levels.iter().enumerate() {
+        let f = format!("engine.thrust_n[{k}]");
+        let mut vals = Vec::with_capacity(mach.len() * altitude_m.len());
+        for (i, row) in cx.array(lv, &f, Some(mach.len()))?.iter().enumerate() {
+            let fr = format!("{f}[{i}]");
+            for (j, x) in cx
+                .array(row, &fr, Some(altitude_m.len()))?
+                .iter()
+                .enumerate()
+            {
+                vals.push(cx.number(x, &format!("{fr}[{j}]"))?);
+            }
+        }
+        thrust_n.push(vals);
+    }
+    let gp = "engine.throttle_to_power";
+    let g = cx.table(t, "throttle_to_power", p)?;
+    cx.known_keys(g, gp, &["upto", "slope", "offset"])?;
+    let upto = numbers(cx, g, "upto", gp)?;
+    let slope = numbers(cx, g, "slope", gp)?;
+    let offset = numbers(cx, g, "offset", gp)?;
+    increasing(cx, &upto, &format!("{gp}.upto"))?;
+    if slope.len() != upto.len() || offset.len() != upto.len() {
+        return Err(cx.err(gp, "`upto`, `slope` and `offset` of the same length"));
+    }
+    if let Some(i) = slope.iter().position(|s| !(*s > 0.0)) {
+        return Err(cx.err(
+            format!("{gp}.slope[{i}]"),
+            "a positive number (power rises with throttle)",
+        ));
+    }
+    let gearing = (0..upto.len())
+        .map(|i| GearSegment {
+            upto: upto[i],
+            slope: slope[i],
+            offset: offset[i],
+        })
+        .collect();
+    Ok((
+        Engine {
+            mach,
+            altitude_m,
+            power_levels,
+            thrust_n,
+            gearing,
+        },
+        momentum,
+    ))
+}
