@@ -34,6 +34,7 @@
 
 #![deny(missing_docs)]
 
+pub mod condition;
 mod controls;
 pub mod eom;
 pub(crate) mod linalg;

@@ -173,6 +173,13 @@ fn controls_from_h(ac: &Aircraft, v: f64, h: &[f64]) -> Controls {
     }
 }
 
+/// The control cell of the deflections in x = [.., .., h]: f_dyn evaluates the piecewise
+/// model there, so the iterate's own cell is the one it solved.
+fn cell_of_h(ac: &Aircraft, v: f64, x: &V6) -> usize {
+    let u = controls_from_h(ac, v, &[x[2], x[3], x[4], x[5]]);
+    ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad])
+}
+
 /// The subsonic trim at fixed (θ, φ, α, β) from one start x0 = [‖v‖/v_c, ψ̇v_c/g, h].
 ///
 /// (‖v‖/v_c, ψ̇v_c/g) and (−‖v‖/v_c, −ψ̇v_c/g) describe the same flight (v and ω both reverse
@@ -211,6 +218,7 @@ pub fn solve_subsonic_from(
         levenberg_marquardt(f, V6::from(x0), p);
     let (v, w) = fold(&x);
     let mut root = Root::undefined(RootStatus::ResidualTooLarge, theta, phi, alpha, beta);
+    root.cell = cell_of_h(ac, v, &x) as u8;
     finish_candidate(
         ac,
         &mut root,
@@ -262,6 +270,7 @@ pub fn solve_mach_from(
     let (theta, phi) = euler_from_e3(&e3);
     let mut root = Root::undefined(RootStatus::ResidualTooLarge, theta, phi, alpha, beta);
     let w = turn_rate_radps * ac.vc_mps() / ac.mass.gravity_mps2;
+    root.cell = cell_of_h(ac, v, &x) as u8;
     finish_candidate(
         ac,
         &mut root,

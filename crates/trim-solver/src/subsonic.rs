@@ -46,6 +46,13 @@ pub enum SubsonicError {
     /// The model's coefficients vary with Mach; the subsonic parameterisation does not apply.
     #[error("model `{0}` depends on Mach number; use the Mach solver (`solve mach`)")]
     MachDependentModel(String),
+    /// The engine's angular momentum adds a term in ψ̇ alone to eq (13), which the paper's
+    /// two-root derivation does not have (docs/paper-notes.md).
+    #[error("model `{0}` has engine angular momentum, which the subsonic closed form (eqs 13-27) does not include; use `solve mach` or `solve condition`")]
+    EngineMomentum(String),
+    /// Piecewise-linear control tables (several control cells).
+    #[error("model `{0}` has control tables piecewise linear in a deflection, which the subsonic solver does not split into cells; use `solve mach` or `solve condition`")]
+    ControlCells(String),
 }
 
 /// Everything at one airflow direction (α, β) that does not depend on (θ, φ).
@@ -112,6 +119,12 @@ impl<'a> SubsonicSolver<'a> {
     pub fn new(ac: &'a Aircraft) -> Result<Self, SubsonicError> {
         if ac.is_mach_dependent() {
             return Err(SubsonicError::MachDependentModel(ac.name.clone()));
+        }
+        if ac.engine_momentum_kgm2ps != nalgebra::Vector3::zeros() {
+            return Err(SubsonicError::EngineMomentum(ac.name.clone()));
+        }
+        if ac.cell_count() > 1 {
+            return Err(SubsonicError::ControlCells(ac.name.clone()));
         }
         Ok(Self {
             ac,

@@ -44,11 +44,14 @@ pub enum RootStatus {
     NoConvergence = 11,
     /// A non-finite input.
     InvalidInput = 12,
+    /// A root of one control cell's affine model whose deflection lies outside that cell: the
+    /// model's piecewise-linear tables give other coefficients there, so it is no trim.
+    OutsideCell = 13,
 }
 
 impl RootStatus {
     /// Every status, in the order of their integer codes.
-    pub const ALL: [RootStatus; 13] = [
+    pub const ALL: [RootStatus; 14] = [
         RootStatus::Real,
         RootStatus::Complex,
         RootStatus::NegativeSpeedSquared,
@@ -62,6 +65,7 @@ impl RootStatus {
         RootStatus::ModelOutOfRange,
         RootStatus::NoConvergence,
         RootStatus::InvalidInput,
+        RootStatus::OutsideCell,
     ];
 
     /// The stable name used in JSON and MCAP (`real`, `complex`, ...).
@@ -80,6 +84,7 @@ impl RootStatus {
             RootStatus::ModelOutOfRange => "model_out_of_range",
             RootStatus::NoConvergence => "no_convergence",
             RootStatus::InvalidInput => "invalid_input",
+            RootStatus::OutsideCell => "outside_cell",
         }
     }
 
@@ -106,6 +111,9 @@ impl RootStatus {
             RootStatus::ModelOutOfRange => "aero model not defined here (outside a table's range)",
             RootStatus::NoConvergence => "eigenvalue solve did not converge",
             RootStatus::InvalidInput => "non-finite input",
+            RootStatus::OutsideCell => {
+                "root of one control cell whose deflection lies outside that cell: no trim"
+            }
         }
     }
 }
@@ -165,6 +173,14 @@ pub struct Root {
     pub residual: f64,
     /// The two roots of this point nearly coincide (subsonic: one eigenvalue of D ≈ 0).
     pub near_double_root: bool,
+    /// The control cell the root was solved on (0 for models affine in every control).
+    pub cell: u8,
+    /// Altitude of the air the root was solved in, m.
+    pub altitude_m: f64,
+    /// The throttle the thrust needs (models with an engine; NaN otherwise).
+    pub throttle: f64,
+    /// The thrust lies outside the engine's idle–maximum range at this Mach and altitude.
+    pub thrust_outside_engine: bool,
 }
 
 impl Root {
@@ -193,6 +209,10 @@ impl Root {
             deflections_defined: false,
             residual: nan,
             near_double_root: false,
+            cell: 0,
+            altitude_m: nan,
+            throttle: nan,
+            thrust_outside_engine: false,
         }
     }
 
@@ -223,8 +243,9 @@ impl Root {
     }
 }
 
-/// Fills in speeds, controls and the EOM residual of a candidate with known
-/// (‖v‖/v_c, ψ̇v_c/g, e3, h), then sets its status to Real or ResidualTooLarge.
+/// Fills in speeds, controls, throttle and the EOM residual of a candidate with known
+/// (‖v‖/v_c, ψ̇v_c/g, e3, h) solved on control cell `root.cell`, then sets its status to Real,
+/// OutsideCell or ResidualTooLarge.
 pub(crate) fn finish_candidate(
     ac: &Aircraft,
     root: &mut Root,
@@ -234,7 +255,9 @@ pub(crate) fn finish_candidate(
     h: Vector4<f64>,
     residual_tol: f64,
 ) {
+    let cell = root.cell as usize;
     let vc = ac.vc_mps();
+    root.altitude_m = ac.altitude_m;
     let g = ac.mass.gravity_mps2;
     root.speed_ratio = speed_ratio;
     root.speed_ratio_sq = speed_ratio * speed_ratio;
@@ -252,6 +275,20 @@ pub(crate) fn finish_candidate(
     root.aileron_rad = h[1] * inv;
     root.elevator_rad = h[2] * inv;
     root.rudder_rad = h[3] * inv;
+    if let Some(t) = ac.throttle_for(root.thrust_n, root.airspeed_mps) {
+        root.throttle = t.throttle;
+        root.thrust_outside_engine = t.outside_range;
+    }
+    // A piecewise-linear control table: the root solved the affine model of one cell, which
+    // is the model only inside that cell.
+    if let Some(col) = ac.cell_control() {
+        let (lo, hi) = ac.cell_bounds(cell);
+        let d = [root.aileron_rad, root.elevator_rad, root.rudder_rad][col - 1];
+        if v2 > 0.0 && !(d >= lo && d <= hi) {
+            root.status = RootStatus::OutsideCell;
+            return;
+        }
+    }
     match eom_residual(ac, root) {
         Ok(r) => {
             root.residual = r;
@@ -283,7 +320,7 @@ pub fn eom_residual(ac: &Aircraft, root: &Root) -> Result<f64, ModelError> {
 /// NaN, where a status leaves a quantity undefined, is written as `null` by serde_json.
 impl Serialize for Root {
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        let mut st = ser.serialize_struct("Root", 23)?;
+        let mut st = ser.serialize_struct("Root", 27)?;
         st.serialize_field("status", self.status.name())?;
         st.serialize_field("status_code", &self.status.code())?;
         st.serialize_field("status_detail", self.status.describe())?;
@@ -307,6 +344,10 @@ impl Serialize for Root {
         st.serialize_field("deflections_defined", &self.deflections_defined)?;
         st.serialize_field("residual", &self.residual)?;
         st.serialize_field("near_double_root", &self.near_double_root)?;
+        st.serialize_field("cell", &self.cell)?;
+        st.serialize_field("altitude_m", &self.altitude_m)?;
+        st.serialize_field("throttle", &self.throttle)?;
+        st.serialize_field("thrust_outside_engine", &self.thrust_outside_engine)?;
         st.end()
     }
 }
@@ -338,6 +379,7 @@ mod status_tests {
                 (10, "model_out_of_range"),
                 (11, "no_convergence"),
                 (12, "invalid_input"),
+                (13, "outside_cell"),
             ]
         );
         for (k, s) in RootStatus::ALL.iter().enumerate() {

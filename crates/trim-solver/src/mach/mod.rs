@@ -129,6 +129,8 @@ pub struct MachSolver<'a> {
     /// Principal axes of J (columns, det +1) and principal moments.
     r: Matrix3<f64>,
     lambda: Vector3<f64>,
+    /// The per-cell results of [`MachSolver::solve_cells`].
+    cells: Vec<MachSolution>,
 }
 
 /// The equations at one point: K_m (2×7) in principal-axis unknowns p, and what is needed to
@@ -153,6 +155,7 @@ impl<'a> MachSolver<'a> {
             params: MachParams::default(),
             r,
             lambda: eig.eigenvalues,
+            cells: Vec::with_capacity(ac.cell_count()),
         }
     }
 
@@ -167,11 +170,12 @@ impl<'a> MachSolver<'a> {
         alpha: f64,
         beta: f64,
         turn_rate: f64,
+        cell: usize,
     ) -> Result<Setup, RootStatus> {
         let p = &self.ac.mass;
         let c = self
             .ac
-            .coeffs(alpha, beta, self.ac.mach(airspeed))
+            .coeffs_in_cell(alpha, beta, self.ac.mach(airspeed), cell)
             .map_err(|_| RootStatus::ModelOutOfRange)?;
         let sp =
             split_controls(&c.cfh, &c.cth, self.params.g_rank_tol, &mut self.ws).map_err(|e| {
@@ -193,7 +197,9 @@ impl<'a> MachSolver<'a> {
         let lin_f = Matrix3::identity()
             + vhat.cross_matrix() * (turn_rate * airspeed / g0)
             + c.cfw * bmat * k_rate;
-        let lin_t = c.ctw * bmat * k_rate;
+        // The engine's gyroscopic moment −ω × h_eng = ψ̇ h_eng × e3 is linear in e3 too.
+        let lin_t = c.ctw * bmat * k_rate
+            + binv * self.ac.engine_momentum_kgm2ps.cross_matrix() * (turn_rate / (p.mass_kg * g0));
         let mut hm = SMatrix::<f64, 6, 7>::zeros();
         let c0 = Vector6::new(c.cf0.x, c.cf0.y, c.cf0.z, c.ct0.x, c.ct0.y, c.ct0.z) * ratio2;
         hm.set_column(0, &c0);
@@ -211,7 +217,9 @@ impl<'a> MachSolver<'a> {
         Ok(Setup { km, hm, g_pinv })
     }
 
-    /// All trims at airspeed ‖v‖ (m/s), α, β (rad) and heading rate ψ̇ (rad/s).
+    /// All trims at airspeed ‖v‖ (m/s), α, β (rad) and heading rate ψ̇ (rad/s), for a model
+    /// with one control cell ([`Aircraft::cell_count`] = 1). A model with piecewise-linear
+    /// control tables has a solution per cell: [`MachSolver::solve_cells`].
     pub fn solve(
         &mut self,
         airspeed_mps: f64,
@@ -219,7 +227,45 @@ impl<'a> MachSolver<'a> {
         beta: f64,
         turn_rate_radps: f64,
     ) -> MachSolution {
-        let undefined = |s| Root::undefined(s, f64::NAN, f64::NAN, alpha, beta);
+        debug_assert_eq!(self.ac.cell_count(), 1, "use solve_cells");
+        self.solve_cell(airspeed_mps, alpha, beta, turn_rate_radps, 0)
+    }
+
+    /// The roots of every control cell, cell `k` at index `k`: up to eight per cell, each
+    /// with its status; a real root of a cell's affine model whose deflection lies outside
+    /// the cell is [`RootStatus::OutsideCell`]. The slice lives until the next call (one
+    /// buffer per solver, no allocation per point).
+    pub fn solve_cells(
+        &mut self,
+        airspeed_mps: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate_radps: f64,
+    ) -> &[MachSolution] {
+        let n = self.ac.cell_count();
+        let mut cells = std::mem::take(&mut self.cells);
+        cells.clear();
+        for k in 0..n {
+            cells.push(self.solve_cell(airspeed_mps, alpha, beta, turn_rate_radps, k));
+        }
+        self.cells = cells;
+        &self.cells
+    }
+
+    /// The roots on control cell `cell` (see [`MachSolver::solve_cells`]).
+    pub fn solve_cell(
+        &mut self,
+        airspeed_mps: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate_radps: f64,
+        cell: usize,
+    ) -> MachSolution {
+        let undefined = |s| {
+            let mut r = Root::undefined(s, f64::NAN, f64::NAN, alpha, beta);
+            r.cell = cell as u8;
+            r
+        };
         let mut out = MachSolution {
             roots: [undefined(RootStatus::InvalidInput); 8],
             case: MachCase::None,
@@ -239,7 +285,7 @@ impl<'a> MachSolver<'a> {
         if !(v2.is_finite() && w2.is_finite() && (v2 * w2).is_finite()) {
             return out;
         }
-        let st = match self.setup(airspeed_mps, alpha, beta, turn_rate_radps) {
+        let st = match self.setup(airspeed_mps, alpha, beta, turn_rate_radps, cell) {
             Ok(s) => s,
             Err(status) => {
                 out.roots = [undefined(status); 8];
@@ -300,10 +346,8 @@ impl<'a> MachSolver<'a> {
             *slot = self.finish(
                 &st,
                 &newton(&km, *cand),
-                airspeed_mps,
-                alpha,
-                beta,
-                turn_rate_radps,
+                [airspeed_mps, alpha, beta, turn_rate_radps],
+                cell,
             );
         }
         // Newton may pull two estimates onto one root: keep the duplicate as NoConvergence
@@ -331,21 +375,15 @@ impl<'a> MachSolver<'a> {
         out
     }
 
-    fn finish(
-        &self,
-        st: &Setup,
-        p: &[C; 3],
-        airspeed: f64,
-        alpha: f64,
-        beta: f64,
-        turn_rate: f64,
-    ) -> Root {
+    fn finish(&self, st: &Setup, p: &[C; 3], point: [f64; 4], cell: usize) -> Root {
+        let [airspeed, alpha, beta, turn_rate] = point;
         let ac = self.ac;
         let pr = Vector3::new(p[0].re, p[1].re, p[2].re);
         let pi = Vector3::new(p[0].im, p[1].im, p[2].im);
         let e3 = self.r * pr;
         let e3i = self.r * pi;
         let mut root = Root::undefined(RootStatus::Complex, f64::NAN, f64::NAN, alpha, beta);
+        root.cell = cell as u8;
         let vc = ac.vc_mps();
         root.speed_ratio = airspeed / vc;
         root.speed_ratio_sq = root.speed_ratio.powi(2);

@@ -222,7 +222,7 @@ impl TabularAero {
             let bp = self.bp(ax);
             let x = q[ax];
             let (lo, hi) = (bp[0], bp[bp.len() - 1]);
-            if !self.extrapolate && !(x >= lo && x <= hi) {
+            if !(self.extrapolate || x >= lo && x <= hi) {
                 return Err(ModelError::OutOfRange {
                     table: self.tables[user].name.clone(),
                     axis: AXES[ax],

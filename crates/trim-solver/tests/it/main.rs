@@ -2,6 +2,7 @@
 mod common;
 mod completeness;
 mod f16;
+mod f16_trims;
 mod integration;
 mod mach;
 mod numeric;
