@@ -184,8 +184,8 @@ fn numeric_multistart_finds_no_other_f16_trim() {
     let ac = f16(0.35);
     let mut s = MachSolver::new(&ac);
     let mut rng = Rng::new(7);
-    let mut matched = 0;
-    for _ in 0..6 {
+    let (mut matched, mut points) = (0, 0);
+    while points < 6 {
         let (v, a, b, w) = (
             rng.range(90.0, 250.0),
             rng.range(-0.1, 0.8),
@@ -197,6 +197,10 @@ fn numeric_multistart_finds_no_other_f16_trim() {
             .iter()
             .flat_map(|c| c.roots.iter().copied().filter(Root::is_real))
             .collect();
+        if real.is_empty() {
+            continue;
+        }
+        points += 1;
         let ms = multistart_mach(&ac, v, a, b, w, 60, 11, &NumericParams::default());
         for t in &ms.trims {
             assert!(
