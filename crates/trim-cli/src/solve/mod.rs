@@ -1,17 +1,19 @@
-//! `trim-mcap solve subsonic|mach`: every trim at one point, as a table or as JSON.
-use std::io::Write;
-
+//! `trim-mcap solve subsonic|mach|condition`: every trim at one point, as a table or as
+//! JSON. `condition.rs` solves a flight condition, `output.rs` prints.
 use anyhow::anyhow;
 use clap::{Args, Subcommand};
 use serde_json::json;
 use trim_solver::mach::MachSolver;
-use trim_solver::model::Aircraft;
 use trim_solver::numeric::{multistart_mach, multistart_subsonic, MultiStart, NumericParams};
 use trim_solver::subsonic::SubsonicSolver;
-use trim_solver::Root;
 
-use crate::exit::{CliError, EXIT_OK};
-use crate::model_arg::resolve_model;
+use crate::exit::CliError;
+use crate::model_arg::ModelArgs;
+
+mod condition;
+mod output;
+
+use output::emit;
 
 #[derive(Debug, Args)]
 pub struct SolveArgs {
@@ -23,8 +25,11 @@ pub struct SolveArgs {
 enum SolveMode {
     /// Mach effects ignored: every trim at (θ, φ, α, β), at most two (eqs 13–27).
     Subsonic(SubsonicArgs),
-    /// Mach effects included: every trim at (‖v‖, α, β, ψ̇), up to eight (eqs 38–57).
+    /// Mach effects included: every trim at (‖v‖, α, β, ψ̇), up to eight per control cell
+    /// (eqs 38–57).
     Mach(MachArgs),
+    /// Every trim at a flight condition: airspeed, altitude, climb angle, turn rate, sideslip.
+    Condition(condition::ConditionArgs),
 }
 
 #[derive(Debug, Args)]
@@ -58,9 +63,8 @@ struct Common {
     /// Read every angle in degrees instead of radians.
     #[arg(long)]
     deg: bool,
-    /// A built-in model (paper-fighter, paper-transonic) or a model file (TOML).
-    #[arg(long, default_value = "paper-fighter")]
-    model: String,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -116,10 +120,11 @@ pub fn run(args: SolveArgs) -> Result<u8, CliError> {
     match args.mode {
         SolveMode::Subsonic(a) => subsonic(a),
         SolveMode::Mach(a) => mach(a),
+        SolveMode::Condition(a) => condition::run(a),
     }
 }
 
-fn finite(name: &str, x: f64) -> Result<f64, CliError> {
+pub(crate) fn finite(name: &str, x: f64) -> Result<f64, CliError> {
     if x.is_finite() {
         Ok(x)
     } else {
@@ -132,12 +137,12 @@ fn finite(name: &str, x: f64) -> Result<f64, CliError> {
 /// The physical range of a solve's inputs: beyond it a value is a typo, not flight (and the
 /// algebra would overflow). Angles within one turn, airspeed below 10 km/s (Mach ~30),
 /// heading rate below 1000 rad/s.
-const MAX_ANGLE_RAD: f64 = 2.0 * std::f64::consts::PI;
-const MAX_AIRSPEED_MPS: f64 = 1.0e4;
-const MAX_TURN_RATE_RADPS: f64 = 1.0e3;
+pub(crate) const MAX_ANGLE_RAD: f64 = 2.0 * std::f64::consts::PI;
+pub(crate) const MAX_AIRSPEED_MPS: f64 = 1.0e4;
+pub(crate) const MAX_TURN_RATE_RADPS: f64 = 1.0e3;
 
 /// `x` (in SI units, after `--deg`) checked against `[-max, max]`.
-fn within(name: &str, x: f64, max: f64, unit: &str) -> Result<f64, CliError> {
+pub(crate) fn within(name: &str, x: f64, max: f64, unit: &str) -> Result<f64, CliError> {
     if x.abs() <= max {
         Ok(x)
     } else {
@@ -158,7 +163,7 @@ fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
     let phi = angle("phi", a.phi)?;
     let alpha = angle("alpha", a.alpha)?;
     let beta = angle("beta", a.beta)?;
-    let ac = resolve_model(&a.common.model)?;
+    let ac = a.common.model.resolve()?;
     let inputs = json!({"theta_rad": theta, "phi_rad": phi, "alpha_rad": alpha, "beta_rad": beta});
     if a.common.method == Method::Numeric {
         // The numerical trim needs no Mach-independence: it evaluates the full EOM at the
@@ -194,7 +199,7 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
     let angle = |name: &str, x: f64| within(name, finite(name, x)? * k, MAX_ANGLE_RAD, "rad");
     let alpha = angle("alpha", a.alpha)?;
     let beta = angle("beta", a.beta)?;
-    let ac = resolve_model(&a.common.model)?;
+    let ac = a.common.model.resolve()?;
     let (vc, g) = (ac.vc_mps(), ac.mass.gravity_mps2);
     let airspeed = match (a.speed_ratio, a.airspeed_mps) {
         (Some(r), _) => finite("speed-ratio", r)? * vc,
@@ -216,6 +221,7 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
     let mut inputs = json!({
         "airspeed_mps": airspeed, "speed_ratio": airspeed / vc, "alpha_rad": alpha, "beta_rad": beta,
         "turn_rate_radps": turn, "turn_rate_ratio": turn * vc / g, "mach": ac.mach(airspeed),
+        "altitude_m": ac.altitude_m,
     });
     if a.common.method == Method::Numeric {
         let c = &a.common;
@@ -239,120 +245,13 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
         );
     }
     let mut solver = MachSolver::new(&ac);
-    let sol = solver.solve(airspeed, alpha, beta, turn);
-    inputs["case"] = json!(sol.case.name());
-    emit(&ac, "mach", inputs, &sol.roots, a.common.json, None)
-}
-
-fn emit(
-    ac: &Aircraft,
-    mode: &str,
-    inputs: serde_json::Value,
-    roots: &[Root],
-    as_json: bool,
-    numeric: Option<serde_json::Value>,
-) -> Result<u8, CliError> {
-    let mut out = std::io::stdout().lock();
-    let method = if numeric.is_some() {
-        "numeric"
+    let cells = solver.solve_cells(airspeed, alpha, beta, turn);
+    let cases: Vec<&str> = cells.iter().map(|c| c.case.name()).collect();
+    inputs["case"] = if cases.len() == 1 {
+        json!(cases[0])
     } else {
-        "closed-form"
+        json!(cases)
     };
-    if as_json {
-        let mut v = json!({
-            "mode": mode,
-            "method": method,
-            "model": {"name": ac.name, "vc_mps": ac.vc_mps(), "mach_dependent": ac.is_mach_dependent()},
-            "inputs": inputs,
-            "real_count": roots.iter().filter(|r| r.is_real()).count(),
-            "solutions": roots,
-        });
-        if let Some(n) = numeric {
-            v["numeric"] = n;
-        }
-        serde_json::to_writer_pretty(&mut out, &v)?;
-        writeln!(out)?;
-    } else {
-        write!(out, "{}", table(ac, mode, &inputs, roots))?;
-        if let Some(n) = numeric {
-            writeln!(
-                out,
-                "numeric: {} starts (seed {}): {} converged to {} distinct trims, {} failed; a numerical trim finds only what its starts reach",
-                n["starts"], n["seed"], n["converged"], n["distinct_trims"], n["failed"]
-            )?;
-        }
-    }
-    Ok(EXIT_OK)
-}
-
-/// The human table: one row per candidate root.
-pub fn table(ac: &Aircraft, mode: &str, inputs: &serde_json::Value, roots: &[Root]) -> String {
-    let mut s = String::new();
-    let real = roots.iter().filter(|r| r.is_real()).count();
-    let ins: Vec<String> = inputs
-        .as_object()
-        .map(|o| {
-            o.iter()
-                .map(|(k, v)| {
-                    format!(
-                        "{k}={}",
-                        v.as_f64().map_or(v.to_string(), |x| format!("{x:.6}"))
-                    )
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    s += &format!(
-        "{mode} trim, model {} (v_c = {:.2} m/s), {}\n{real} real of {} candidate roots\n\n",
-        ac.name,
-        ac.vc_mps(),
-        ins.join(" "),
-        roots.len()
-    );
-    s += &format!(
-        "{:>2}  {:<26} {:>9} {:>9} {:>10} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9}\n",
-        "#",
-        "status",
-        "V/v_c",
-        "V m/s",
-        "psidot*vc/g",
-        "psidot r/s",
-        "theta",
-        "phi",
-        "T/W",
-        "d_a deg",
-        "d_e deg",
-        "d_r deg"
-    );
-    let f = |x: f64, w: usize, p: usize| {
-        if x.is_finite() {
-            format!("{x:>w$.p$}")
-        } else {
-            format!("{:>w$}", "-")
-        }
-    };
-    let deg = 180.0 / std::f64::consts::PI;
-    for (i, r) in roots.iter().enumerate() {
-        s += &format!(
-            "{:>2}  {:<26} {} {} {} {} {} {} {} {} {} {}",
-            i,
-            r.status.name(),
-            f(r.speed_ratio, 9, 4),
-            f(r.airspeed_mps, 9, 2),
-            f(r.turn_rate_ratio, 10, 4),
-            f(r.turn_rate_radps, 9, 4),
-            f(r.theta_rad, 8, 4),
-            f(r.phi_rad, 8, 4),
-            f(r.thrust_over_weight, 9, 4),
-            f(r.aileron_rad * deg, 9, 3),
-            f(r.elevator_rad * deg, 9, 3),
-            f(r.rudder_rad * deg, 9, 3),
-        );
-        if r.is_real() {
-            s += &format!("  residual {:.1e}", r.residual);
-        }
-        s.push('\n');
-    }
-    s += "\nangles in rad, deflections in deg; '-' where the status leaves a value undefined\n";
-    s
+    let roots: Vec<_> = cells.iter().flat_map(|c| c.roots).collect();
+    emit(&ac, "mach", inputs, &roots, a.common.json, None)
 }

@@ -1,0 +1,148 @@
+//! `trim-mcap solve condition`: every trim at an airspeed, altitude, climb angle, turn rate
+//! and sideslip, with the folds met along α (trim_solver::condition).
+use std::io::Write;
+
+use anyhow::anyhow;
+use clap::Args;
+use serde_json::json;
+use trim_solver::condition::{Condition, ConditionParams, ConditionRoot, ConditionSolver};
+
+use super::output::{model_json, table};
+use super::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
+use crate::exit::{CliError, EXIT_OK};
+use crate::model_arg::ModelArgs;
+
+#[derive(Debug, Args)]
+pub(super) struct ConditionArgs {
+    /// True airspeed, m/s.
+    #[arg(long)]
+    airspeed_mps: f64,
+    /// Climb (flight-path) angle γ, positive up; 0 is level flight.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
+    climb_angle: f64,
+    /// Heading rate ψ̇, rad/s (positive turning right); 0 is straight flight.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
+    turn_rate_radps: f64,
+    /// Sideslip β.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
+    beta: f64,
+    /// Read the angles (climb angle, β, --alpha-step) in degrees.
+    #[arg(long)]
+    deg: bool,
+    /// Spacing of the α samples (rad, or deg with --deg); default 1°.
+    #[arg(long)]
+    alpha_step: Option<f64>,
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
+    let k = if a.deg { 1f64.to_radians() } else { 1.0 };
+    let angle = |name: &str, x: f64| within(name, finite(name, x)? * k, MAX_ANGLE_RAD, "rad");
+    let gamma = angle("climb-angle", a.climb_angle)?;
+    let beta = angle("beta", a.beta)?;
+    let airspeed = within(
+        "airspeed-mps",
+        finite("airspeed-mps", a.airspeed_mps)?,
+        MAX_AIRSPEED_MPS,
+        "m/s",
+    )?;
+    if airspeed <= 0.0 {
+        return Err(CliError::usage(anyhow!(
+            "--airspeed-mps: expected a positive airspeed, got {airspeed}"
+        )));
+    }
+    if gamma.abs() > std::f64::consts::FRAC_PI_2 {
+        return Err(CliError::usage(anyhow!(
+            "--climb-angle: expected an angle within ±90°, got {gamma} rad"
+        )));
+    }
+    let turn = within(
+        "turn-rate-radps",
+        finite("turn-rate-radps", a.turn_rate_radps)?,
+        MAX_TURN_RATE_RADPS,
+        "rad/s",
+    )?;
+    let ac = a.model.resolve()?;
+    let mut params = ConditionParams::for_model(&ac);
+    if let Some(s) = a.alpha_step {
+        let s = finite("alpha-step", s)? * k;
+        if !(s > 0.0 && s <= 0.2) {
+            return Err(CliError::usage(anyhow!(
+                "--alpha-step: expected a step in (0, 0.2] rad, got {s}"
+            )));
+        }
+        params.step_rad = s;
+    }
+    let c = Condition {
+        airspeed_mps: airspeed,
+        climb_angle_rad: gamma,
+        turn_rate_radps: turn,
+        beta_rad: beta,
+    };
+    let sol = ConditionSolver::new(&ac).solve(&c, &params);
+    let inputs = json!({
+        "airspeed_mps": airspeed, "altitude_m": ac.altitude_m, "climb_angle_rad": gamma,
+        "turn_rate_radps": turn, "beta_rad": beta, "mach": ac.mach(airspeed),
+    });
+    let with_gamma = |r: &ConditionRoot| {
+        let mut v = serde_json::to_value(r.root).expect("a root serialises");
+        v["climb_angle_rad"] = json!(r.climb_angle_rad);
+        v
+    };
+    let folds: Vec<_> = sol
+        .folds
+        .iter()
+        .map(|f| {
+            json!({"cell": f.cell, "alpha_rad": f.alpha_rad, "alpha_bracket_rad": f.alpha_bracket_rad,
+                   "climb_angle_rad": f.climb_angle_rad, "in_cell": f.in_cell})
+        })
+        .collect();
+    let search = json!({
+        "alpha_min_rad": params.alpha_range_rad.0, "alpha_max_rad": params.alpha_range_rad.1,
+        "alpha_step_rad": params.step_rad, "closed_form_solves": sol.solves,
+    });
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        let v = json!({
+            "mode": "condition",
+            "method": "closed-form",
+            "model": model_json(&ac),
+            "inputs": inputs,
+            "search": search,
+            "real_count": sol.trims.len(),
+            "solutions": sol.trims.iter().map(with_gamma).collect::<Vec<_>>(),
+            "rejected": sol.rejected.iter().map(with_gamma).collect::<Vec<_>>(),
+            "folds": folds,
+        });
+        serde_json::to_writer_pretty(&mut out, &v)?;
+        writeln!(out)?;
+        return Ok(EXIT_OK);
+    }
+    let roots: Vec<_> = sol
+        .trims
+        .iter()
+        .chain(&sol.rejected)
+        .map(|r| r.root)
+        .collect();
+    write!(out, "{}", table(&ac, "condition", &inputs, &roots))?;
+    writeln!(
+        out,
+        "alpha searched over [{:.4}, {:.4}] rad every {:.4} rad ({} closed-form solves)",
+        params.alpha_range_rad.0, params.alpha_range_rad.1, params.step_rad, sol.solves
+    )?;
+    for f in &sol.folds {
+        writeln!(
+            out,
+            "fold: cell {} at alpha {:.6} rad (climb angle {:.6} rad){}",
+            f.cell,
+            f.alpha_rad,
+            f.climb_angle_rad,
+            if f.in_cell { "" } else { ", outside the cell" }
+        )?;
+    }
+    Ok(EXIT_OK)
+}

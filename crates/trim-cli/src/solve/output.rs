@@ -1,0 +1,147 @@
+//! What `solve` prints: the JSON object or the human table.
+use std::io::Write;
+
+use serde_json::json;
+use trim_solver::model::Aircraft;
+use trim_solver::Root;
+
+use crate::exit::{CliError, EXIT_OK};
+
+/// The `model` object of the JSON output.
+pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
+    json!({
+        "name": ac.name,
+        "vc_mps": ac.vc_mps(),
+        "mach_dependent": ac.is_mach_dependent(),
+        "control_cells": ac.cell_count(),
+        "cg_m": [ac.cg_m.x, ac.cg_m.y, ac.cg_m.z],
+        "altitude_m": ac.altitude_m,
+        "atmosphere": ac.atmosphere.name(),
+        "air_density_kgpm3": ac.mass.air_density_kgpm3,
+        "speed_of_sound_mps": ac.mass.speed_of_sound_mps,
+        "engine": ac.engine.is_some(),
+    })
+}
+
+pub(super) fn emit(
+    ac: &Aircraft,
+    mode: &str,
+    inputs: serde_json::Value,
+    roots: &[Root],
+    as_json: bool,
+    numeric: Option<serde_json::Value>,
+) -> Result<u8, CliError> {
+    let mut out = std::io::stdout().lock();
+    let method = if numeric.is_some() {
+        "numeric"
+    } else {
+        "closed-form"
+    };
+    if as_json {
+        let mut v = json!({
+            "mode": mode,
+            "method": method,
+            "model": model_json(ac),
+            "inputs": inputs,
+            "real_count": roots.iter().filter(|r| r.is_real()).count(),
+            "solutions": roots,
+        });
+        if let Some(n) = numeric {
+            v["numeric"] = n;
+        }
+        serde_json::to_writer_pretty(&mut out, &v)?;
+        writeln!(out)?;
+    } else {
+        write!(out, "{}", table(ac, mode, &inputs, roots))?;
+        if let Some(n) = numeric {
+            writeln!(
+                out,
+                "numeric: {} starts (seed {}): {} converged to {} distinct trims, {} failed; a numerical trim finds only what its starts reach",
+                n["starts"], n["seed"], n["converged"], n["distinct_trims"], n["failed"]
+            )?;
+        }
+    }
+    Ok(EXIT_OK)
+}
+
+/// The human table: one row per candidate root.
+pub fn table(ac: &Aircraft, mode: &str, inputs: &serde_json::Value, roots: &[Root]) -> String {
+    let mut s = String::new();
+    let real = roots.iter().filter(|r| r.is_real()).count();
+    let ins: Vec<String> = inputs
+        .as_object()
+        .map(|o| {
+            o.iter()
+                .map(|(k, v)| {
+                    format!(
+                        "{k}={}",
+                        v.as_f64().map_or(v.to_string(), |x| format!("{x:.6}"))
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    s += &format!(
+        "{mode} trim, model {} (v_c = {:.2} m/s), {}\n{real} real of {} candidate roots\n\n",
+        ac.name,
+        ac.vc_mps(),
+        ins.join(" "),
+        roots.len()
+    );
+    s += &format!(
+        "{:>2}  {:<26} {:>4} {:>9} {:>9} {:>10} {:>9} {:>8} {:>8} {:>8} {:>9} {:>6} {:>9} {:>9} {:>9}\n",
+        "#",
+        "status",
+        "cell",
+        "V/v_c",
+        "V m/s",
+        "psidot*vc/g",
+        "psidot r/s",
+        "alpha",
+        "theta",
+        "phi",
+        "T/W",
+        "thtl",
+        "d_a deg",
+        "d_e deg",
+        "d_r deg"
+    );
+    let f = |x: f64, w: usize, p: usize| {
+        if x.is_finite() {
+            format!("{x:>w$.p$}")
+        } else {
+            format!("{:>w$}", "-")
+        }
+    };
+    let deg = 180.0 / std::f64::consts::PI;
+    for (i, r) in roots.iter().enumerate() {
+        s += &format!(
+            "{:>2}  {:<26} {:>4} {} {} {} {} {} {} {} {} {} {} {} {}",
+            i,
+            r.status.name(),
+            r.cell,
+            f(r.speed_ratio, 9, 4),
+            f(r.airspeed_mps, 9, 2),
+            f(r.turn_rate_ratio, 10, 4),
+            f(r.turn_rate_radps, 9, 4),
+            f(r.alpha_rad, 8, 4),
+            f(r.theta_rad, 8, 4),
+            f(r.phi_rad, 8, 4),
+            f(r.thrust_over_weight, 9, 4),
+            f(r.throttle, 6, 3),
+            f(r.aileron_rad * deg, 9, 3),
+            f(r.elevator_rad * deg, 9, 3),
+            f(r.rudder_rad * deg, 9, 3),
+        );
+        if r.is_real() {
+            s += &format!("  residual {:.1e}", r.residual);
+            if r.thrust_outside_engine {
+                s += "  thrust outside the engine's range";
+            }
+        }
+        s.push('\n');
+    }
+    s += "\nangles in rad, deflections in deg; thtl: throttle (models with an engine); cell: the \
+          control cell solved on; '-' where the status leaves a value undefined\n";
+    s
+}
