@@ -25,7 +25,7 @@ pub const BRANCH_COLUMNS: [&str; 14] = [
 
 /// Every column a summary-only run converts: the branch columns, the grid index (for the
 /// first saturation and the annotation) and the point channel's `no_real_trim`.
-pub const SUMMARY_COLUMNS: [&str; 16] = [
+pub const SUMMARY_COLUMNS: [&str; 18] = [
     BRANCH_COLUMNS[0],
     BRANCH_COLUMNS[1],
     BRANCH_COLUMNS[2],
@@ -42,6 +42,9 @@ pub const SUMMARY_COLUMNS: [&str; 16] = [
     BRANCH_COLUMNS[13],
     "grid_index",
     "no_real_trim",
+    // Read only by `unit = "throttle"` limits; files from before the engine lack them.
+    "throttle",
+    "engine",
 ];
 
 /// The metadata record a sweep file opens with, and its key for the grid indices the file
@@ -78,7 +81,10 @@ mod tests {
     #[test]
     fn required_columns_exist_in_the_trim_schema() {
         let have = names(&trim_sweep::schema::trim_schema());
-        for c in BRANCH_COLUMNS.iter().chain(&["grid_index"]) {
+        for c in BRANCH_COLUMNS
+            .iter()
+            .chain(&["grid_index", "throttle", "engine"])
+        {
             assert!(
                 have.iter().any(|h| h == c),
                 "Trim schema lacks `{c}`: {have:?}"
@@ -119,7 +125,7 @@ mod tests {
     fn topic_names_agree() {
         assert_eq!(POINTS_TOPIC, trim_sweep::POINTS_TOPIC);
         for mode in [Mode::Subsonic, Mode::Mach] {
-            for k in 0..trim_sweep::branch_count(mode) {
+            for k in 0..trim_sweep::branch_count(mode, 1) {
                 let topic = trim_sweep::branch_topic(mode, k);
                 assert_eq!(branch_of_topic(&topic), Some(k as u32), "{topic}");
             }

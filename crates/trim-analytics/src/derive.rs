@@ -67,6 +67,15 @@ pub(crate) fn derive(
     let thrust = match l.thrust.1 {
         ThrustUnit::OverWeight => col_f64(df, "thrust_over_weight")?,
         ThrustUnit::Newton => col_f64(df, "thrust_n")?,
+        // A trim of a model without an engine has no throttle: its thrust is not judged.
+        ThrustUnit::Throttle => {
+            let engine = df.column("engine")?.bool()?.clone();
+            col_f64(df, "throttle")?
+                .into_iter()
+                .zip(engine.iter())
+                .map(|(t, e)| if e == Some(true) { t } else { f64::NAN })
+                .collect()
+        }
     };
     let defl = [
         col_f64(df, "aileron_rad")?,

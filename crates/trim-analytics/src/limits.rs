@@ -3,7 +3,8 @@
 //!
 //! ```toml
 //! [thrust]
-//! unit = "thrust_over_weight"   # or "n"
+//! unit = "thrust_over_weight"   # or "n", or "throttle" (models with an engine: 0 idle,
+//!                               # 1 maximum thrust at each trim's Mach and altitude)
 //! min = 0.0
 //! max = 1.0
 //! [aileron]                     # also [elevator], [rudder]
@@ -41,6 +42,9 @@ pub enum ThrustUnit {
     OverWeight,
     /// In newtons.
     Newton,
+    /// As the throttle the thrust needs (models with an engine: 0 is idle, 1 maximum thrust at
+    /// each trim's own Mach and altitude, the `throttle` column of the Trim message).
+    Throttle,
 }
 
 /// The α/β envelope, rad.
@@ -182,8 +186,9 @@ impl Limits {
         };
         let t = section("thrust")?;
         check_keys(t, "thrust", &["unit", "min", "max"])?;
-        let tu = match unit(t, "thrust", &["thrust_over_weight", "n"])?.as_str() {
+        let tu = match unit(t, "thrust", &["thrust_over_weight", "n", "throttle"])?.as_str() {
             "n" => ThrustUnit::Newton,
+            "throttle" => ThrustUnit::Throttle,
             _ => ThrustUnit::OverWeight,
         };
         let thrust = (range(t, "thrust", "min", "max")?, tu);

@@ -8,7 +8,7 @@ use trim_sweep::spec::{SweepSpec, DEFAULT_SWEEP};
 use trim_sweep::{generate, GenerateOptions};
 
 use crate::exit::{CliError, EXIT_LOSSES, EXIT_OK};
-use crate::model_arg::resolve_model;
+use crate::model_arg::{parse_cg, place, resolve_model};
 use crate::outputs::check_output;
 
 #[derive(Debug, Args)]
@@ -34,6 +34,13 @@ pub struct GenerateArgs {
     /// time exceeds a day.
     #[arg(long)]
     force: bool,
+    /// CG from the model's aero reference point, body axes, m: `X,Y,Z` (overrides the sweep
+    /// file's `cg_m`).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_cg)]
+    cg_m: Option<[f64; 3]>,
+    /// Altitude of the air, m (overrides the sweep file's `altitude_m` or altitude axis).
+    #[arg(long, allow_negative_numbers = true)]
+    altitude_m: Option<f64>,
 }
 
 /// What a sweep will take, from rates measured on this project's 2-core machine with the
@@ -107,7 +114,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
             PathBuf::new(),
         ),
     };
-    let spec = SweepSpec::parse(&text, &name)?;
+    let mut spec = SweepSpec::parse(&text, &name)?;
     // A model path in a sweep file is relative to the sweep file.
     let model_arg = if trim_solver::Aircraft::builtin(&spec.model).is_some()
         || Path::new(&spec.model).is_absolute()
@@ -118,6 +125,25 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     };
     let ac = resolve_model(&model_arg)
         .map_err(|e| CliError::error(anyhow!("{name}: field `model`: {:#}", e.error)))?;
+    let cg_field = format!("{name}: field `cg_m`");
+    let cg = match (a.cg_m, spec.cg_m) {
+        (Some(c), _) => Some((c, "--cg-m")),
+        (None, Some(c)) => Some((c, cg_field.as_str())),
+        (None, None) => None,
+    };
+    let ac = place(ac, cg, None)?;
+    if let Some(h) = a.altitude_m {
+        spec.altitudes_m = Some(vec![h]);
+    }
+    // Every altitude checked against the model's atmosphere before any work.
+    for &h in spec.altitudes_m.iter().flatten() {
+        let source = if a.altitude_m.is_some() {
+            "--altitude-m".to_string()
+        } else {
+            format!("{name}: field `altitude_m` or `axes.altitude`")
+        };
+        place(ac.clone(), None, Some((h, &source)))?;
+    }
     if spec.mode == trim_sweep::spec::Mode::Subsonic && ac.is_mach_dependent() {
         return Err(CliError::error(anyhow!(
             "{name}: field `mode`: model `{}` depends on Mach number; use mode = \"mach\"",

@@ -20,11 +20,12 @@ pub fn branch_topic(mode: Mode, k: usize) -> String {
     format!("/trim/{}/branch_{k}", mode.name())
 }
 
-/// Number of branches (candidate roots per point) of a mode.
-pub fn branch_count(mode: Mode) -> usize {
+/// Number of branches (candidate roots per point) of a mode, for a model with `cells`
+/// control cells: 2 subsonic; 8 per cell in Mach mode (branch 8k + j is root j of cell k).
+pub fn branch_count(mode: Mode, cells: usize) -> usize {
     match mode {
         Mode::Subsonic => 2,
-        Mode::Mach => 8,
+        Mode::Mach => 8 * cells.max(1),
     }
 }
 
@@ -109,6 +110,7 @@ impl ChannelIds {
     pub(crate) fn register<W: std::io::Write>(
         w: &mut McapFile<W>,
         mode: Mode,
+        cells: usize,
         viz: bool,
     ) -> std::io::Result<Self> {
         let json = |v: &serde_json::Value| serde_json::to_vec(v).expect("schema JSON");
@@ -123,10 +125,13 @@ impl ChannelIds {
             &json(&schema::trim_schema()),
         )?;
         let points = w.add_channel(ps, POINTS_TOPIC, "json", BTreeMap::new())?;
-        let n = branch_count(mode);
+        let n = branch_count(mode, cells);
         let branches = (0..n)
             .map(|b| {
-                let md = BTreeMap::from([("branch".to_string(), b.to_string())]);
+                let mut md = BTreeMap::from([("branch".to_string(), b.to_string())]);
+                if mode == Mode::Mach && cells > 1 {
+                    md.insert("cell".to_string(), (b / 8).to_string());
+                }
                 w.add_channel(ts, &branch_topic(mode, b), "json", md)
             })
             .collect::<std::io::Result<Vec<u16>>>()?;

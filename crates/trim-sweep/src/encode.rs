@@ -60,7 +60,7 @@ pub(crate) fn is_failure(s: RootStatus) -> bool {
 /// Solves `lines` of the grid and lays out their messages in chunks of about
 /// [`writer::CHUNK_BYTES`]; chunk boundaries depend on the lines alone.
 pub(crate) fn encode_lines(
-    ac: &Aircraft,
+    acs: &[Aircraft],
     mode: Mode,
     axes: &[Vec<f64>; 4],
     lines: std::ops::Range<u64>,
@@ -73,6 +73,8 @@ pub(crate) fn encode_lines(
         axes[1].len() as u64,
         axes[2].len() as u64,
     ];
+    // The altitude, when swept, is the outermost axis: each of its values has this many lines.
+    let lines_per_altitude = dims[0] * dims[1] * dims[2];
     let mut enc = Encoded {
         chunks: Vec::new(),
         messages: 0,
@@ -87,20 +89,42 @@ pub(crate) fn encode_lines(
     let push = |chunk: &mut ChunkBuilder, channel: u16, t: u64, write: &dyn Fn(&mut Vec<u8>)| {
         chunk.message(channel, t, write);
     };
-    let mut sub = match mode {
-        Mode::Subsonic => Some(SubsonicSolver::new(ac).expect("checked before the sweep")),
-        Mode::Mach => None,
-    };
-    let mut mach = match mode {
-        Mode::Mach => Some(MachSolver::new(ac)),
-        Mode::Subsonic => None,
-    };
+    let cells = acs[0].cell_count();
+    let n = branch_count(mode, cells);
+    let mut roots = vec![
+        Root::undefined(
+            RootStatus::InvalidInput,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN
+        );
+        n
+    ];
+    // Solvers of the current altitude (rebuilt when a line starts a new one).
+    let mut current: Option<usize> = None;
+    let mut sub: Option<SubsonicSolver> = None;
+    let mut mach: Option<MachSolver> = None;
     let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
+    let mut prev: Vec<[Root; 8]> = Vec::with_capacity(cells);
     for line in lines {
-        let i2 = line % dims[2];
-        let i1 = (line / dims[2]) % dims[1];
-        let i0 = line / (dims[2] * dims[1]);
-        let mut prev: Option<[Root; 8]> = None;
+        let ia = (line / lines_per_altitude) as usize;
+        let ac = &acs[ia.min(acs.len() - 1)];
+        if current != Some(ia) {
+            current = Some(ia);
+            airflow = None;
+            match mode {
+                Mode::Subsonic => {
+                    sub = Some(SubsonicSolver::new(ac).expect("checked before the sweep"))
+                }
+                Mode::Mach => mach = Some(MachSolver::new(ac)),
+            }
+        }
+        let local = line % lines_per_altitude;
+        let i2 = local % dims[2];
+        let i1 = (local / dims[2]) % dims[1];
+        let i0 = local / (dims[2] * dims[1]);
+        prev.clear();
         for i3 in 0..n_last {
             let gi = line * n_last + i3;
             let t = gi * NS_PER_POINT;
@@ -110,14 +134,6 @@ pub(crate) fn encode_lines(
                 axes[2][i2 as usize],
                 axes[3][i3 as usize],
             ];
-            let mut roots = [Root::undefined(
-                RootStatus::InvalidInput,
-                f64::NAN,
-                f64::NAN,
-                f64::NAN,
-                f64::NAN,
-            ); 8];
-            let n = branch_count(mode);
             let mach_number;
             match mode {
                 Mode::Subsonic => {
@@ -132,12 +148,20 @@ pub(crate) fn encode_lines(
                 }
                 Mode::Mach => {
                     let s = mach.as_mut().expect("mach solver");
-                    let sol = s.solve(p[0], p[1], p[2], p[3]);
-                    roots = match &prev {
-                        Some(pr) => track(pr, &sol.roots),
-                        None => sol.roots,
-                    };
-                    prev = Some(roots);
+                    // Branches 8k..8k+8 are cell k's roots, tracked within the cell.
+                    let sols = s.solve_cells(p[0], p[1], p[2], p[3]);
+                    for (k, sol) in sols.iter().enumerate() {
+                        let tracked = match prev.get(k) {
+                            Some(pr) => track(pr, &sol.roots),
+                            None => sol.roots,
+                        };
+                        roots[8 * k..8 * k + 8].copy_from_slice(&tracked);
+                        if k < prev.len() {
+                            prev[k] = tracked;
+                        } else {
+                            prev.push(tracked);
+                        }
+                    }
                     mach_number = ac.mach(p[0]);
                 }
             }
@@ -146,6 +170,7 @@ pub(crate) fn encode_lines(
                 grid_index: gi,
                 mode,
                 params: p,
+                altitude_m: ac.altitude_m,
                 roots: &roots[..n],
             };
             push(&mut chunk, channels.points, t, &|out| point.write_json(out));

@@ -124,6 +124,16 @@ message! {
         residual: f64 = "scaled residual on the full equations of motion",
         /// The point's roots nearly coincide.
         near_double_root: bool = "the point's roots nearly coincide",
+        /// The control cell the root was solved on.
+        cell: u32 = "control cell solved on (segment of the model's piecewise-linear control axis; 0 for models affine in every control)",
+        /// Altitude of the air, m.
+        altitude_m: f64 = "altitude of the air, m",
+        /// The model has an engine (throttle and thrust_outside_engine mean something).
+        engine: bool = "the model has engine tables; otherwise throttle is 0 and thrust_outside_engine false",
+        /// Throttle the thrust needs.
+        throttle: f64 = "throttle the thrust needs (beyond 0-1 where the thrust lies outside the engine's range)",
+        /// The thrust lies outside the engine's idle–maximum range at this Mach and altitude.
+        thrust_outside_engine: bool = "the thrust lies outside the engine's idle-maximum range at this Mach and altitude",
     }
 }
 
@@ -156,6 +166,11 @@ impl TrimMessage {
             deflections_defined: r.deflections_defined,
             residual: r.residual,
             near_double_root: r.near_double_root,
+            cell: r.cell as u32,
+            altitude_m: r.altitude_m,
+            engine: r.throttle.is_finite(),
+            throttle: d(r.throttle),
+            thrust_outside_engine: r.thrust_outside_engine,
         }
     }
 }
@@ -169,6 +184,8 @@ pub struct PointMessage<'a> {
     pub mode: Mode,
     /// The four swept parameters in SI units, grid order.
     pub params: [f64; 4],
+    /// Altitude of the air, m.
+    pub altitude_m: f64,
     /// Every candidate root at this point, branch order.
     pub roots: &'a [Root],
 }
@@ -210,6 +227,7 @@ impl Serialize for PointMessage<'_> {
         for (name, value) in self.mode.param_fields().iter().zip(self.params) {
             st.serialize_field(name, &value)?;
         }
+        st.serialize_field("altitude_m", &self.altitude_m)?;
         st.serialize_field("real_count", &real)?;
         st.serialize_field("no_real_trim", &(real == 0))?;
         st.serialize_field("root_status_codes", &Codes(self.roots))?;
@@ -226,6 +244,7 @@ impl PointMessage<'_> {
         for (name, value) in self.mode.param_fields().iter().zip(self.params) {
             o.f64(name, value);
         }
+        o.f64("altitude_m", self.altitude_m);
         let real = self.roots.iter().filter(|r| r.is_real()).count() as u64;
         o.u64("real_count", real);
         o.bool("no_real_trim", real == 0);
@@ -248,6 +267,7 @@ impl PointMessage<'_> {
         let mut f = vec!["grid_index"];
         f.extend(mode.param_fields());
         f.extend([
+            "altitude_m",
             "real_count",
             "no_real_trim",
             "root_status_codes",
@@ -281,6 +301,7 @@ mod tests {
                 grid_index: 42,
                 mode: Mode::Subsonic,
                 params: [alpha, beta, theta, phi],
+                altitude_m: 0.0,
                 roots: &sol.roots,
             };
             let mut out = Vec::new();
@@ -304,6 +325,7 @@ mod tests {
             grid_index: 1,
             mode: Mode::Mach,
             params: [3.0 * tr.vc_mps(), 0.3, 0.005, -0.2],
+            altitude_m: 0.0,
             roots: &sol.roots,
         };
         let mut out = Vec::new();
@@ -365,6 +387,7 @@ mod tests {
                 grid_index: 3,
                 mode,
                 params: [0.1, 0.2, 0.3, 0.4],
+                altitude_m: 0.0,
                 roots,
             };
             let mut out = Vec::new();

@@ -52,15 +52,32 @@ pub(crate) fn write_file_records<W: Write>(
         },
     );
     meta.insert("vc_mps".to_string(), format!("{:?}", ac.vc_mps()));
-    meta.insert("grid_axes".to_string(), mode.param_fields().join(","));
+    // A swept altitude is the outermost axis.
+    let altitudes = spec.altitudes_m.as_ref().filter(|a| a.len() > 1);
+    let mut grid_axes: Vec<&str> = altitudes.map(|_| "altitude_m").into_iter().collect();
+    grid_axes.extend(mode.param_fields());
+    meta.insert("grid_axes".to_string(), grid_axes.join(","));
+    let mut shape: Vec<String> = altitudes.map(|a| a.len().to_string()).into_iter().collect();
+    shape.extend(axes.iter().map(|a| a.len().to_string()));
+    meta.insert("grid_shape".to_string(), shape.join("x"));
+    meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3 (with an altitude axis, one more index in front)".into());
     meta.insert(
-        "grid_shape".to_string(),
-        axes.iter()
-            .map(|a| a.len().to_string())
-            .collect::<Vec<_>>()
-            .join("x"),
+        "altitudes_m".to_string(),
+        match &spec.altitudes_m {
+            Some(a) => a
+                .iter()
+                .map(|h| format!("{h:?}"))
+                .collect::<Vec<_>>()
+                .join(","),
+            None => format!("{:?}", ac.altitude_m),
+        },
     );
-    meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3".into());
+    meta.insert("atmosphere".to_string(), ac.atmosphere.name().to_string());
+    meta.insert(
+        "cg_m".to_string(),
+        format!("{:?},{:?},{:?}", ac.cg_m.x, ac.cg_m.y, ac.cg_m.z),
+    );
+    meta.insert("control_cells".to_string(), ac.cell_count().to_string());
     meta.insert("grid_points_total".to_string(), total.to_string());
     meta.insert("shard".to_string(), format!("{k}/{n}"));
     meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at the origin with heading 0".into());
@@ -79,7 +96,7 @@ pub(crate) fn write_file_records<W: Write>(
     meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
     meta.insert("branch_rule".to_string(), match mode {
         Mode::Subsonic => "branch_0: the root with the larger (‖v‖/v_c)² (high-speed sheet); branch_1: the smaller (low-speed sheet)".into(),
-        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0])".to_string(),
+        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0]); with control cells, branches 8k..8k+7 are cell k's roots".to_string(),
     });
     w.write_metadata(&mcap::records::Metadata {
         name: "trim-mcap".into(),

@@ -83,6 +83,9 @@ pub enum SweepError {
     /// The model cannot be swept in this mode.
     #[error(transparent)]
     Model(#[from] trim_solver::subsonic::SubsonicError),
+    /// An altitude of the sweep outside the model's atmosphere, or a model without one.
+    #[error("altitude: {0}")]
+    Altitude(trim_solver::model::ModelError),
     /// A shard `k/n` that does not exist.
     #[error("shard {k}/{n}: expected K/N with 0 ≤ K < N")]
     Shard {
@@ -109,6 +112,15 @@ pub fn generate(
     out: &Path,
     opts: &GenerateOptions,
 ) -> Result<GenerateReport, SweepError> {
+    // One aircraft per altitude of the sweep (its air), in axis order.
+    let acs: Vec<Aircraft> = match &spec.altitudes_m {
+        Some(hs) => hs
+            .iter()
+            .map(|&h| ac.at_altitude(h))
+            .collect::<Result<_, _>>()
+            .map_err(SweepError::Altitude)?,
+        None => vec![ac.clone()],
+    };
     if spec.mode == Mode::Subsonic {
         SubsonicSolver::new(ac)?;
     }
@@ -122,7 +134,7 @@ pub fn generate(
         path: out.display().to_string(),
         source,
     };
-    let result = write_sweep(spec, ac, &tmp, opts).map_err(io);
+    let result = write_sweep(spec, &acs, &tmp, opts).map_err(io);
     match result {
         Ok(mut report) => {
             std::fs::rename(&tmp, out).map_err(|source| {
@@ -169,7 +181,7 @@ impl Grid {
 /// synced to disk.
 fn write_sweep(
     spec: &SweepSpec,
-    ac: &Aircraft,
+    acs: &[Aircraft],
     tmp: &Path,
     opts: &GenerateOptions,
 ) -> std::io::Result<GenerateReport> {
@@ -180,11 +192,12 @@ fn write_sweep(
         "",
         library,
     )?;
+    let ac = &acs[0];
     let grid = Grid::of(spec, ac, opts.shard);
     write_file_records(&mut w, spec, ac, &grid.axes, opts.shard, grid.points())?;
-    let channels = ChannelIds::register(&mut w, spec.mode, opts.viz)?;
+    let channels = ChannelIds::register(&mut w, spec.mode, ac.cell_count(), opts.viz)?;
     let mut sync = Syncer::new(&file)?;
-    let report = write_batches(&mut w, &mut sync, ac, spec.mode, &grid, &channels, opts)?;
+    let report = write_batches(&mut w, &mut sync, acs, spec.mode, &grid, &channels, opts)?;
     let (inner, written) = w.finish()?;
     debug_assert_eq!(written.stats.message_count, report.messages);
     debug_assert!(written.bytes > 0);
@@ -206,7 +219,7 @@ fn write_sweep(
 fn write_batches<W: std::io::Write + Send>(
     w: &mut McapFile<W>,
     sync: &mut Syncer,
-    ac: &Aircraft,
+    acs: &[Aircraft],
     mode: Mode,
     grid: &Grid,
     channels: &ChannelIds,
@@ -229,7 +242,7 @@ fn write_batches<W: std::io::Write + Send>(
             .collect();
         tasks
             .into_par_iter()
-            .map(|r| encode_lines(ac, mode, &grid.axes, r, channels, &spare_in))
+            .map(|r| encode_lines(acs, mode, &grid.axes, r, channels, &spare_in))
             .collect()
     };
     let compress = |jobs: Vec<(ChunkBuilder, Vec<u32>)>| {

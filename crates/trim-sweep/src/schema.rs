@@ -80,6 +80,7 @@ pub fn point_schema(mode: Mode) -> Value {
         fields.push((f, num(desc(f))));
     }
     fields.extend([
+        ("altitude_m", num("altitude of the air, m")),
         ("real_count", int("real trims at this point")),
         ("no_real_trim", boolean("true where no trim exists")),
         ("root_status_codes", json!({"type": "array", "items": {"type": "integer"}, "description": "status code of each branch's root, branch order"})),

@@ -12,6 +12,10 @@
 //!
 //! Subsonic axes: `theta`, `phi`, `alpha`, `beta`. Mach axes: `speed` (unit `mps` or
 //! `speed_ratio`), `alpha`, `beta`, `turn_rate` (unit `radps` or `turn_rate_ratio`).
+//!
+//! Models with an atmosphere take `altitude_m = 3000.0`, or an outermost fifth axis
+//! `[axes.altitude]` (unit `m` or `ft`); any model takes `cg_m = [x, y, z]` (the CG from the
+//! model's aero reference point, body axes, m). `generate --altitude-m / --cg-m` override them.
 
 use toml::{Table, Value};
 
@@ -64,6 +68,10 @@ pub struct SweepSpec {
     pub raw: [Vec<f64>; 4],
     /// The unit of each axis as written.
     pub units: [String; 4],
+    /// Altitudes of the air, m, outermost (slowest) axis; `None`: the model's own air.
+    pub altitudes_m: Option<Vec<f64>>,
+    /// CG from the model's reference point, m; `None`: the model's own.
+    pub cg_m: Option<[f64; 3]>,
     /// The sweep file's text (recorded in metadata and attached).
     pub text: String,
 }
@@ -128,10 +136,28 @@ impl SweepSpec {
             expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
         })?;
         for key in root.keys() {
-            if !["mode", "model", "axes"].contains(&key.as_str()) {
-                return Err(err(key, "one of mode, model, axes"));
+            if !["mode", "model", "axes", "altitude_m", "cg_m"].contains(&key.as_str()) {
+                return Err(err(key, "one of mode, model, axes, altitude_m, cg_m"));
             }
         }
+        let finite = |v: &Value| match v {
+            Value::Float(f) if f.is_finite() => Some(*f),
+            Value::Integer(n) => Some(*n as f64),
+            _ => None,
+        };
+        let cg_m = match root.get("cg_m") {
+            None => None,
+            Some(Value::Array(a)) if a.len() == 3 && a.iter().all(|x| finite(x).is_some()) => {
+                Some([0, 1, 2].map(|i| finite(&a[i]).unwrap_or(0.0)))
+            }
+            Some(_) => return Err(err("cg_m", "an array of three numbers (m)")),
+        };
+        let mut altitudes_m = match root.get("altitude_m") {
+            None => None,
+            Some(v) => Some(vec![
+                finite(v).ok_or_else(|| err("altitude_m", "a finite number (m)"))?
+            ]),
+        };
         let mode = match root.get("mode") {
             Some(Value::String(s)) if s == "subsonic" => Mode::Subsonic,
             Some(Value::String(s)) if s == "mach" => Mode::Mach,
@@ -151,16 +177,32 @@ impl SweepSpec {
         };
         let names = mode.axes();
         for key in axes.keys() {
-            if !names.contains(&key.as_str()) {
+            if !names.contains(&key.as_str()) && key != "altitude" {
                 return Err(err(
                     &format!("axes.{key}"),
-                    &format!("one of the {} axes: {}", mode.name(), names.join(", ")),
+                    &format!(
+                        "one of the {} axes: {}, or altitude",
+                        mode.name(),
+                        names.join(", ")
+                    ),
                 ));
             }
         }
+        if axes.contains_key("altitude") && altitudes_m.is_some() {
+            return Err(err(
+                "altitude_m",
+                "either `altitude_m` or `[axes.altitude]`, not both",
+            ));
+        }
         let mut raw: [Vec<f64>; 4] = Default::default();
         let mut units: [String; 4] = Default::default();
-        for (i, name) in names.iter().enumerate() {
+        let with_altitude = axes.contains_key("altitude");
+        let all_names: Vec<&str> = names
+            .iter()
+            .copied()
+            .chain(with_altitude.then_some("altitude"))
+            .collect();
+        for (i, name) in all_names.iter().enumerate() {
             let path = format!("axes.{name}");
             let Some(Value::Table(t)) = axes.get(*name) else {
                 return Err(err(&path, "a table (missing)"));
@@ -168,6 +210,7 @@ impl SweepSpec {
             let allowed: &[&str] = match *name {
                 "speed" => &["mps", "speed_ratio"],
                 "turn_rate" => &["radps", "turn_rate_ratio"],
+                "altitude" => &["m", "ft"],
                 _ => &["rad", "deg"],
             };
             let unit = match t.get("unit") {
@@ -285,10 +328,24 @@ impl SweepSpec {
             {
                 return Err(err(&path, "non-negative speeds"));
             }
+            if i == 4 {
+                let k = if unit == "ft" { 0.3048 } else { 1.0 };
+                altitudes_m = Some(values.iter().map(|h| h * k).collect());
+                continue;
+            }
             raw[i] = values;
             units[i] = unit;
         }
-        let total: u128 = raw.iter().map(|v| v.len() as u128).product();
+        if altitudes_m.as_ref().is_some_and(|a| a.len() > 1)
+            && (units[0] == "speed_ratio" || units[3] == "turn_rate_ratio")
+        {
+            return Err(err(
+                "axes.altitude",
+                "speed in mps and turn rate in radps with several altitudes (v_c changes with the air)",
+            ));
+        }
+        let n_alt = altitudes_m.as_ref().map_or(1, Vec::len) as u128;
+        let total: u128 = raw.iter().map(|v| v.len() as u128).product::<u128>() * n_alt;
         if total > MAX_POINTS as u128 {
             return Err(err("axes", "at most 2^40 grid points in all"));
         }
@@ -297,6 +354,8 @@ impl SweepSpec {
             model,
             raw,
             units,
+            altitudes_m,
+            cg_m,
             text: text.to_string(),
         })
     }
@@ -316,9 +375,14 @@ impl SweepSpec {
         out
     }
 
-    /// Number of grid points.
+    /// Number of grid points (altitudes included).
     pub fn len(&self) -> u64 {
-        self.raw.iter().map(|v| v.len() as u64).product()
+        self.raw.iter().map(|v| v.len() as u64).product::<u64>() * self.altitude_count()
+    }
+
+    /// Number of altitudes (1 without an altitude axis).
+    pub fn altitude_count(&self) -> u64 {
+        self.altitudes_m.as_ref().map_or(1, Vec::len) as u64
     }
 
     /// Whether the grid is empty (never, for a parsed spec).

@@ -164,3 +164,135 @@ fn refusals_name_the_flag() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+const F16_SWEEP: &str = r#"
+mode = "mach"
+model = "stevens-lewis-f16"
+cg_m = [0.1725168, 0.0, 0.0]
+[axes.altitude]
+unit = "ft"
+values = [0.0, 20000.0]
+[axes.speed]
+unit = "mps"
+values = [120.0, 180.0]
+[axes.alpha]
+unit = "deg"
+start = 0.0
+stop = 20.0
+count = 5
+[axes.beta]
+unit = "deg"
+values = [0.0]
+[axes.turn_rate]
+unit = "radps"
+start = -0.2
+stop = 0.2
+count = 5
+"#;
+
+/// An F-16 sweep with an altitude axis: 32 branch channels (8 per control cell), each trim
+/// carrying its cell, altitude and throttle, the altitude outermost in the grid; the file read
+/// by the Python `mcap` package (every message validated against its schema), Foxglove's
+/// `@mcap/core` and `pymcap-cli doctor` when the readers are installed (required in CI).
+#[test]
+fn f16_sweep_over_altitude() {
+    use crate::generate::{gen, messages};
+    let dir = tempfile::tempdir().unwrap();
+    let out = gen(dir.path(), F16_SWEEP, "f.mcap", &["-q"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = dir.path().join("f.mcap");
+    let msgs = messages(&file);
+    let per_altitude = 2 * 5 * 5;
+    let mut trims = 0;
+    for (topic, _, data) in &msgs {
+        let v: serde_json::Value = serde_json::from_slice(data).unwrap();
+        let gi = v["grid_index"].as_u64().unwrap();
+        let h = if gi < per_altitude {
+            0.0
+        } else {
+            20_000.0 * 0.3048
+        };
+        assert!((v["altitude_m"].as_f64().unwrap() - h).abs() < 1e-9, "{v}");
+        if let Some(b) = topic.strip_prefix("/trim/mach/branch_") {
+            let b: u64 = b.parse().unwrap();
+            assert!(b < 32);
+            assert_eq!(v["cell"].as_u64().unwrap(), b / 8);
+            assert_eq!(v["engine"], true);
+            assert!(v["throttle"].as_f64().unwrap().is_finite());
+            trims += 1;
+        }
+    }
+    assert!(trims > 10, "{trims}");
+    // --altitude-m overrides the axis: one altitude, half the points.
+    let out = gen(
+        dir.path(),
+        F16_SWEEP,
+        "g.mcap",
+        &["-q", "--altitude-m", "1000"],
+    );
+    assert!(out.status.success());
+    let pts = messages(&dir.path().join("g.mcap"))
+        .into_iter()
+        .filter(|m| m.0 == "/trim/points")
+        .count() as u64;
+    assert_eq!(pts, per_altitude);
+    // An altitude the model's atmosphere does not cover is refused before any work.
+    let out = gen(
+        dir.path(),
+        F16_SWEEP,
+        "h.mcap",
+        &["-q", "--altitude-m", "90000"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.path().join("h.mcap").exists());
+
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
+    let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
+    let have = root.join("node_modules/@mcap/core").exists()
+        && std::process::Command::new("pymcap-cli")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success());
+    if !have {
+        assert!(!required, "readers missing");
+        eprintln!(
+            "SKIPPED, NOT PASSED: third-party readers not installed (scripts/install-readers.sh)"
+        );
+        return;
+    }
+    for (cmd, script) in [("python3", "check_python.py"), ("node", "check_node.mjs")] {
+        let o = std::process::Command::new(cmd)
+            .arg(root.join(script))
+            .arg(&file)
+            .current_dir(&root)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{script}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let total: u64 = v["counts"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|c| c.as_u64().unwrap())
+            .sum();
+        assert_eq!(total, msgs.len() as u64, "{script}");
+    }
+    let doc = std::process::Command::new("pymcap-cli")
+        .args(["doctor", "--strict-message-order"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        doc.status.success(),
+        "doctor: {}",
+        String::from_utf8_lossy(&doc.stdout)
+    );
+}
