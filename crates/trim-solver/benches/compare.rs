@@ -1,5 +1,6 @@
 //! The closed form against the numerical multi-start (Levenberg–Marquardt on the six trim
-//! equations, as iterative trimmers do) on one grid of the paper fighter, side by side.
+//! equations, as iterative trimmers do) on grids of the paper fighter and the F-16, side by
+//! side.
 //! `cargo bench -p trim-solver --bench compare` prints Markdown tables for the README.
 use std::time::Instant;
 
@@ -130,6 +131,34 @@ fn main() {
         50,
         |q| m.solve(q[0], q[1], q[2], q[3]).roots.to_vec(),
         |i, q, starts| multistart_mach(&ac, q[0], q[1], q[2], q[3], starts, i as u64, &p),
+        same_e3,
+    );
+
+    // Mach grid on the Stevens & Lewis F-16 (four elevator cells, engine momentum, xcg 0.30):
+    // 60–250 m/s, α −5…40°, level to turning. The closed form's trims: every cell's real roots.
+    let f16 = Aircraft::stevens_lewis_f16()
+        .with_cg(nalgebra::Vector3::new(0.1725168, 0.0, 0.0))
+        .expect("a valid CG");
+    let mut grid = Vec::new();
+    for v in [60.0, 120.0, 180.0, 250.0] {
+        for a in [-5.0f64, 5.0, 15.0, 30.0, 40.0] {
+            for w in [-0.3, 0.0, 0.1, 0.3] {
+                grid.push([v, a.to_radians(), 0.0, w]);
+            }
+        }
+    }
+    let mut m = MachSolver::new(&f16);
+    compare(
+        "Mach, stevens-lewis-f16, (‖v‖, α, β, ψ̇) grid",
+        &grid,
+        50,
+        |q| {
+            m.solve_cells(q[0], q[1], q[2], q[3])
+                .iter()
+                .flat_map(|c| c.roots)
+                .collect()
+        },
+        |i, q, starts| multistart_mach(&f16, q[0], q[1], q[2], q[3], starts, i as u64, &p),
         same_e3,
     );
 }

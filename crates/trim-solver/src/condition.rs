@@ -195,33 +195,128 @@ impl<'a> ConditionSolver<'a> {
         if !valid {
             return sol;
         }
+        // The cells are independent: each on its own thread when there are several (each
+        // thread with its own closed-form solver), merged in cell order.
+        let ac = self.mach.aircraft();
+        let cells = ac.cell_count();
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        // Tasks: each cell's α range in `pieces` parts that overlap by one sample (so a dip at
+        // a joint is seen; what two tasks both find is kept once below).
+        let (lo, hi) = p.alpha_range_rad;
         let n = ((hi - lo) / p.step_rad).ceil().max(1.0) as usize;
-        let alpha_at = |i: usize| lo + (hi - lo) * i as f64 / n as f64;
-        let (mut prev, mut cur) = (Vec::new(), Vec::new());
-        for cell in 0..self.mach.aircraft().cell_count() {
-            self.samples(c, alpha_at(0), cell, &mut prev);
-            // Per sample of `prev`, its branch's sample one step before (for dips).
-            let mut before: Vec<Option<(f64, Sample)>> = vec![None; prev.len()];
-            for i in 1..=n {
-                let (a0, a1) = (alpha_at(i - 1), alpha_at(i));
-                self.samples(c, a1, cell, &mut cur);
-                let mut next_before = vec![None; cur.len()];
-                if cur.len() == prev.len() {
-                    for (p, q) in self.scan(c, cell, (a0, &prev), (a1, &cur), &mut sol) {
-                        if let Some(b) = before[p] {
-                            self.dip(c, cell, b, (a0, prev[p]), (a1, cur[q]), &mut sol);
-                        }
-                        next_before[q] = Some((a0, prev[p]));
+        let pieces = if threads > 1 { (2 * threads).min(n) } else { 1 };
+        let tasks: Vec<(usize, usize, usize)> = (0..cells)
+            .flat_map(|cell| {
+                (0..pieces).map(move |k| {
+                    let (a, b) = (k * n / pieces, (k + 1) * n / pieces);
+                    (cell, a.saturating_sub(1), b)
+                })
+            })
+            .collect();
+        let parts: Vec<ConditionSolution> = if tasks.len() > 1 && threads > 1 {
+            let next = std::sync::atomic::AtomicUsize::new(0);
+            let (next, tasks) = (&next, &tasks);
+            let mut parts: Vec<(usize, ConditionSolution)> = std::thread::scope(|scope| {
+                let handles: Vec<_> = (0..threads.min(tasks.len()))
+                    .map(|_| {
+                        scope.spawn(move || {
+                            let mut solver = ConditionSolver::new(ac);
+                            let mut done = Vec::new();
+                            loop {
+                                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                                let Some(&(cell, a, b)) = tasks.get(i) else {
+                                    break;
+                                };
+                                done.push((i, solver.solve_cell(c, p, cell, a..=b, n)));
+                            }
+                            done
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .flat_map(|h| h.join().expect("a condition thread does not panic"))
+                    .collect()
+            });
+            parts.sort_by_key(|(i, _)| *i);
+            parts.into_iter().map(|(_, s)| s).collect()
+        } else {
+            tasks
+                .iter()
+                .map(|&(cell, a, b)| self.solve_cell(c, p, cell, a..=b, n))
+                .collect()
+        };
+        let mut solves = 0;
+        for part in parts {
+            for (from, to) in [
+                (part.trims, &mut sol.trims),
+                (part.rejected, &mut sol.rejected),
+            ] {
+                for r in from {
+                    if !to.iter().any(|t| same_root(t, &r)) {
+                        to.push(r);
                     }
-                } else {
-                    self.split_at_fold(c, cell, (a0, &prev), (a1, &cur), &mut sol);
                 }
-                std::mem::swap(&mut prev, &mut cur);
-                before = next_before;
             }
+            for f in part.folds {
+                if !sol
+                    .folds
+                    .iter()
+                    .any(|g| g.cell == f.cell && (g.alpha_rad - f.alpha_rad).abs() < 1e-6)
+                {
+                    sol.folds.push(f);
+                }
+            }
+            solves += part.solves;
         }
+        self.solves = solves;
         sol.trims
             .sort_by(|a, b| a.root.alpha_rad.total_cmp(&b.root.alpha_rad));
+        sol.solves = self.solves;
+        sol
+    }
+
+    /// The search on one control cell over samples `range` of the `n` steps of α.
+    fn solve_cell(
+        &mut self,
+        c: &Condition,
+        p: &ConditionParams,
+        cell: usize,
+        range: std::ops::RangeInclusive<usize>,
+        n: usize,
+    ) -> ConditionSolution {
+        self.solves = 0;
+        let mut sol = ConditionSolution {
+            trims: Vec::new(),
+            rejected: Vec::new(),
+            folds: Vec::new(),
+            params: *p,
+            solves: 0,
+        };
+        let (lo, hi) = p.alpha_range_rad;
+        let alpha_at = |i: usize| lo + (hi - lo) * i as f64 / n as f64;
+        let (mut prev, mut cur) = (Vec::new(), Vec::new());
+        let (first, last) = (*range.start(), *range.end());
+        self.samples(c, alpha_at(first), cell, &mut prev);
+        // Per sample of `prev`, its branch's sample one step before (for dips).
+        let mut before: Vec<Option<(f64, Sample)>> = vec![None; prev.len()];
+        for i in first + 1..=last {
+            let (a0, a1) = (alpha_at(i - 1), alpha_at(i));
+            self.samples(c, a1, cell, &mut cur);
+            let mut next_before = vec![None; cur.len()];
+            if cur.len() == prev.len() {
+                for (p, q) in self.scan(c, cell, (a0, &prev), (a1, &cur), &mut sol) {
+                    if let Some(b) = before[p] {
+                        self.dip(c, cell, b, (a0, prev[p]), (a1, cur[q]), &mut sol);
+                    }
+                    next_before[q] = Some((a0, prev[p]));
+                }
+            } else {
+                self.split_at_fold(c, cell, (a0, &prev), (a1, &cur), &mut sol);
+            }
+            std::mem::swap(&mut prev, &mut cur);
+            before = next_before;
+        }
         sol.solves = self.solves;
         sol
     }
@@ -262,11 +357,7 @@ impl<'a> ConditionSolver<'a> {
             } else {
                 &mut sol.rejected
             };
-            if !target.iter().any(|t| {
-                t.root.cell == r.root.cell
-                    && (t.root.alpha_rad - r.root.alpha_rad).abs() < 1e-9
-                    && dist(&t.root, &r.root) < 1e-12
-            }) {
+            if !target.iter().any(|t| same_root(t, &r)) {
                 target.push(r);
             }
         }
@@ -311,7 +402,7 @@ impl<'a> ConditionSolver<'a> {
         ) else {
             return;
         };
-        for _ in 0..60 {
+        for _ in 0..25 {
             for (x, f) in [(x1, f1), (x2, f2)] {
                 if (g(&f) < 0.0) != (gm < 0.0) {
                     // Crossed: a zero on each side of x.
@@ -323,7 +414,7 @@ impl<'a> ConditionSolver<'a> {
                     best = (x, f);
                 }
             }
-            if hi - lo < 1e-9 {
+            if hi - lo < 1e-7 {
                 break;
             }
             if g(&f1).abs() < g(&f2).abs() {
@@ -361,7 +452,7 @@ impl<'a> ConditionSolver<'a> {
         let (mut sl, mut sr) = (s0.to_vec(), s1.to_vec());
         let mut mid = Vec::new();
         for _ in 0..40 {
-            if r - l < 1e-7 {
+            if r - l < 1e-6 {
                 break;
             }
             let m = 0.5 * (l + r);
@@ -516,6 +607,13 @@ impl<'a> ConditionSolver<'a> {
             climb_angle_rad: s.gamma,
         })
     }
+}
+
+/// One root found twice (by neighbouring intervals or overlapping tasks).
+fn same_root(a: &ConditionRoot, b: &ConditionRoot) -> bool {
+    a.root.cell == b.root.cell
+        && (a.root.alpha_rad - b.root.alpha_rad).abs() < 1e-9
+        && dist(&a.root, &b.root) < 1e-12
 }
 
 /// The two samples nearest each other in e3.

@@ -9,6 +9,9 @@
 //! lag has settled (power = its command), so the thrust is the trim control and the throttle
 //! follows from it by inverting both maps.
 
+/// Most power levels an engine may have.
+pub const MAX_POWER_LEVELS: usize = 8;
+
 /// One segment of the throttle → power gearing: power = slope · throttle + offset for throttle
 /// up to `upto` (and from the previous segment's `upto`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,14 +104,19 @@ impl Engine {
         mach: f64,
         altitude_m: f64,
     ) -> Option<ThrottleSetting> {
-        let levels: Vec<f64> = (0..self.power_levels.len())
-            .map(|k| self.level_thrust(k, mach, altitude_m))
-            .collect();
+        // On the stack: this runs for every root of a sweep (the parser allows at most
+        // MAX_POWER_LEVELS levels).
+        let mut buf = [0.0; MAX_POWER_LEVELS];
+        let levels = &mut buf[..self.power_levels.len().min(MAX_POWER_LEVELS)];
+        for (k, l) in levels.iter_mut().enumerate() {
+            *l = self.level_thrust(k, mach, altitude_m);
+        }
+        let levels = &*levels;
         if levels.windows(2).any(|w| !(w[1] > w[0])) || !thrust_n.is_finite() {
             return None;
         }
         // Power: invert the piecewise-linear thrust(power).
-        let (k, f) = segment(&levels, thrust_n);
+        let (k, f) = segment(levels, thrust_n);
         let power = if levels.len() == 1 {
             self.power_levels[0]
         } else {

@@ -234,6 +234,12 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
     let mach = numbers(cx, t, "mach", p)?;
     let altitude_m = numbers(cx, t, "altitude_m", p)?;
     let power_levels = numbers(cx, t, "power_levels", p)?;
+    if power_levels.len() > super::engine::MAX_POWER_LEVELS {
+        return Err(cx.err(
+            "engine.power_levels",
+            format!("at most {} power levels", super::engine::MAX_POWER_LEVELS),
+        ));
+    }
     for (xs, k) in [
         (&mach, "mach"),
         (&altitude_m, "altitude_m"),
