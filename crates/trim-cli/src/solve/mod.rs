@@ -11,8 +11,10 @@ use crate::exit::CliError;
 use crate::model_arg::ModelArgs;
 
 mod condition;
+mod inputs;
 mod output;
 
+use inputs::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
 use output::emit;
 
 #[derive(Debug, Args)]
@@ -121,34 +123,6 @@ pub fn run(args: SolveArgs) -> Result<u8, CliError> {
         SolveMode::Subsonic(a) => subsonic(a),
         SolveMode::Mach(a) => mach(a),
         SolveMode::Condition(a) => condition::run(a),
-    }
-}
-
-pub(crate) fn finite(name: &str, x: f64) -> Result<f64, CliError> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(CliError::usage(anyhow!(
-            "--{name}: expected a finite number, got {x}"
-        )))
-    }
-}
-
-/// The physical range of a solve's inputs: beyond it a value is a typo, not flight (and the
-/// algebra would overflow). Angles within one turn, airspeed below 10 km/s (Mach ~30),
-/// heading rate below 1000 rad/s.
-pub(crate) const MAX_ANGLE_RAD: f64 = 2.0 * std::f64::consts::PI;
-pub(crate) const MAX_AIRSPEED_MPS: f64 = 1.0e4;
-pub(crate) const MAX_TURN_RATE_RADPS: f64 = 1.0e3;
-
-/// `x` (in SI units, after `--deg`) checked against `[-max, max]`.
-pub(crate) fn within(name: &str, x: f64, max: f64, unit: &str) -> Result<f64, CliError> {
-    if x.abs() <= max {
-        Ok(x)
-    } else {
-        Err(CliError::usage(anyhow!(
-            "--{name}: {x:e} {unit} is outside the physical range ±{max} {unit}"
-        )))
     }
 }
 

@@ -20,7 +20,7 @@ pub enum Atmosphere {
         /// a in m/s.
         speed_of_sound_mps: f64,
     },
-    /// Stevens, Lewis & Johnson's `ADC`: tfac = 1 − 0.703e-5 h[ft], T = 519 tfac °R (390 °R at
+    /// Stevens, Lewis & Johnson's `ADC`: tfac = 1 − 0.703e-5 h (h in ft), T = 519 tfac °R (390 °R at
     /// and above 35 000 ft), ρ = 2.377e-3 tfac^4.14 slug/ft³, a = √(1.4 · 1716.3 · T) ft/s.
     StevensLewisAdc,
     /// U.S. Standard Atmosphere 1976 (NASA-TM-X-74335), 0–86 km geometric.

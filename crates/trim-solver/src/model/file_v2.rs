@@ -8,7 +8,7 @@ use toml::{Table, Value};
 
 use super::atmosphere::Atmosphere;
 use super::engine::{Engine, GearSegment};
-use super::file::{Ctx, ModelFileError};
+use super::file_ctx::{Ctx, ModelFileError};
 use super::table::{Table1, Term, AXES, BREAKPOINT_KEYS, FIRST_CONTROL_AXIS};
 
 /// `[environment]`: constant air (format 1's keys) or, in format 2, a named atmosphere.

@@ -3,7 +3,7 @@
 //!
 //! - [`Aircraft`] ([`aircraft`]): a model, built in or loaded, with its CG, engine
 //!   ([`engine`]) and atmosphere ([`atmosphere`]).
-//! - [`f16`]: the Stevens & Lewis F-16 model file written from the book's tables.
+//! - [`mod@f16`]: the Stevens & Lewis F-16 model file written from the book's tables.
 //! - The paper's functions ([`paper`]), tables and their interpolation ([`table`]), the model
 //!   file ([`mod@file`]) and the generator of the tabulated paper fighter ([`tabulate`]).
 //!
@@ -12,10 +12,12 @@
 
 pub mod aircraft;
 pub mod atmosphere;
+pub mod builtin;
 pub mod coeffs;
 pub mod engine;
 pub mod f16;
 pub mod file;
+mod file_ctx;
 mod file_v2;
 pub mod frames;
 pub mod mass;
@@ -24,8 +26,9 @@ pub mod table;
 pub mod tabulate;
 pub mod units;
 
-pub use aircraft::{Aero, Aircraft, BUILTIN_MODELS, STEVENS_LEWIS_F16_TOML};
+pub use aircraft::{Aero, Aircraft};
 pub use atmosphere::{Air, Atmosphere};
+pub use builtin::{BUILTIN_MODELS, STEVENS_LEWIS_F16_TOML};
 pub use coeffs::{AeroCoeffs, ModelError};
 pub use engine::{Engine, ThrottleSetting};
 pub use file::{load_model_file, parse_model, ModelFileError, MODEL_FORMAT};
