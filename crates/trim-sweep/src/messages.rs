@@ -338,7 +338,39 @@ mod tests {
             assert_eq!(out, serde_json::to_vec(&m).unwrap());
             checked += 1;
         }
-        assert_eq!(checked, 3 * 2 + 8);
+        // The F-16: 32 roots (four cells), throttles, cells and an altitude in every message.
+        let f16 = Aircraft::stevens_lewis_f16().at_altitude(3000.0).unwrap();
+        let mut mach = MachSolver::new(&f16);
+        let roots: Vec<Root> = mach
+            .solve_cells(150.0, 0.05, 0.0, 0.1)
+            .iter()
+            .flat_map(|c| c.roots)
+            .collect();
+        let pm = PointMessage {
+            grid_index: 2,
+            mode: Mode::Mach,
+            params: [150.0, 0.05, 0.0, 0.1],
+            altitude_m: 3000.0,
+            roots: &roots,
+        };
+        let mut out = Vec::new();
+        pm.write_json(&mut out);
+        assert_eq!(out, serde_json::to_vec(&pm).unwrap());
+        let mut real = 0;
+        for (k, r) in roots.iter().enumerate() {
+            let m = TrimMessage::new(2, k as u32, Mode::Mach, r, f16.mach(150.0));
+            let mut out = Vec::new();
+            m.write_json(&mut out);
+            assert_eq!(out, serde_json::to_vec(&m).unwrap());
+            assert_eq!(m.cell as usize, k / 8);
+            if r.is_real() {
+                assert!(m.engine && m.throttle.is_finite() && m.altitude_m == 3000.0);
+                real += 1;
+            }
+            checked += 1;
+        }
+        assert!(real > 0);
+        assert_eq!(checked, 3 * 2 + 8 + 32);
     }
 
     fn keys(json: &[u8]) -> Vec<String> {
