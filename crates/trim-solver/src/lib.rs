@@ -41,6 +41,7 @@ pub(crate) mod linalg;
 pub mod mach;
 pub mod model;
 pub mod numeric;
+pub mod stability;
 pub mod subsonic;
 pub mod trim;
 

@@ -51,9 +51,44 @@ impl Workspace {
                 ),
             ]);
         }
+        // The stability's 8×8 eigenvectors (complex, right vectors only).
+        req = StackReq::any_of(&[
+            req,
+            evd::evd_scratch::<faer::c64>(
+                MAX_EIG_DIM,
+                ComputeEigenvectors::No,
+                ComputeEigenvectors::Yes,
+                Par::Seq,
+                Default::default(),
+            ),
+        ]);
         Self {
             buf: MemBuffer::new(req),
         }
+    }
+
+    /// Eigenvalues and right eigenvectors (columns of `vectors`, column-major) of a complex
+    /// column-major `n × n` matrix (n ≤ [`MAX_EIG_DIM`]).
+    pub fn eigen_complex(
+        &mut self,
+        a: &[faer::c64],
+        n: usize,
+        values: &mut [faer::c64],
+        vectors: &mut [faer::c64],
+    ) -> Result<(), LinalgError> {
+        assert!(n <= MAX_EIG_DIM, "eigen_complex: matrix larger than the workspace");
+        let a = MatRef::from_column_major_slice(&a[..n * n], n, n);
+        let stack = MemStack::new(&mut self.buf);
+        evd::evd_cplx(
+            a,
+            ColMut::from_slice_mut(&mut values[..n]).as_diagonal_mut(),
+            None,
+            Some(MatMut::from_column_major_slice_mut(&mut vectors[..n * n], n, n)),
+            Par::Seq,
+            stack,
+            Default::default(),
+        )
+        .map_err(|_| LinalgError::NoConvergence("eigenvector solve"))
     }
 
     /// Full SVD of a column-major `m × n` matrix (m ≤ 6, n ≤ 4): `u` (m×m, column-major),

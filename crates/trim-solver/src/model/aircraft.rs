@@ -8,7 +8,7 @@ use super::atmosphere::Atmosphere;
 use super::coeffs::{AeroCoeffs, ModelError};
 use super::engine::{Engine, ThrottleSetting};
 use super::mass::MassGeometry;
-use super::paper::{eq58_factor, paper_fighter_coeffs};
+use super::paper::{eq58_factor, eq58_slope, paper_fighter_coeffs, paper_fighter_partials};
 use super::table::TabularAero;
 
 /// Where the aero coefficients come from.
@@ -183,6 +183,42 @@ impl Aircraft {
             transfer_to_cg(&mut c, &self.cg_m, &self.mass.b_diag());
         }
         Ok(c)
+    }
+
+    /// The coefficients about the CG on `cell` and their partial derivatives:
+    /// `[C, ∂C/∂α, ∂C/∂β, ∂C/∂M]` (exact: analytic for the paper's fighters, the segment slopes
+    /// of the interpolation for tables).
+    pub fn coeffs_with_partials(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+    ) -> Result<[AeroCoeffs; 4], ModelError> {
+        for (name, value) in [("alpha", alpha), ("beta", beta), ("mach", mach)] {
+            if !value.is_finite() {
+                return Err(ModelError::NotFinite { name, value });
+            }
+        }
+        let mut out = match &self.aero {
+            Aero::PaperFighter => {
+                let [da, db] = paper_fighter_partials(alpha, beta);
+                [paper_fighter_coeffs(alpha, beta), da, db, AeroCoeffs::zeros()]
+            }
+            Aero::PaperTransonic => {
+                let (k, dk) = (eq58_factor(mach), eq58_slope(mach));
+                let c = paper_fighter_coeffs(alpha, beta);
+                let [da, db] = paper_fighter_partials(alpha, beta);
+                [c.scaled(k), da.scaled(k), db.scaled(k), c.scaled(dk)]
+            }
+            Aero::Tabular(t) => t.coeffs_with_partials(alpha, beta, mach, cell)?,
+        };
+        if self.cg_m != Vector3::zeros() {
+            for c in out.iter_mut() {
+                transfer_to_cg(c, &self.cg_m, &self.mass.b_diag());
+            }
+        }
+        Ok(out)
     }
 
     /// The throttle a thrust needs at an airspeed (Mach at this altitude), for models with an

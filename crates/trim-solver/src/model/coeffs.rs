@@ -21,6 +21,18 @@ pub struct AeroCoeffs {
 }
 
 impl AeroCoeffs {
+    /// Every coefficient zero.
+    pub fn zeros() -> Self {
+        Self {
+            cf0: Vector3::zeros(),
+            ct0: Vector3::zeros(),
+            cfw: Matrix3::zeros(),
+            ctw: Matrix3::zeros(),
+            cfh: Matrix3x4::zeros(),
+            cth: Matrix3x4::zeros(),
+        }
+    }
+
     /// Every coefficient multiplied by `k` (eq 58 scales all six arrays).
     pub fn scaled(&self, k: f64) -> Self {
         Self {

@@ -86,6 +86,28 @@ impl Engine {
         a + (self.level_thrust(k + 1, mach, altitude_m) - a) * f
     }
 
+    /// Thrust at `power` and its derivative in Mach, N (altitude held).
+    pub fn thrust_and_mach_slope(&self, power: f64, mach: f64, altitude_m: f64) -> (f64, f64) {
+        let (i, _) = segment(&self.mach, mach);
+        let (k, f) = segment(&self.power_levels, power);
+        let level = |k: usize| {
+            let t = self.level_thrust(k, mach, altitude_m);
+            if self.mach.len() < 2 {
+                return (t, 0.0);
+            }
+            let (m0, m1) = (self.mach[i], self.mach[i + 1]);
+            let slope = (self.level_thrust(k, m1, altitude_m) - self.level_thrust(k, m0, altitude_m))
+                / (m1 - m0);
+            (t, slope)
+        };
+        let (a, da) = level(k);
+        if self.power_levels.len() == 1 {
+            return (a, da);
+        }
+        let (b, db) = level(k + 1);
+        (a + (b - a) * f, da + (db - da) * f)
+    }
+
     /// Power from throttle by the gearing (end segments extended).
     pub fn power_at_throttle(&self, throttle: f64) -> f64 {
         let seg = self

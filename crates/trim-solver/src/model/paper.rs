@@ -40,3 +40,28 @@ pub fn eq58_factor(mach: f64) -> f64 {
     let d = (1.0 - mach).abs();
     1.05 / ((1.0 + mach) * (0.1 + d * d * d / (0.01 + d * d))).sqrt()
 }
+
+/// The partial derivatives of eqs (32)–(37) in α and β (only C^{f0} and C^{τ0} vary).
+pub fn paper_fighter_partials(alpha: f64, beta: f64) -> [AeroCoeffs; 2] {
+    let (sa, ca) = alpha.sin_cos();
+    let (sb, cb) = beta.sin_cos();
+    let mut da = AeroCoeffs::zeros();
+    da.cf0 = Vector3::new(0.05 * sa * cb, 0.0, -4.3 * ca * cb);
+    da.ct0 = Vector3::new(0.0, -0.73 * ca * cb, 0.0);
+    let mut db = AeroCoeffs::zeros();
+    db.cf0 = Vector3::new(0.05 * ca * sb, -0.76 * cb, 4.3 * sa * sb);
+    db.ct0 = Vector3::new(-0.13 * cb, 0.73 * sa * sb, 0.27 * cb);
+    [da, db]
+}
+
+/// d/dM of eq (58)'s factor (one-sided at M = 1, where |1 − M| has a corner).
+pub fn eq58_slope(mach: f64) -> f64 {
+    let d = (1.0 - mach).abs();
+    let dd = if mach > 1.0 { 1.0 } else { -1.0 };
+    let q = 0.01 + d * d;
+    let h = d * d * d / q;
+    let dh = (3.0 * d * d * q - d * d * d * 2.0 * d) / (q * q);
+    let g = (1.0 + mach) * (0.1 + h);
+    let dg = (0.1 + h) + (1.0 + mach) * dh * dd;
+    -0.5 * 1.05 * g.powf(-1.5) * dg
+}

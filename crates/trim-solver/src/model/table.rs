@@ -67,19 +67,23 @@ impl Term {
         }
     }
 
-    fn factor(&self, beta: f64) -> f64 {
-        let mut f = self.scale;
+    /// The factor and its derivative in β (sign(β) is constant away from 0).
+    fn factor_and_slope(&self, beta: f64) -> (f64, f64) {
+        let (mut f, mut df) = (self.scale, 0.0);
         if !self.beta_poly.is_empty() {
-            f *= self
-                .beta_poly
-                .iter()
-                .rev()
-                .fold(0.0, |acc, c| acc * beta + c);
+            // Horner for the polynomial and its derivative together.
+            let (mut p, mut dp) = (0.0, 0.0);
+            for c in self.beta_poly.iter().rev() {
+                dp = dp * beta + p;
+                p = p * beta + c;
+            }
+            df = f * dp;
+            f *= p;
         }
         if self.odd_in_beta && beta < 0.0 {
-            f = -f;
+            (f, df) = (-f, -df);
         }
-        f
+        (f, df)
     }
 }
 
@@ -212,9 +216,39 @@ impl TabularAero {
         mach: f64,
         cell: usize,
     ) -> Result<AeroCoeffs, ModelError> {
+        Ok(unpack(&self.evaluate(alpha, beta, mach, cell, false)?[0]))
+    }
+
+    /// The coefficients and their partial derivatives in α, β and M (rad, rad, 1), exact for
+    /// the interpolation: the slopes of the segments the point lies in (the segment to the
+    /// right at a breakpoint; the end segments beyond the ends when extrapolating).
+    pub fn coeffs_with_partials(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+    ) -> Result<[AeroCoeffs; 4], ModelError> {
+        let v = self.evaluate(alpha, beta, mach, cell, true)?;
+        Ok([unpack(&v[0]), unpack(&v[1]), unpack(&v[2]), unpack(&v[3])])
+    }
+
+    /// The 48 elements (index 0) and, with `grad`, their derivatives in α, β, M (1, 2, 3).
+    fn evaluate(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+        grad: bool,
+    ) -> Result<[[f64; N_ELEMS]; 4], ModelError> {
         let q = [alpha, beta, beta.abs(), mach];
-        // Interval index and weight along each axis that some table uses.
+        // Which derivative each query axis feeds, and d(query)/d(variable).
+        let sign = if beta < 0.0 { -1.0 } else { 1.0 };
+        let var = [(1usize, 1.0), (2, 1.0), (2, sign), (3, 1.0)];
+        // Interval index, weight and d(weight)/d(variable) along each axis some table uses.
         let mut loc = [(0usize, 0.0f64); 7];
+        let mut dloc = [0.0f64; 7];
         for ax in 0..q.len() {
             let Some(user) = self.axis_user[ax] else {
                 continue;
@@ -235,58 +269,94 @@ impl TabularAero {
                 continue;
             }
             let i = bp.partition_point(|&b| b <= x).clamp(1, bp.len() - 1) - 1;
-            loc[ax] = (i, (x - bp[i]) / (bp[i + 1] - bp[i]));
+            let width = bp[i + 1] - bp[i];
+            loc[ax] = (i, (x - bp[i]) / width);
+            dloc[ax] = var[ax].1 / width;
         }
-        let mut out = [0.0; N_ELEMS];
+        let mut out = [[0.0; N_ELEMS]; 4];
+        let axis_var = |ax: usize| if ax < 4 { Some(var[ax].0) } else { None };
         for e in 0..N_ELEMS {
             let (start, len) = self.elems[e];
             for term in &self.terms[start..start + len] {
-                let f = term.factor(beta);
+                let (f, df) = term.factor_and_slope(beta);
                 let Some(ti) = term.table else {
-                    out[e] += f;
+                    out[0][e] += f;
+                    out[2][e] += df;
                     continue;
                 };
                 let t = &self.tables[ti];
+                let mut add = |target: usize, v: [f64; 4]| {
+                    out[0][target] += f * v[0];
+                    if grad {
+                        out[1][target] += f * v[1];
+                        out[2][target] += f * v[2] + df * v[0];
+                        out[3][target] += f * v[3];
+                    }
+                };
                 match self.control_axis.filter(|a| t.axes.contains(a)) {
-                    None => out[e] += f * self.interp(t, &loc),
+                    None => add(e, self.interp(t, &loc, &dloc, grad, &axis_var)),
                     Some(a) => {
                         // Affine on the cell: value at its two breakpoints → intercept, slope.
                         let bp = self.bp(a);
                         let k = cell.min(bp.len() - 2);
                         let mut l = loc;
                         l[a] = (k, 0.0);
-                        let v0 = self.interp(t, &l);
+                        let v0 = self.interp(t, &l, &dloc, grad, &axis_var);
                         l[a] = (k, 1.0);
-                        let v1 = self.interp(t, &l);
-                        let slope = (v1 - v0) / (bp[k + 1] - bp[k]);
-                        out[e] += f * (v0 - slope * bp[k]);
+                        let v1 = self.interp(t, &l, &dloc, grad, &axis_var);
+                        let width = bp[k + 1] - bp[k];
+                        let slope: [f64; 4] = std::array::from_fn(|c| (v1[c] - v0[c]) / width);
+                        add(e, std::array::from_fn(|c| v0[c] - slope[c] * bp[k]));
                         // The parser allows control axes in cf0 / ct0 only.
                         let col = a - FIRST_CONTROL_AXIS + 1;
                         let target = if e < 3 { 24 + e * 4 } else { 36 + (e - 3) * 4 } + col;
-                        out[target] += f * slope;
+                        add(target, slope);
                     }
                 }
             }
         }
-        Ok(unpack(&out))
+        Ok(out)
     }
 
-    fn interp(&self, t: &Table1, loc: &[(usize, f64); 7]) -> f64 {
+    /// Multilinear interpolation of `t`, and with `grad` its derivatives in α, β, M.
+    fn interp(
+        &self,
+        t: &Table1,
+        loc: &[(usize, f64); 7],
+        dloc: &[f64; 7],
+        grad: bool,
+        axis_var: &dyn Fn(usize) -> Option<usize>,
+    ) -> [f64; 4] {
         let d = t.axes.len();
-        let mut sum = 0.0;
+        let mut sum = [0.0; 4];
         for corner in 0..(1usize << d) {
             let mut w = 1.0;
             let mut flat = 0usize;
+            // d(corner weight)/d(variable), by the product rule over the axes.
+            let mut dw = [0.0; 4];
             for (k, &ax) in t.axes.iter().enumerate() {
                 let n = self.bp(ax).len().max(1);
                 let (i, f) = loc[ax];
                 let up = (corner >> k) & 1 == 1;
                 let idx = if up { (i + 1).min(n - 1) } else { i };
-                w *= if up { f } else { 1.0 - f };
+                let (wk, dwk) = if up { (f, dloc[ax]) } else { (1.0 - f, -dloc[ax]) };
+                if grad {
+                    for x in dw.iter_mut() {
+                        *x *= wk;
+                    }
+                    if let Some(v) = axis_var(ax) {
+                        dw[v] += w * dwk;
+                    }
+                }
+                w *= wk;
                 flat = flat * n + idx;
             }
-            if w != 0.0 {
-                sum += w * t.values[flat];
+            let value = t.values[flat];
+            sum[0] += w * value;
+            if grad {
+                for v in 1..4 {
+                    sum[v] += dw[v] * value;
+                }
             }
         }
         sum

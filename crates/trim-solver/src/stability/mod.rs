@@ -1,0 +1,154 @@
+//! The stability of a trim: the exact Jacobian of the reduced dynamics in which the trim is an
+//! equilibrium (`reduced.rs`: eight states, controls held), its eigenvalues, and the modes
+//! named from participation factors (`modes.rs`). Forward-mode duals (`dual.rs`) give the
+//! Jacobian exactly; tests check it against central differences of the independent EOM in
+//! other coordinates.
+//!
+//! ```
+//! use trim_solver::{mach::MachSolver, model::Aircraft, stability::StabilityAnalyzer};
+//! let ac = Aircraft::paper_transonic();
+//! let sol = MachSolver::new(&ac).solve(200.0, 0.1, 0.0, 0.0);
+//! let mut st = StabilityAnalyzer::new(&ac);
+//! for r in sol.roots.iter().filter(|r| r.is_real()) {
+//!     let s = st.analyze(r).unwrap();
+//!     println!("stable {}: {:?}", s.stable, s.modes.iter().map(|m| m.name.name()).collect::<Vec<_>>());
+//! }
+//! ```
+
+mod dual;
+mod modes;
+mod reduced;
+
+use serde::ser::{Serialize, SerializeMap, SerializeStruct, Serializer};
+
+pub use modes::{dominant_names, Mode, ModeName};
+pub use reduced::STATE_NAMES;
+
+use crate::linalg::{LinalgError, Workspace};
+use crate::model::{Aircraft, ModelError};
+use crate::trim::{Root, RootStatus};
+
+/// The linear stability of one trim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stability {
+    /// The eight eigenvalues [Re, Im], in decreasing real part.
+    pub eigenvalues: [[f64; 2]; 8],
+    /// Every eigenvalue has a negative real part (beyond rounding).
+    pub stable: bool,
+    /// Eigenvalues with a positive real part (beyond rounding).
+    pub unstable_count: u32,
+    /// The largest real part, 1/s.
+    pub max_real_part: f64,
+    /// One entry per real eigenvalue or complex pair.
+    pub modes: Vec<Mode>,
+    /// The Jacobian (row i: d ẋ_i / d x_j, [`STATE_NAMES`] order).
+    pub jacobian: [[f64; 8]; 8],
+    /// ‖ẋ‖∞ of the reduced dynamics at the trim (rounding level for a real trim).
+    pub equilibrium_residual: f64,
+}
+
+/// Why a stability could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StabilityError {
+    /// Only real trims have a stability.
+    #[error("the root is not a real trim ({0})")]
+    NotATrim(RootStatus),
+    /// At ‖v‖ = 0 the airflow angles are no states.
+    #[error("a hover (zero airspeed) has no (airspeed, alpha, beta) linearisation")]
+    Hover,
+    /// The model could not be evaluated.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The eigenvector solve failed.
+    #[error(transparent)]
+    Linalg(#[from] LinalgError),
+}
+
+/// Computes stabilities for one aircraft; holds its faer workspace (one per thread).
+#[derive(Debug)]
+pub struct StabilityAnalyzer<'a> {
+    ac: &'a Aircraft,
+    ws: Workspace,
+}
+
+impl<'a> StabilityAnalyzer<'a> {
+    /// An analyser for `ac` (the aircraft the trims were solved on, at their altitude).
+    pub fn new(ac: &'a Aircraft) -> Self {
+        Self {
+            ac,
+            ws: Workspace::new(),
+        }
+    }
+
+    /// The stability of a real trim.
+    pub fn analyze(&mut self, root: &Root) -> Result<Stability, StabilityError> {
+        if !root.is_real() {
+            return Err(StabilityError::NotATrim(root.status));
+        }
+        if !(root.airspeed_mps > 0.0) {
+            return Err(StabilityError::Hover);
+        }
+        let (jacobian, f) = reduced::jacobian(self.ac, root)?;
+        let (eigenvalues, modes) = modes::modes(&jacobian, &mut self.ws)?;
+        let scale = eigenvalues
+            .iter()
+            .map(|e| e[0].hypot(e[1]))
+            .fold(1.0, f64::max);
+        let tol = 1e-10 * scale;
+        let unstable_count = eigenvalues.iter().filter(|e| e[0] > tol).count() as u32;
+        Ok(Stability {
+            eigenvalues,
+            stable: eigenvalues.iter().all(|e| e[0] < -tol),
+            unstable_count,
+            max_real_part: eigenvalues[0][0],
+            modes,
+            jacobian,
+            equilibrium_residual: f.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+        })
+    }
+}
+
+struct Participation<'a>(&'a [f64; 8]);
+
+impl Serialize for Participation<'_> {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut m = ser.serialize_map(Some(8))?;
+        for (k, p) in STATE_NAMES.iter().zip(self.0) {
+            m.serialize_entry(k, p)?;
+        }
+        m.end()
+    }
+}
+
+impl Serialize for Mode {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut st = ser.serialize_struct("Mode", 8)?;
+        st.serialize_field("name", self.name.name())?;
+        st.serialize_field("eigenvalue", &self.eigenvalue)?;
+        st.serialize_field("damping_ratio", &self.damping_ratio)?;
+        st.serialize_field("natural_frequency_radps", &self.natural_frequency_radps)?;
+        let key = if self.eigenvalue[0] > 0.0 {
+            "time_to_double_s"
+        } else {
+            "time_to_half_s"
+        };
+        st.serialize_field(key, &self.time_to_half_or_double_s)?;
+        st.serialize_field("dominant_states", &dominant_names(self))?;
+        st.serialize_field("participation", &Participation(&self.participation))?;
+        st.end()
+    }
+}
+
+/// The `stability` object of `solve --json` (the Jacobian is left out).
+impl Serialize for Stability {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut st = ser.serialize_struct("Stability", 6)?;
+        st.serialize_field("eigenvalues", &self.eigenvalues)?;
+        st.serialize_field("stable", &self.stable)?;
+        st.serialize_field("unstable_count", &self.unstable_count)?;
+        st.serialize_field("max_real_part", &self.max_real_part)?;
+        st.serialize_field("equilibrium_residual", &self.equilibrium_residual)?;
+        st.serialize_field("modes", &self.modes)?;
+        st.end()
+    }
+}

@@ -1,0 +1,152 @@
+//! Eigenvalues of the reduced Jacobian, participation factors and mode names.
+//!
+//! Participation of state k in mode i: p_ki = |r_ki · l_ik|, with r_i the right eigenvector and
+//! l_i the left one normalised so that l_i · r_i = 1 (the rows of R⁻¹), divided by their sum
+//! over k. It does not depend on how the states are scaled, which matters here: the states
+//! mix m/s, rad and rad/s.
+//!
+//! Names (docs/paper-notes.md, "Stability"): with lon = p_airspeed + p_alpha + p_q + p_theta
+//! and lat = p_beta + p_p + p_r + p_phi,
+//! - lon ≥ 0.75: `short_period` if p_alpha + p_q ≥ p_airspeed + p_theta, else `phugoid`
+//!   (complex pairs, and the real roots they split into);
+//! - lat ≥ 0.75: complex → `dutch_roll` if p_beta + p_r ≥ p_p + p_phi; real → `roll` if
+//!   p_p ≥ p_phi, else `spiral`;
+//! - anything else (a lateral oscillation led by roll, and every mode where neither group
+//!   dominates, as at high α and in spins): `coupled`, with its two dominant states.
+
+use faer::c64;
+use nalgebra::SMatrix;
+
+use super::reduced::STATE_NAMES;
+use crate::linalg::{LinalgError, Workspace};
+
+/// The name of a mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum ModeName {
+    /// Fast pitch oscillation (α, q).
+    ShortPeriod = 0,
+    /// Slow speed–pitch exchange (‖v‖, θ).
+    Phugoid = 1,
+    /// Yaw–sideslip oscillation (β, r).
+    DutchRoll = 2,
+    /// Roll subsidence (p).
+    Roll = 3,
+    /// Slow bank divergence or convergence (φ).
+    Spiral = 4,
+    /// No group dominates.
+    Coupled = 5,
+}
+
+impl ModeName {
+    /// The stable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModeName::ShortPeriod => "short_period",
+            ModeName::Phugoid => "phugoid",
+            ModeName::DutchRoll => "dutch_roll",
+            ModeName::Roll => "roll",
+            ModeName::Spiral => "spiral",
+            ModeName::Coupled => "coupled",
+        }
+    }
+}
+
+/// One mode: a real eigenvalue or a complex pair (given with Im > 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// Its name.
+    pub name: ModeName,
+    /// [Re, Im] (Im ≥ 0).
+    pub eigenvalue: [f64; 2],
+    /// ζ = −Re/|λ|.
+    pub damping_ratio: f64,
+    /// ω_n = |λ|, rad/s.
+    pub natural_frequency_radps: f64,
+    /// ln 2 / |Re|: time to half amplitude (Re < 0) or to double (Re > 0), s.
+    pub time_to_half_or_double_s: f64,
+    /// Participation of each state ([`STATE_NAMES`] order), summing to 1.
+    pub participation: [f64; 8],
+    /// Indices of the two states with the largest participation.
+    pub dominant: [usize; 2],
+}
+
+/// Eigenvalues (in decreasing real part) and modes of an 8×8 Jacobian.
+pub(crate) fn modes(
+    jac: &[[f64; 8]; 8],
+    ws: &mut Workspace,
+) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
+    let mut a = [c64::new(0.0, 0.0); 64];
+    for (i, row) in jac.iter().enumerate() {
+        for (j, x) in row.iter().enumerate() {
+            a[j * 8 + i] = c64::new(*x, 0.0);
+        }
+    }
+    let mut vals = [c64::new(0.0, 0.0); 8];
+    let mut vecs = [c64::new(0.0, 0.0); 64];
+    ws.eigen_complex(&a, 8, &mut vals, &mut vecs)?;
+    let r = SMatrix::<c64, 8, 8>::from_column_slice(&vecs);
+    let l = r
+        .try_inverse()
+        .ok_or(LinalgError::NoConvergence("eigenvectors (defective matrix)"))?;
+    let scale = vals.iter().map(|v| v.norm()).fold(1.0, f64::max);
+    let mut order: Vec<usize> = (0..8).collect();
+    order.sort_by(|&i, &j| vals[j].re.total_cmp(&vals[i].re).then(vals[j].im.total_cmp(&vals[i].im)));
+    let eigenvalues: [[f64; 2]; 8] = std::array::from_fn(|k| [vals[order[k]].re, vals[order[k]].im]);
+    let mut out = Vec::with_capacity(8);
+    for &i in &order {
+        let lam = vals[i];
+        let complex = lam.im.abs() > 1e-9 * scale;
+        if complex && lam.im < 0.0 {
+            continue; // the pair is reported once, with Im > 0
+        }
+        let mut part = [0.0; 8];
+        for (k, p) in part.iter_mut().enumerate() {
+            *p = (r[(k, i)] * l[(i, k)]).norm();
+        }
+        let sum: f64 = part.iter().sum();
+        if sum > 0.0 {
+            part.iter_mut().for_each(|p| *p /= sum);
+        }
+        let mut idx: [usize; 8] = std::array::from_fn(|k| k);
+        idx.sort_by(|&a, &b| part[b].total_cmp(&part[a]));
+        let n = lam.norm();
+        out.push(Mode {
+            name: name(&part, complex),
+            eigenvalue: [lam.re, if complex { lam.im.abs() } else { 0.0 }],
+            damping_ratio: if n > 0.0 { -lam.re / n } else { f64::NAN },
+            natural_frequency_radps: n,
+            time_to_half_or_double_s: std::f64::consts::LN_2 / lam.re.abs(),
+            participation: part,
+            dominant: [idx[0], idx[1]],
+        });
+    }
+    Ok((eigenvalues, out))
+}
+
+fn name(p: &[f64; 8], complex: bool) -> ModeName {
+    let [v, a, b, roll, q, yaw, th, ph] = *p;
+    let lon = v + a + q + th;
+    let lat = b + roll + yaw + ph;
+    if lon >= 0.75 {
+        if a + q >= v + th {
+            ModeName::ShortPeriod
+        } else {
+            ModeName::Phugoid
+        }
+    } else if lat >= 0.75 {
+        match (complex, b + yaw >= roll + ph, roll >= ph) {
+            (true, true, _) => ModeName::DutchRoll,
+            (true, false, _) => ModeName::Coupled,
+            (false, _, true) => ModeName::Roll,
+            (false, _, false) => ModeName::Spiral,
+        }
+    } else {
+        ModeName::Coupled
+    }
+}
+
+/// The state names of a mode's two dominant states.
+pub fn dominant_names(m: &Mode) -> [&'static str; 2] {
+    [STATE_NAMES[m.dominant[0]], STATE_NAMES[m.dominant[1]]]
+}
