@@ -76,14 +76,21 @@ impl Workspace {
         values: &mut [faer::c64],
         vectors: &mut [faer::c64],
     ) -> Result<(), LinalgError> {
-        assert!(n <= MAX_EIG_DIM, "eigen_complex: matrix larger than the workspace");
+        assert!(
+            n <= MAX_EIG_DIM,
+            "eigen_complex: matrix larger than the workspace"
+        );
         let a = MatRef::from_column_major_slice(&a[..n * n], n, n);
         let stack = MemStack::new(&mut self.buf);
         evd::evd_cplx(
             a,
             ColMut::from_slice_mut(&mut values[..n]).as_diagonal_mut(),
             None,
-            Some(MatMut::from_column_major_slice_mut(&mut vectors[..n * n], n, n)),
+            Some(MatMut::from_column_major_slice_mut(
+                &mut vectors[..n * n],
+                n,
+                n,
+            )),
             Par::Seq,
             stack,
             Default::default(),

@@ -203,7 +203,12 @@ impl Aircraft {
         let mut out = match &self.aero {
             Aero::PaperFighter => {
                 let [da, db] = paper_fighter_partials(alpha, beta);
-                [paper_fighter_coeffs(alpha, beta), da, db, AeroCoeffs::zeros()]
+                [
+                    paper_fighter_coeffs(alpha, beta),
+                    da,
+                    db,
+                    AeroCoeffs::zeros(),
+                ]
             }
             Aero::PaperTransonic => {
                 let (k, dk) = (eq58_factor(mach), eq58_slope(mach));

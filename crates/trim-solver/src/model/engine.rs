@@ -96,7 +96,8 @@ impl Engine {
                 return (t, 0.0);
             }
             let (m0, m1) = (self.mach[i], self.mach[i + 1]);
-            let slope = (self.level_thrust(k, m1, altitude_m) - self.level_thrust(k, m0, altitude_m))
+            let slope = (self.level_thrust(k, m1, altitude_m)
+                - self.level_thrust(k, m0, altitude_m))
                 / (m1 - m0);
             (t, slope)
         };

@@ -339,7 +339,11 @@ impl TabularAero {
                 let (i, f) = loc[ax];
                 let up = (corner >> k) & 1 == 1;
                 let idx = if up { (i + 1).min(n - 1) } else { i };
-                let (wk, dwk) = if up { (f, dloc[ax]) } else { (1.0 - f, -dloc[ax]) };
+                let (wk, dwk) = if up {
+                    (f, dloc[ax])
+                } else {
+                    (1.0 - f, -dloc[ax])
+                };
                 if grad {
                     for x in dw.iter_mut() {
                         *x *= wk;

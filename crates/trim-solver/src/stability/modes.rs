@@ -86,19 +86,32 @@ pub(crate) fn modes(
     let mut vecs = [c64::new(0.0, 0.0); 64];
     ws.eigen_complex(&a, 8, &mut vals, &mut vecs)?;
     let r = SMatrix::<c64, 8, 8>::from_column_slice(&vecs);
-    let l = r
-        .try_inverse()
-        .ok_or(LinalgError::NoConvergence("eigenvectors (defective matrix)"))?;
+    let l = r.try_inverse().ok_or(LinalgError::NoConvergence(
+        "eigenvectors (defective matrix)",
+    ))?;
     let scale = vals.iter().map(|v| v.norm()).fold(1.0, f64::max);
-    let mut order: Vec<usize> = (0..8).collect();
-    order.sort_by(|&i, &j| vals[j].re.total_cmp(&vals[i].re).then(vals[j].im.total_cmp(&vals[i].im)));
-    let eigenvalues: [[f64; 2]; 8] = std::array::from_fn(|k| [vals[order[k]].re, vals[order[k]].im]);
+    // Modes in decreasing real part: each real eigenvalue, and each complex pair once through
+    // its member with Im > 0 (a real matrix's eigenvalues pair exactly; faer's complex solve
+    // pairs them to rounding, so the list below writes each pair as exact conjugates).
+    let mut order: Vec<usize> = (0..8)
+        .filter(|&i| !(vals[i].im.abs() > 1e-9 * scale && vals[i].im < 0.0))
+        .collect();
+    order.sort_by(|&i, &j| vals[j].re.total_cmp(&vals[i].re));
+    let mut eigenvalues = [[0.0; 2]; 8];
+    let mut k = 0;
     let mut out = Vec::with_capacity(8);
     for &i in &order {
         let lam = vals[i];
         let complex = lam.im.abs() > 1e-9 * scale;
-        if complex && lam.im < 0.0 {
-            continue; // the pair is reported once, with Im > 0
+        for im in if complex {
+            vec![lam.im, -lam.im]
+        } else {
+            vec![0.0]
+        } {
+            if k < 8 {
+                eigenvalues[k] = [lam.re, im];
+                k += 1;
+            }
         }
         let mut part = [0.0; 8];
         for (k, p) in part.iter_mut().enumerate() {
@@ -120,6 +133,10 @@ pub(crate) fn modes(
             participation: part,
             dominant: [idx[0], idx[1]],
         });
+    }
+    if k != 8 {
+        // An unpaired complex eigenvalue: the solve did not resolve the spectrum.
+        return Err(LinalgError::NoConvergence("eigenvalue pairing"));
     }
     Ok((eigenvalues, out))
 }

@@ -23,9 +23,7 @@ use crate::trim::Root;
 type D = Dual<8>;
 
 /// State names, in order.
-pub const STATE_NAMES: [&str; 8] = [
-    "airspeed", "alpha", "beta", "p", "q", "r", "theta", "phi",
-];
+pub const STATE_NAMES: [&str; 8] = ["airspeed", "alpha", "beta", "p", "q", "r", "theta", "phi"];
 
 /// An aero coefficient array element with its partials as a dual in (α, β, M).
 fn coef(c: &[AeroCoeffs; 4], get: impl Fn(&AeroCoeffs) -> f64, da: &D, db: &D, dm: &D) -> D {
@@ -118,12 +116,10 @@ pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 
     let h: V3<8> = std::array::from_fn(|i| jw[i] + he[i]);
     let wxh = cross(&omega, &h);
     let rhs: V3<8> = std::array::from_fn(|i| torque[i] - wxh[i]);
-    let jinv = j
-        .try_inverse()
-        .ok_or_else(|| ModelError::Invalid {
-            field: "inertia_kgm2".into(),
-            expected: "an invertible matrix".into(),
-        })?;
+    let jinv = j.try_inverse().ok_or_else(|| ModelError::Invalid {
+        field: "inertia_kgm2".into(),
+        expected: "an invertible matrix".into(),
+    })?;
     let wdot = mat_vec(&jinv, &rhs);
     // (‖v‖, α, β) rates.
     let vt_dot = dot(&v, &vdot) / speed;

@@ -6,4 +6,5 @@ mod f16_trims;
 mod integration;
 mod mach;
 mod numeric;
+mod stability;
 mod subsonic;
