@@ -5,9 +5,10 @@
 //! allocates nothing per point ([`workspace`]). Steps where faer's call costs far more than the
 //! arithmetic are written out by hand, each saying so: the Hessenberg QR of the companion
 //! matrix ([`hqr`], [`companion`]), the 2×4 right kernel and the 2×2 symmetric eigenproblem
-//! ([`small`]).
+//! ([`small`]), and the stability's eigenvectors ([`eigvec`]).
 
 mod companion;
+mod eigvec;
 mod hqr;
 mod small;
 #[cfg(test)]
@@ -19,6 +20,7 @@ mod workspace;
 pub(crate) use companion::EigenMethod;
 #[cfg(test)]
 pub(crate) use hqr::hessenberg_eigenvalues;
+pub(crate) use eigvec::{eigen_triples, EigenTriple};
 pub(crate) use small::{kernel_2x4, sym_eig_2x2};
 pub(crate) use workspace::Workspace;
 

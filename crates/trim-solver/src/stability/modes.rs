@@ -18,7 +18,7 @@ use faer::c64;
 use nalgebra::SMatrix;
 
 use super::reduced::STATE_NAMES;
-use crate::linalg::{LinalgError, Workspace};
+use crate::linalg::{eigen_triples, EigenTriple, LinalgError, Workspace};
 
 /// The name of a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,19 +76,12 @@ pub(crate) fn modes(
     jac: &[[f64; 8]; 8],
     ws: &mut Workspace,
 ) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
-    let mut a = [c64::new(0.0, 0.0); 64];
-    for (i, row) in jac.iter().enumerate() {
-        for (j, x) in row.iter().enumerate() {
-            a[j * 8 + i] = c64::new(*x, 0.0);
-        }
-    }
-    let mut vals = [c64::new(0.0, 0.0); 8];
-    let mut vecs = [c64::new(0.0, 0.0); 64];
-    ws.eigen_complex(&a, 8, &mut vals, &mut vecs)?;
-    let r = SMatrix::<c64, 8, 8>::from_column_slice(&vecs);
-    let l = r.try_inverse().ok_or(LinalgError::NoConvergence(
-        "eigenvectors (defective matrix)",
-    ))?;
+    // Right vectors in the columns of r, left ones in the rows of l (l r = I): by the hand-
+    // written Hessenberg QR and inverse iteration, faer's decomposition as the fallback.
+    let (vals, r, l) = match fast(jac) {
+        Ok(x) => x,
+        Err(_) => with_faer(jac, ws)?,
+    };
     let scale = vals.iter().map(|v| v.norm()).fold(1.0, f64::max);
     // Modes in decreasing real part: each real eigenvalue, and each complex pair once through
     // its member with Im > 0 (a real matrix's eigenvalues pair exactly; faer's complex solve
@@ -139,6 +132,39 @@ pub(crate) fn modes(
         return Err(LinalgError::NoConvergence("eigenvalue pairing"));
     }
     Ok((eigenvalues, out))
+}
+
+type Triple = ([c64; 8], SMatrix<c64, 8, 8>, SMatrix<c64, 8, 8>);
+
+fn fast(jac: &[[f64; 8]; 8]) -> Result<Triple, LinalgError> {
+    let zero = c64::new(0.0, 0.0);
+    let mut t = [EigenTriple {
+        value: zero,
+        right: [zero; 8],
+        left: [zero; 8],
+    }; 8];
+    eigen_triples(jac, 8, &mut t)?;
+    let vals = t.map(|x| x.value);
+    let r = SMatrix::<c64, 8, 8>::from_fn(|k, i| t[i].right[k]);
+    let l = SMatrix::<c64, 8, 8>::from_fn(|i, k| t[i].left[k]);
+    Ok((vals, r, l))
+}
+
+fn with_faer(jac: &[[f64; 8]; 8], ws: &mut Workspace) -> Result<Triple, LinalgError> {
+    let mut a = [c64::new(0.0, 0.0); 64];
+    for (i, row) in jac.iter().enumerate() {
+        for (j, x) in row.iter().enumerate() {
+            a[j * 8 + i] = c64::new(*x, 0.0);
+        }
+    }
+    let mut vals = [c64::new(0.0, 0.0); 8];
+    let mut vecs = [c64::new(0.0, 0.0); 64];
+    ws.eigen_complex(&a, 8, &mut vals, &mut vecs)?;
+    let r = SMatrix::<c64, 8, 8>::from_column_slice(&vecs);
+    let l = r
+        .try_inverse()
+        .ok_or(LinalgError::NoConvergence("eigenvectors (defective matrix)"))?;
+    Ok((vals, r, l))
 }
 
 fn name(p: &[f64; 8], complex: bool) -> ModeName {
