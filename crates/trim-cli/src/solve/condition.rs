@@ -8,7 +8,7 @@ use serde_json::json;
 use trim_solver::condition::{Condition, ConditionParams, ConditionRoot, ConditionSolver};
 
 use super::inputs::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
-use super::output::{model_json, table};
+use super::output::{model_json, solution_json, stabilities, table};
 use crate::exit::{CliError, EXIT_OK};
 use crate::model_arg::ModelArgs;
 
@@ -37,6 +37,9 @@ pub(super) struct ConditionArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also the stability of every trim (see `solve mach --help`).
+    #[arg(long)]
+    stability: bool,
 }
 
 pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
@@ -88,8 +91,10 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         "airspeed_mps": airspeed, "altitude_m": ac.altitude_m, "climb_angle_rad": gamma,
         "turn_rate_radps": turn, "beta_rad": beta, "mach": ac.mach(airspeed),
     });
-    let with_gamma = |r: &ConditionRoot| {
-        let mut v = serde_json::to_value(r.root).expect("a root serialises");
+    let trims: Vec<_> = sol.trims.iter().map(|t| t.root).collect();
+    let stab = stabilities(&ac, &trims, a.stability);
+    let with_gamma = |r: &ConditionRoot, s: &Option<Result<_, String>>| {
+        let mut v = solution_json(&r.root, s);
         v["climb_angle_rad"] = json!(r.climb_angle_rad);
         v
     };
@@ -114,8 +119,8 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
             "inputs": inputs,
             "search": search,
             "real_count": sol.trims.len(),
-            "solutions": sol.trims.iter().map(with_gamma).collect::<Vec<_>>(),
-            "rejected": sol.rejected.iter().map(with_gamma).collect::<Vec<_>>(),
+            "solutions": sol.trims.iter().zip(&stab).map(|(r, s)| with_gamma(r, s)).collect::<Vec<_>>(),
+            "rejected": sol.rejected.iter().map(|r| with_gamma(r, &None)).collect::<Vec<_>>(),
             "folds": folds,
         });
         serde_json::to_writer_pretty(&mut out, &v)?;
@@ -128,7 +133,13 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         .chain(&sol.rejected)
         .map(|r| r.root)
         .collect();
-    write!(out, "{}", table(&ac, "condition", &inputs, &roots))?;
+    let mut all_stab = stab;
+    all_stab.resize(roots.len(), None);
+    write!(
+        out,
+        "{}",
+        table(&ac, "condition", &inputs, &roots, &all_stab)
+    )?;
     writeln!(
         out,
         "alpha searched over [{:.4}, {:.4}] rad every {:.4} rad ({} closed-form solves)",

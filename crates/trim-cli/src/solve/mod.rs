@@ -15,7 +15,7 @@ mod inputs;
 mod output;
 
 use inputs::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
-use output::emit;
+use output::{emit, Print};
 
 #[derive(Debug, Args)]
 pub struct SolveArgs {
@@ -70,6 +70,10 @@ struct Common {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also the stability of every real trim: eigenvalues of the linearised dynamics
+    /// (controls held), named modes, stable or not.
+    #[arg(long)]
+    stability: bool,
     /// `closed-form` (every trim, the paper's formulas) or `numeric` (Levenberg–Marquardt on
     /// the six trim equations from `--starts` random starts: what iterative trimmers do).
     #[arg(long, value_enum, default_value_t = Method::ClosedForm)]
@@ -80,6 +84,15 @@ struct Common {
     /// Seed of the starts for `--method numeric` (the same seed gives the same starts).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+}
+
+impl Common {
+    fn print(&self) -> Print {
+        Print {
+            json: self.json,
+            stability: self.stability,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -155,13 +168,13 @@ fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
             "subsonic",
             inputs,
             &ms.trims,
-            c.json,
+            c.print(),
             Some(numeric_summary(&ms, c.starts, c.seed)),
         );
     }
     let mut solver = SubsonicSolver::new(&ac).map_err(CliError::usage)?;
     let sol = solver.solve(theta, phi, alpha, beta);
-    emit(&ac, "subsonic", inputs, &sol.roots, a.common.json, None)
+    emit(&ac, "subsonic", inputs, &sol.roots, a.common.print(), None)
 }
 
 fn mach(a: MachArgs) -> Result<u8, CliError> {
@@ -214,7 +227,7 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
             "mach",
             inputs,
             &ms.trims,
-            c.json,
+            c.print(),
             Some(numeric_summary(&ms, c.starts, c.seed)),
         );
     }
@@ -227,5 +240,5 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
         json!(cases)
     };
     let roots: Vec<_> = cells.iter().flat_map(|c| c.roots).collect();
-    emit(&ac, "mach", inputs, &roots, a.common.json, None)
+    emit(&ac, "mach", inputs, &roots, a.common.print(), None)
 }

@@ -3,6 +3,7 @@ use std::io::Write;
 
 use serde_json::json;
 use trim_solver::model::Aircraft;
+use trim_solver::stability::{Stability, StabilityAnalyzer};
 use trim_solver::Root;
 
 use crate::exit::{CliError, EXIT_OK};
@@ -23,14 +24,47 @@ pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
     })
 }
 
+/// How `solve` prints: JSON or the table, with or without each trim's stability.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Print {
+    pub(super) json: bool,
+    pub(super) stability: bool,
+}
+
+/// Each real root's stability (`None` for the other roots, or without `--stability`).
+pub(super) fn stabilities(
+    ac: &Aircraft,
+    roots: &[Root],
+    on: bool,
+) -> Vec<Option<Result<Stability, String>>> {
+    let mut st = StabilityAnalyzer::new(ac);
+    roots
+        .iter()
+        .map(|r| (on && r.is_real()).then(|| st.analyze(r).map_err(|e| e.to_string())))
+        .collect()
+}
+
+/// A solution's JSON object, with its `stability` when computed.
+pub(super) fn solution_json(r: &Root, s: &Option<Result<Stability, String>>) -> serde_json::Value {
+    let mut v = serde_json::to_value(r).expect("a root serialises");
+    match s {
+        Some(Ok(st)) => v["stability"] = serde_json::to_value(st).expect("a stability serialises"),
+        Some(Err(e)) => v["stability"] = json!({ "error": e }),
+        None => {}
+    }
+    v
+}
+
 pub(super) fn emit(
     ac: &Aircraft,
     mode: &str,
     inputs: serde_json::Value,
     roots: &[Root],
-    as_json: bool,
+    print: Print,
     numeric: Option<serde_json::Value>,
 ) -> Result<u8, CliError> {
+    let as_json = print.json;
+    let stab = stabilities(ac, roots, print.stability);
     let mut out = std::io::stdout().lock();
     let method = if numeric.is_some() {
         "numeric"
@@ -44,7 +78,7 @@ pub(super) fn emit(
             "model": model_json(ac),
             "inputs": inputs,
             "real_count": roots.iter().filter(|r| r.is_real()).count(),
-            "solutions": roots,
+            "solutions": roots.iter().zip(&stab).map(|(r, s)| solution_json(r, s)).collect::<Vec<_>>(),
         });
         if let Some(n) = numeric {
             v["numeric"] = n;
@@ -52,7 +86,7 @@ pub(super) fn emit(
         serde_json::to_writer_pretty(&mut out, &v)?;
         writeln!(out)?;
     } else {
-        write!(out, "{}", table(ac, mode, &inputs, roots))?;
+        write!(out, "{}", table(ac, mode, &inputs, roots, &stab))?;
         if let Some(n) = numeric {
             writeln!(
                 out,
@@ -64,8 +98,15 @@ pub(super) fn emit(
     Ok(EXIT_OK)
 }
 
-/// The human table: one row per candidate root.
-pub fn table(ac: &Aircraft, mode: &str, inputs: &serde_json::Value, roots: &[Root]) -> String {
+/// The human table: one row per candidate root (with `--stability`, the real ones say whether
+/// they are stable, and their modes follow).
+pub fn table(
+    ac: &Aircraft,
+    mode: &str,
+    inputs: &serde_json::Value,
+    roots: &[Root],
+    stab: &[Option<Result<Stability, String>>],
+) -> String {
     let mut s = String::new();
     let real = roots.iter().filter(|r| r.is_real()).count();
     let ins: Vec<String> = inputs
@@ -138,7 +179,44 @@ pub fn table(ac: &Aircraft, mode: &str, inputs: &serde_json::Value, roots: &[Roo
             if r.thrust_outside_engine {
                 s += "  thrust outside the engine's range";
             }
+            match stab.get(i) {
+                Some(Some(Ok(st))) if st.stable => {
+                    s += &format!("  stable (max Re {:.4})", st.max_real_part)
+                }
+                Some(Some(Ok(st))) => {
+                    s += &format!(
+                        "  UNSTABLE: {} (max Re {:+.4})",
+                        st.unstable_count, st.max_real_part
+                    )
+                }
+                Some(Some(Err(e))) => s += &format!("  stability: {e}"),
+                _ => {}
+            }
         }
+        s.push('\n');
+    }
+    for (i, st) in stab.iter().enumerate() {
+        if let Some(Ok(st)) = st {
+            let modes: Vec<String> = st
+                .modes
+                .iter()
+                .map(|m| {
+                    if m.eigenvalue[1] > 0.0 {
+                        format!(
+                            "{} {:.4}±{:.4}i",
+                            m.name.name(),
+                            m.eigenvalue[0],
+                            m.eigenvalue[1]
+                        )
+                    } else {
+                        format!("{} {:.4}", m.name.name(), m.eigenvalue[0])
+                    }
+                })
+                .collect();
+            s += &format!("\nroot {i} modes: {}", modes.join(", "));
+        }
+    }
+    if stab.iter().any(Option::is_some) {
         s.push('\n');
     }
     s += "\nangles in rad, deflections in deg; thtl: throttle (models with an engine); cell: the \

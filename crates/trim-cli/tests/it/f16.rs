@@ -296,3 +296,109 @@ fn f16_sweep_over_altitude() {
         String::from_utf8_lossy(&doc.stdout)
     );
 }
+
+/// `--stability` on every solve: each real solution gains the issue's `stability` object.
+#[test]
+fn stability_objects_on_every_solve() {
+    let cond = json(&[
+        "solve",
+        "condition",
+        "--model",
+        "stevens-lewis-f16",
+        "--cg-m",
+        "0.1725168,0,0",
+        "--airspeed-mps",
+        "153.0096",
+        "--stability",
+        "--json",
+    ]);
+    let up = cond["solutions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["phi_rad"].as_f64().unwrap().abs() < 0.1)
+        .unwrap();
+    let st = &up["stability"];
+    assert_eq!(st["stable"], true);
+    assert_eq!(st["unstable_count"], 0);
+    assert_eq!(st["eigenvalues"].as_array().unwrap().len(), 8);
+    assert!(st["max_real_part"].as_f64().unwrap() < 0.0);
+    let names: Vec<&str> = st["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    for n in ["short_period", "phugoid", "dutch_roll", "roll", "spiral"] {
+        assert!(names.contains(&n), "{names:?}");
+    }
+    let m = &st["modes"][0];
+    for k in [
+        "eigenvalue",
+        "damping_ratio",
+        "natural_frequency_radps",
+        "participation",
+    ] {
+        assert!(!m[k].is_null(), "{k}: {m}");
+    }
+    assert!(m["time_to_half_s"].is_f64() || m["time_to_double_s"].is_f64());
+    // The paper fighter through the other two solves; non-real roots have no stability.
+    let sub = json(&[
+        "solve",
+        "subsonic",
+        "--theta",
+        "0.3",
+        "--phi",
+        "0.2",
+        "--alpha",
+        "0.1",
+        "--beta",
+        "0.1",
+        "--stability",
+        "--json",
+    ]);
+    assert!(sub["solutions"][0]["stability"]["eigenvalues"].is_array());
+    assert!(sub["solutions"][1]["stability"].is_null());
+    let mach = json(&[
+        "solve",
+        "mach",
+        "--model",
+        "paper-transonic",
+        "--speed-ratio",
+        "1",
+        "--alpha",
+        "0.3",
+        "--beta",
+        "0",
+        "--turn-rate-ratio",
+        "2",
+        "--stability",
+        "--json",
+    ]);
+    let real: Vec<_> = mach["solutions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["status"] == "real")
+        .collect();
+    assert!(!real.is_empty() && real.iter().all(|s| s["stability"]["modes"].is_array()));
+    // The table says it too.
+    let out = bin()
+        .args([
+            "solve",
+            "subsonic",
+            "--theta",
+            "0.3",
+            "--phi",
+            "0.2",
+            "--alpha",
+            "0.1",
+            "--beta",
+            "0.1",
+            "--stability",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("stable") && text.contains("modes:"), "{text}");
+}

@@ -13,8 +13,13 @@ use super::{LinalgError, MAX_EIG_DIM};
 type C = Complex<f64>;
 const N: usize = MAX_EIG_DIM;
 
-/// Reduces `a` (row-major) to upper Hessenberg form by Householder similarity transforms.
-fn to_hessenberg(a: &mut [[f64; N]; N], n: usize) {
+/// Reduces `a` (row-major) to upper Hessenberg form H by Householder similarity transforms and
+/// returns Q with A = Q H Qᵀ (row-major).
+fn to_hessenberg(a: &mut [[f64; N]; N], n: usize) -> [[f64; N]; N] {
+    let mut q = [[0.0; N]; N];
+    for (i, row) in q.iter_mut().enumerate().take(n) {
+        row[i] = 1.0;
+    }
     for k in 0..n.saturating_sub(2) {
         let alpha: f64 = (k + 1..n).map(|i| a[i][k] * a[i][k]).sum::<f64>().sqrt();
         if alpha == 0.0 {
@@ -30,7 +35,7 @@ fn to_hessenberg(a: &mut [[f64; N]; N], n: usize) {
         if vv == 0.0 {
             continue;
         }
-        // A ← H A H with H = I − 2 v vᵀ / vᵀv.
+        // A ← P A P with P = I − 2 v vᵀ / vᵀv; Q ← Q P.
         for j in 0..n {
             let s: f64 = (k + 1..n).map(|i| v[i] * a[i][j]).sum::<f64>() * 2.0 / vv;
             for i in k + 1..n {
@@ -43,32 +48,94 @@ fn to_hessenberg(a: &mut [[f64; N]; N], n: usize) {
                 row[j] -= s * v[j];
             }
         }
+        for row in q.iter_mut().take(n) {
+            let s: f64 = (k + 1..n).map(|j| row[j] * v[j]).sum::<f64>() * 2.0 / vv;
+            for j in k + 1..n {
+                row[j] -= s * v[j];
+            }
+        }
     }
+    q
 }
 
-/// LU with partial pivoting of a complex n×n matrix, in place; `perm[i]` is the row of the
-/// original matrix in row i.
-fn lu(m: &mut [[C; N]; N], n: usize, perm: &mut [usize; N]) {
-    for (i, p) in perm.iter_mut().enumerate() {
-        *p = i;
-    }
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| m[i][k].norm_sqr().total_cmp(&m[j][k].norm_sqr()))
-            .unwrap_or(k);
-        m.swap(k, p);
-        perm.swap(k, p);
-        let piv = m[k][k];
-        // A singular pivot means λ is exact to the last bit: nudge it (inverse iteration only
-        // needs the system to be nearly singular).
-        let piv = if piv.norm_sqr() == 0.0 { C::new(1e-300, 0.0) } else { piv };
-        m[k][k] = piv;
-        for i in k + 1..n {
-            let f = m[i][k] / piv;
-            m[i][k] = f;
+/// LU of the Hessenberg matrix H − σI with partial pivoting (only rows k and k + 1 compete
+/// for pivot k, so this is O(n²)): `u` upper triangular, `m[k]` the multiplier of step k,
+/// `swap[k]` whether rows k and k + 1 were exchanged first.
+struct HessLu {
+    u: [[C; N]; N],
+    m: [C; N],
+    swap: [bool; N],
+    n: usize,
+}
+
+impl HessLu {
+    fn new(h: &[[f64; N]; N], n: usize, sigma: C) -> Self {
+        let mut u = [[C::new(0.0, 0.0); N]; N];
+        for i in 0..n {
+            for j in i.saturating_sub(1)..n {
+                u[i][j] = C::new(h[i][j], 0.0);
+            }
+            u[i][i] -= sigma;
+        }
+        let (mut m, mut swap) = ([C::new(0.0, 0.0); N], [false; N]);
+        for k in 0..n.saturating_sub(1) {
+            if u[k + 1][k].norm_sqr() > u[k][k].norm_sqr() {
+                u.swap(k, k + 1);
+                swap[k] = true;
+            }
+            if u[k][k].norm_sqr() == 0.0 {
+                // λ exact to the last bit: nudge the pivot (inverse iteration needs only a
+                // nearly singular system).
+                u[k][k] = C::new(1e-300, 0.0);
+            }
+            let f = u[k + 1][k] / u[k][k];
+            m[k] = f;
+            u[k + 1][k] = C::new(0.0, 0.0);
             for j in k + 1..n {
-                let u = m[k][j];
-                m[i][j] -= f * u;
+                let x = u[k][j];
+                u[k + 1][j] -= f * x;
+            }
+        }
+        if n > 0 && u[n - 1][n - 1].norm_sqr() == 0.0 {
+            u[n - 1][n - 1] = C::new(1e-300, 0.0);
+        }
+        Self { u, m, swap, n }
+    }
+
+    /// x = (H − σI)⁻¹ b, in place.
+    fn solve(&self, b: &mut [C; N]) {
+        let n = self.n;
+        for k in 0..n.saturating_sub(1) {
+            if self.swap[k] {
+                b.swap(k, k + 1);
+            }
+            let x = b[k];
+            b[k + 1] -= self.m[k] * x;
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for j in i + 1..n {
+                s -= self.u[i][j] * b[j];
+            }
+            b[i] = s / self.u[i][i];
+        }
+    }
+
+    /// y = (H − σI)⁻ᵀ c, in place: Uᵀ z = c, then the elimination steps transposed, last first.
+    fn solve_t(&self, c: &mut [C; N]) {
+        let n = self.n;
+        for i in 0..n {
+            let mut s = c[i];
+            for j in 0..i {
+                s -= self.u[j][i] * c[j];
+            }
+            c[i] = s / self.u[i][i];
+        }
+        for k in (0..n.saturating_sub(1)).rev() {
+            let x = c[k + 1];
+            c[k] -= self.m[k] * x;
+            if self.swap[k] {
+                c.swap(k, k + 1);
             }
         }
     }
@@ -78,47 +145,6 @@ fn unit(x: &mut [C; N], n: usize) {
     let s = x[..n].iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
     if s > 0.0 {
         x[..n].iter_mut().for_each(|z| *z /= s);
-    }
-}
-
-/// Solves (LU) x = b (with the permutation), in place.
-fn solve(m: &[[C; N]; N], perm: &[usize; N], n: usize, b: &mut [C; N]) {
-    let mut y = [C::new(0.0, 0.0); N];
-    for i in 0..n {
-        let mut s = b[perm[i]];
-        for j in 0..i {
-            s -= m[i][j] * y[j];
-        }
-        y[i] = s;
-    }
-    for i in (0..n).rev() {
-        let mut s = y[i];
-        for j in i + 1..n {
-            s -= m[i][j] * b[j];
-        }
-        b[i] = s / m[i][i];
-    }
-}
-
-/// Solves (LU)ᵀ x = b, in place: Uᵀ z = b, Lᵀ w = z, x = Pᵀ w.
-fn solve_t(m: &[[C; N]; N], perm: &[usize; N], n: usize, b: &mut [C; N]) {
-    let mut z = [C::new(0.0, 0.0); N];
-    for i in 0..n {
-        let mut s = b[i];
-        for j in 0..i {
-            s -= m[j][i] * z[j];
-        }
-        z[i] = s / m[i][i];
-    }
-    for i in (0..n).rev() {
-        let mut s = z[i];
-        for j in i + 1..n {
-            s -= m[j][i] * z[j];
-        }
-        z[i] = s;
-    }
-    for i in 0..n {
-        b[perm[i]] = z[i];
     }
 }
 
@@ -137,7 +163,8 @@ pub(crate) fn eigen_triples(
     out: &mut [EigenTriple; N],
 ) -> Result<(), LinalgError> {
     let mut h = *a;
-    to_hessenberg(&mut h, n);
+    let q = to_hessenberg(&mut h, n);
+    let hess = h;
     let (mut re, mut im) = ([0.0; N], [0.0; N]);
     hessenberg_eigenvalues(&mut h, n, &mut re, &mut im)?;
     let scale = (0..n).map(|i| re[i].hypot(im[i])).fold(1.0, f64::max);
@@ -154,30 +181,26 @@ pub(crate) fn eigen_triples(
             };
             continue;
         }
-        // Just off λ, so that the system is nearly (not exactly) singular.
-        let shift = lam + C::new(1e-13 * scale, 1e-13 * scale);
-        let mut m = [[C::new(0.0, 0.0); N]; N];
-        for i in 0..n {
-            for j in 0..n {
-                m[i][j] = C::new(a[i][j], 0.0);
-            }
-            m[i][i] -= shift;
-        }
-        let mut perm = [0usize; N];
-        lu(&mut m, n, &mut perm);
+        // Inverse iteration on H, just off λ so that the system is nearly (not exactly)
+        // singular; two steps from a flat start.
+        let lu = HessLu::new(&hess, n, lam + C::new(1e-13 * scale, 1e-13 * scale));
         let (mut r, mut l) = ([C::new(1.0, 0.0); N], [C::new(1.0, 0.0); N]);
-        for step in 0..2 {
-            solve(&m, &perm, n, &mut r);
-            solve_t(&m, &perm, n, &mut l);
-            if step == 0 {
-                unit(&mut r, n);
-                unit(&mut l, n);
-            }
+        for _ in 0..2 {
+            lu.solve(&mut r);
+            lu.solve_t(&mut l);
+            unit(&mut r, n);
+            unit(&mut l, n);
         }
-        unit(&mut r, n);
+        // Back to A = Q H Qᵀ: r_A = Q r_H, l_A = Q l_H (Q orthogonal).
+        let back = |x: &[C; N]| -> [C; N] {
+            std::array::from_fn(|i| (0..n).map(|j| x[j] * q[i][j]).sum())
+        };
+        let (r, mut l) = (back(&r), back(&l));
         let dot: C = (0..n).map(|i| l[i] * r[i]).sum();
-        if !(dot.norm() > 1e-150) || !dot.re.is_finite() {
-            return Err(LinalgError::NoConvergence("eigenvectors (defective matrix)"));
+        if !(dot.norm_sqr() > 1e-300) || !dot.re.is_finite() {
+            return Err(LinalgError::NoConvergence(
+                "eigenvectors (defective matrix)",
+            ));
         }
         for x in l.iter_mut().take(n) {
             *x /= dot;
@@ -202,7 +225,9 @@ mod tests {
         let mut s = 1u64;
         for row in a.iter_mut() {
             for x in row.iter_mut() {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 *x = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
             }
         }
@@ -212,13 +237,19 @@ mod tests {
             left: [C::new(0.0, 0.0); N],
         }; N];
         eigen_triples(&a, N, &mut out).unwrap();
-        assert!(out.iter().any(|t| t.value.im.abs() > 1e-3), "the test wants complex pairs");
+        assert!(
+            out.iter().any(|t| t.value.im.abs() > 1e-3),
+            "the test wants complex pairs"
+        );
         for t in &out {
             for i in 0..N {
                 let ar: C = (0..N).map(|j| t.right[j] * a[i][j]).sum();
                 let la: C = (0..N).map(|j| t.left[j] * a[j][i]).sum();
                 assert!((ar - t.value * t.right[i]).norm() < 1e-10);
-                assert!((la - t.value * t.left[i]).norm() < 1e-8 * t.left.iter().map(|z| z.norm()).fold(1.0, f64::max));
+                assert!(
+                    (la - t.value * t.left[i]).norm()
+                        < 1e-8 * t.left.iter().map(|z| z.norm()).fold(1.0, f64::max)
+                );
             }
             let d: C = (0..N).map(|i| t.left[i] * t.right[i]).sum();
             assert!((d - C::new(1.0, 0.0)).norm() < 1e-12);

@@ -78,7 +78,10 @@ impl<const N: usize> Mul for Dual<N> {
 
 impl<const N: usize> Div for Dual<N> {
     type Output = Self;
-    #[allow(clippy::suspicious_arithmetic_impl, reason = "the quotient rule subtracts")]
+    #[allow(
+        clippy::suspicious_arithmetic_impl,
+        reason = "the quotient rule subtracts"
+    )]
     fn div(self, o: Self) -> Self {
         let inv = 1.0 / o.re;
         let q = self.re * inv;

@@ -82,7 +82,7 @@ pub(crate) fn modes(
         Ok(x) => x,
         Err(_) => with_faer(jac, ws)?,
     };
-    let scale = vals.iter().map(|v| v.norm()).fold(1.0, f64::max);
+    let scale = vals.iter().map(|v| v.norm_sqr().sqrt()).fold(1.0, f64::max);
     // Modes in decreasing real part: each real eigenvalue, and each complex pair once through
     // its member with Im > 0 (a real matrix's eigenvalues pair exactly; faer's complex solve
     // pairs them to rounding, so the list below writes each pair as exact conjugates).
@@ -108,7 +108,7 @@ pub(crate) fn modes(
         }
         let mut part = [0.0; 8];
         for (k, p) in part.iter_mut().enumerate() {
-            *p = (r[(k, i)] * l[(i, k)]).norm();
+            *p = (r[(k, i)] * l[(i, k)]).norm_sqr().sqrt();
         }
         let sum: f64 = part.iter().sum();
         if sum > 0.0 {
@@ -116,7 +116,7 @@ pub(crate) fn modes(
         }
         let mut idx: [usize; 8] = std::array::from_fn(|k| k);
         idx.sort_by(|&a, &b| part[b].total_cmp(&part[a]));
-        let n = lam.norm();
+        let n = lam.norm_sqr().sqrt();
         out.push(Mode {
             name: name(&part, complex),
             eigenvalue: [lam.re, if complex { lam.im.abs() } else { 0.0 }],
@@ -161,9 +161,9 @@ fn with_faer(jac: &[[f64; 8]; 8], ws: &mut Workspace) -> Result<Triple, LinalgEr
     let mut vecs = [c64::new(0.0, 0.0); 64];
     ws.eigen_complex(&a, 8, &mut vals, &mut vecs)?;
     let r = SMatrix::<c64, 8, 8>::from_column_slice(&vecs);
-    let l = r
-        .try_inverse()
-        .ok_or(LinalgError::NoConvergence("eigenvectors (defective matrix)"))?;
+    let l = r.try_inverse().ok_or(LinalgError::NoConvergence(
+        "eigenvectors (defective matrix)",
+    ))?;
     Ok((vals, r, l))
 }
 
