@@ -400,5 +400,8 @@ fn stability_objects_on_every_solve() {
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("stable") && text.contains("modes:"), "{text}");
+    assert!(
+        (text.contains("UNSTABLE") || text.contains("stable (")) && text.contains("modes:"),
+        "{text}"
+    );
 }
