@@ -41,6 +41,10 @@ pub struct GenerateArgs {
     /// Altitude of the air, m (overrides the sweep file's `altitude_m` or altitude axis).
     #[arg(long, allow_negative_numbers = true)]
     altitude_m: Option<f64>,
+    /// Also the stability of every trim: eigenvalues, stable or not, mode names (schema
+    /// trim_mcap.TrimStability on the branch channels; the sweep file's `stability = true`).
+    #[arg(long)]
+    stability: bool,
 }
 
 /// What a sweep will take, from rates measured on this project's 2-core machine with the
@@ -179,6 +183,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     let opts = GenerateOptions {
         shard,
         viz: a.viz,
+        stability: a.stability,
         progress: bar
             .clone()
             .map(|pb| Box::new(move |n: u64| pb.set_position(n)) as Box<dyn Fn(u64) + Sync>),

@@ -112,6 +112,7 @@ impl ChannelIds {
         mode: Mode,
         cells: usize,
         viz: bool,
+        stability: bool,
     ) -> std::io::Result<Self> {
         let json = |v: &serde_json::Value| serde_json::to_vec(v).expect("schema JSON");
         let ps = w.add_schema(
@@ -119,11 +120,20 @@ impl ChannelIds {
             "jsonschema",
             &json(&schema::point_schema(mode)),
         )?;
-        let ts = w.add_schema(
-            schema::TRIM_SCHEMA_NAME,
-            "jsonschema",
-            &json(&schema::trim_schema()),
-        )?;
+        // With stability the branch channels carry the Trim fields and the stability's.
+        let ts = if stability {
+            w.add_schema(
+                schema::TRIM_STABILITY_SCHEMA_NAME,
+                "jsonschema",
+                &json(&schema::trim_stability_schema()),
+            )?
+        } else {
+            w.add_schema(
+                schema::TRIM_SCHEMA_NAME,
+                "jsonschema",
+                &json(&schema::trim_schema()),
+            )?
+        };
         let points = w.add_channel(ps, POINTS_TOPIC, "json", BTreeMap::new())?;
         let n = branch_count(mode, cells);
         let branches = (0..n)

@@ -3,12 +3,13 @@
 
 use serde::Serialize;
 use trim_solver::mach::MachSolver;
+use trim_solver::stability::StabilityAnalyzer;
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::{Aircraft, Root, RootStatus};
 
 use crate::branches::NS_PER_POINT;
 use crate::branches::{branch_count, track, ChannelIds};
-use crate::messages::{PointMessage, TrimMessage};
+use crate::messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
 use crate::spec::Mode;
 use crate::viz;
 use crate::writer::{self, ChunkBuilder};
@@ -66,6 +67,7 @@ pub(crate) fn encode_lines(
     lines: std::ops::Range<u64>,
     channels: &ChannelIds,
     spare: &writer::Spare,
+    stability: bool,
 ) -> Encoded {
     let n_last = axes[3].len() as u64;
     let dims = [
@@ -105,6 +107,7 @@ pub(crate) fn encode_lines(
     let mut current: Option<usize> = None;
     let mut sub: Option<SubsonicSolver> = None;
     let mut mach: Option<MachSolver> = None;
+    let mut stab: Option<StabilityAnalyzer> = None;
     let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
     let mut prev: Vec<[Root; 8]> = Vec::with_capacity(cells);
     for line in lines {
@@ -113,6 +116,9 @@ pub(crate) fn encode_lines(
         if current != Some(ia) {
             current = Some(ia);
             airflow = None;
+            if stability {
+                stab = Some(StabilityAnalyzer::new(ac));
+            }
             match mode {
                 Mode::Subsonic => {
                     sub = Some(SubsonicSolver::new(ac).expect("checked before the sweep"))
@@ -182,9 +188,17 @@ pub(crate) fn encode_lines(
                         ac.mach(r.airspeed_mps)
                     };
                     let msg = TrimMessage::new(gi, k as u32, mode, r, m);
-                    push(&mut chunk, channels.branches[k], t, &|out| {
-                        msg.write_json(out)
-                    });
+                    match stab.as_mut() {
+                        Some(st) => {
+                            let fields = StabilityFields::new(st.analyze(r).ok().as_ref());
+                            push(&mut chunk, channels.branches[k], t, &|out| {
+                                write_trim_with_stability(&msg, &fields, out)
+                            });
+                        }
+                        None => push(&mut chunk, channels.branches[k], t, &|out| {
+                            msg.write_json(out)
+                        }),
+                    }
                     if let Some(v) = &channels.viz {
                         let tf = viz::frame_transform(t, k, r);
                         push(&mut chunk, v.attitude[k], t, &|out| serde_write(&tf, out));

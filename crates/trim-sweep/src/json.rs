@@ -154,6 +154,15 @@ impl Field for &'static str {
     }
 }
 
+impl Field for String {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.str(key, self);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "string", "description": d})
+    }
+}
+
 impl<const N: usize> Field for [f64; N] {
     fn write(&self, o: &mut Object<'_>, key: &str) {
         o.f64s(key, self);

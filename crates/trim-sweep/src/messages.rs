@@ -37,8 +37,13 @@ macro_rules! message {
             /// faster.
             pub fn write_json(&self, out: &mut Vec<u8>) {
                 let mut o = json::Object::new(out);
-                $( Field::write(&self.$field, &mut o, stringify!($field)); )*
+                self.write_fields(&mut o);
                 o.end();
+            }
+
+            /// Writes the fields into an object being written (messages made of two tables).
+            pub(crate) fn write_fields(&self, o: &mut json::Object<'_>) {
+                $( Field::write(&self.$field, o, stringify!($field)); )*
             }
 
             /// The schema's `properties`, in field order.
@@ -173,6 +178,70 @@ impl TrimMessage {
             thrust_outside_engine: r.thrust_outside_engine,
         }
     }
+}
+
+message! {
+    /// The stability fields that `generate --stability` adds to every branch message (schema
+    /// `trim_mcap.TrimStability`: the Trim fields, then these).
+    #[derive(Debug, Clone, Serialize, PartialEq)]
+    pub struct StabilityFields {
+        /// Every eigenvalue has a negative real part.
+        stable: bool = "every eigenvalue of the linearised dynamics (controls held) has a negative real part",
+        /// Eigenvalues with a positive real part.
+        unstable_count: u32 = "eigenvalues with a positive real part",
+        /// The largest real part, 1/s.
+        max_real_part: f64 = "largest real part of the eigenvalues, 1/s",
+        /// Real parts, in decreasing order.
+        eigenvalues_re: [f64; 8] = "real parts of the eight eigenvalues, decreasing, 1/s",
+        /// Imaginary parts, same order.
+        eigenvalues_im: [f64; 8] = "imaginary parts of the eight eigenvalues (same order), rad/s",
+        /// Mode name of each eigenvalue, comma-separated, same order.
+        mode_names: String = "the mode of each eigenvalue, comma-separated in eigenvalue order: short_period, phugoid, dutch_roll, roll, spiral, coupled (none where the stability could not be computed)",
+    }
+}
+
+impl StabilityFields {
+    /// The fields of a computed stability, or of one that could not be computed (hover).
+    pub fn new(s: Option<&trim_solver::stability::Stability>) -> Self {
+        let Some(s) = s else {
+            return Self {
+                stable: false,
+                unstable_count: 0,
+                max_real_part: 0.0,
+                eigenvalues_re: [0.0; 8],
+                eigenvalues_im: [0.0; 8],
+                mode_names: "none".to_string(),
+            };
+        };
+        // Each eigenvalue's mode: the mode with that eigenvalue (a pair shares its mode).
+        let names: Vec<&str> = s
+            .eigenvalues
+            .iter()
+            .map(|e| {
+                s.modes
+                    .iter()
+                    .find(|m| m.eigenvalue[0] == e[0] && m.eigenvalue[1] == e[1].abs())
+                    .map_or("coupled", |m| m.name.name())
+            })
+            .collect();
+        Self {
+            stable: s.stable,
+            unstable_count: s.unstable_count,
+            max_real_part: s.max_real_part,
+            eigenvalues_re: s.eigenvalues.map(|e| e[0]),
+            eigenvalues_im: s.eigenvalues.map(|e| e[1]),
+            mode_names: names.join(","),
+        }
+    }
+}
+
+/// A branch message with its stability: the Trim fields, then the stability fields, in one
+/// object (schema `trim_mcap.TrimStability`).
+pub fn write_trim_with_stability(t: &TrimMessage, s: &StabilityFields, out: &mut Vec<u8>) {
+    let mut o = json::Object::new(out);
+    t.write_fields(&mut o);
+    s.write_fields(&mut o);
+    o.end();
 }
 
 /// One `/trim/points` message. Borrows the point's roots, so encoding it allocates nothing.
@@ -408,6 +477,26 @@ mod tests {
             TrimMessage::new(0, 0, Mode::Subsonic, r, 0.3).write_json(&mut out);
             assert_eq!(keys(&out), trim_props);
         }
+        // With stability: the Trim keys, then the stability keys; the JSON is valid and each
+        // value is what the stability says.
+        let stab_props = properties(&crate::schema::trim_stability_schema());
+        let mut expected: Vec<&str> = TrimMessage::FIELDS.to_vec();
+        expected.extend(StabilityFields::FIELDS);
+        assert_eq!(stab_props, expected);
+        let mut st = trim_solver::stability::StabilityAnalyzer::new(&ac);
+        let real = sol.roots.iter().find(|r| r.is_real()).unwrap();
+        let s = st.analyze(real).unwrap();
+        let f = StabilityFields::new(Some(&s));
+        let mut out = Vec::new();
+        write_trim_with_stability(&TrimMessage::new(0, 0, Mode::Subsonic, real, 0.3), &f, &mut out);
+        assert_eq!(keys(&out), stab_props);
+        let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        assert_eq!(v["stable"], s.stable);
+        assert_eq!(v["eigenvalues_re"][0].as_f64().unwrap(), s.eigenvalues[0][0]);
+        assert_eq!(v["mode_names"].as_str().unwrap().split(',').count(), 8);
+        let mut out = Vec::new();
+        StabilityFields::new(None).write_json(&mut out);
+        assert_eq!(out, serde_json::to_vec(&StabilityFields::new(None)).unwrap());
         let tr = Aircraft::paper_transonic();
         let mut mach = MachSolver::new(&tr);
         let mach_roots = mach.solve(3.0 * tr.vc_mps(), 0.3, 0.005, -0.02).roots;

@@ -28,6 +28,8 @@ pub struct GenerateOptions {
     /// Also write the Foxglove 3D-panel channels: attitude, helix, log (README, "Looking at a
     /// sweep in Foxglove").
     pub viz: bool,
+    /// Also the stability of every trim (schema `trim_mcap.TrimStability` on the branches).
+    pub stability: bool,
 }
 
 impl Default for GenerateOptions {
@@ -37,6 +39,7 @@ impl Default for GenerateOptions {
             progress: None,
             zstd_level: 1,
             viz: false,
+            stability: false,
         }
     }
 }
@@ -195,9 +198,10 @@ fn write_sweep(
     let ac = &acs[0];
     let grid = Grid::of(spec, ac, opts.shard);
     write_file_records(&mut w, spec, ac, &grid.axes, opts.shard, grid.points())?;
-    let channels = ChannelIds::register(&mut w, spec.mode, ac.cell_count(), opts.viz)?;
+    let stability = opts.stability || spec.stability;
+    let channels = ChannelIds::register(&mut w, spec.mode, ac.cell_count(), opts.viz, stability)?;
     let mut sync = Syncer::new(&file)?;
-    let report = write_batches(&mut w, &mut sync, acs, spec.mode, &grid, &channels, opts)?;
+    let report = write_batches(&mut w, &mut sync, acs, spec.mode, &grid, &channels, opts, stability)?;
     let (inner, written) = w.finish()?;
     debug_assert_eq!(written.stats.message_count, report.messages);
     debug_assert!(written.bytes > 0);
@@ -224,6 +228,7 @@ fn write_batches<W: std::io::Write + Send>(
     grid: &Grid,
     channels: &ChannelIds,
     opts: &GenerateOptions,
+    stability: bool,
 ) -> std::io::Result<GenerateReport> {
     let lines = grid.lines.clone();
     // Per channel id, the messages in the chunks handed out so far (the next sequence number).
@@ -242,7 +247,7 @@ fn write_batches<W: std::io::Write + Send>(
             .collect();
         tasks
             .into_par_iter()
-            .map(|r| encode_lines(acs, mode, &grid.axes, r, channels, &spare_in))
+            .map(|r| encode_lines(acs, mode, &grid.axes, r, channels, &spare_in, stability))
             .collect()
     };
     let compress = |jobs: Vec<(ChunkBuilder, Vec<u32>)>| {

@@ -62,6 +62,20 @@ pub fn trim_schema() -> Value {
     )
 }
 
+/// Name of the branch schema of `generate --stability`.
+pub const TRIM_STABILITY_SCHEMA_NAME: &str = "trim_mcap.TrimStability";
+
+/// The branch message with the stability fields.
+pub fn trim_stability_schema() -> Value {
+    let mut props = TrimMessage::schema_properties();
+    props.extend(crate::messages::StabilityFields::schema_properties());
+    object(
+        TRIM_STABILITY_SCHEMA_NAME,
+        "One real trim on one branch of the trim set, with the stability of the linearised dynamics (controls held). Body axes x forward, y right, z down.",
+        props,
+    )
+}
+
 /// The `/trim/points` message of a mode ([`crate::PointMessage`]).
 pub fn point_schema(mode: Mode) -> Value {
     let mut fields = vec![(
@@ -97,6 +111,10 @@ pub fn point_schema(mode: Mode) -> Value {
 pub fn all_schemas() -> Vec<(String, Value)> {
     vec![
         (format!("{TRIM_SCHEMA_NAME}.json"), trim_schema()),
+        (
+            format!("{TRIM_STABILITY_SCHEMA_NAME}.json"),
+            trim_stability_schema(),
+        ),
         (
             format!("{}.json", point_schema_name(Mode::Subsonic)),
             point_schema(Mode::Subsonic),

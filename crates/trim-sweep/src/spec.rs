@@ -72,6 +72,8 @@ pub struct SweepSpec {
     pub altitudes_m: Option<Vec<f64>>,
     /// CG from the model's reference point, m; `None`: the model's own.
     pub cg_m: Option<[f64; 3]>,
+    /// Also the stability of every trim (`stability = true`; `generate --stability`).
+    pub stability: bool,
     /// The sweep file's text (recorded in metadata and attached).
     pub text: String,
 }
@@ -136,8 +138,8 @@ impl SweepSpec {
             expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
         })?;
         for key in root.keys() {
-            if !["mode", "model", "axes", "altitude_m", "cg_m"].contains(&key.as_str()) {
-                return Err(err(key, "one of mode, model, axes, altitude_m, cg_m"));
+            if !["mode", "model", "axes", "altitude_m", "cg_m", "stability"].contains(&key.as_str()) {
+                return Err(err(key, "one of mode, model, axes, altitude_m, cg_m, stability"));
             }
         }
         let finite = |v: &Value| match v {
@@ -151,6 +153,11 @@ impl SweepSpec {
                 Some([0, 1, 2].map(|i| finite(&a[i]).unwrap_or(0.0)))
             }
             Some(_) => return Err(err("cg_m", "an array of three numbers (m)")),
+        };
+        let stability = match root.get("stability") {
+            None => false,
+            Some(Value::Boolean(b)) => *b,
+            Some(_) => return Err(err("stability", "true or false")),
         };
         let mut altitudes_m = match root.get("altitude_m") {
             None => None,
@@ -356,6 +363,7 @@ impl SweepSpec {
             units,
             altitudes_m,
             cg_m,
+            stability,
             text: text.to_string(),
         })
     }
