@@ -25,7 +25,7 @@ pub const BRANCH_COLUMNS: [&str; 14] = [
 
 /// Every column a summary-only run converts: the branch columns, the grid index (for the
 /// first saturation and the annotation) and the point channel's `no_real_trim`.
-pub const SUMMARY_COLUMNS: [&str; 18] = [
+pub const SUMMARY_COLUMNS: [&str; 20] = [
     BRANCH_COLUMNS[0],
     BRANCH_COLUMNS[1],
     BRANCH_COLUMNS[2],
@@ -45,6 +45,9 @@ pub const SUMMARY_COLUMNS: [&str; 18] = [
     // Read only by `unit = "throttle"` limits; files from before the engine lack them.
     "throttle",
     "engine",
+    // Sweeps written with --stability (schema trim_mcap.TrimStability).
+    "stable",
+    "mode_names",
 ];
 
 /// The metadata record a sweep file opens with, and its key for the grid indices the file

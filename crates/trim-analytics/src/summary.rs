@@ -33,6 +33,16 @@ pub struct BranchSummary {
     pub first_saturating: Option<FirstSaturation>,
     /// For saturated trims: how often each actuator is the one furthest past its limit.
     pub binding_counts: BTreeMap<String, u64>,
+    /// Stable trims, for a sweep written with `--stability` (schema `trim_mcap.TrimStability`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stable_trims: Option<u64>,
+    /// Share of the branch's trims that are stable, with `--stability`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stable_fraction: Option<f64>,
+    /// How many trims have each mode (a trim counts once per mode name it has), with
+    /// `--stability`.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub mode_counts: BTreeMap<String, u64>,
     #[serde(skip)]
     saturated: [u64; 5],
     #[serde(skip)]
@@ -180,11 +190,31 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
         .column("grid_index")
         .ok()
         .and_then(|c| c.i64().ok().map(|x| x.iter().collect()));
+    // Present in sweeps written with --stability.
+    let stable = df
+        .column("stable")
+        .ok()
+        .and_then(|c| c.bool().ok().cloned());
+    let modes = df
+        .column("mode_names")
+        .ok()
+        .and_then(|c| c.str().ok().cloned());
     for i in 0..df.height() {
         if status.get(i) != Some("real") {
             continue;
         }
         b.real_trims += 1;
+        if let Some(st) = &stable {
+            *b.stable_trims.get_or_insert(0) += (st.get(i) == Some(true)) as u64;
+        }
+        if let Some(names) = modes.as_ref().and_then(|m| m.get(i)) {
+            let mut seen: Vec<&str> = names.split(',').collect();
+            seen.sort_unstable();
+            seen.dedup();
+            for n in seen {
+                *b.mode_counts.entry(n.to_string()).or_default() += 1;
+            }
+        }
         *b.classes.entry(d.class[i].name().to_string()).or_default() += 1;
         if !d.with_limits {
             continue;
@@ -212,6 +242,9 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
 }
 
 pub(crate) fn finish_branch(b: &mut BranchSummary, with_limits: bool) {
+    b.stable_fraction = b
+        .stable_trims
+        .map(|s| s as f64 / b.real_trims.max(1) as f64);
     for c in Class::ALL {
         b.classes.entry(c.name().to_string()).or_default();
     }

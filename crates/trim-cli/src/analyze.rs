@@ -152,6 +152,10 @@ fn table(s: &Summary) -> String {
         Class::Other.name(),
         "class"
     );
+    let stability = s.branches.iter().any(|b| b.stable_trims.is_some());
+    if stability {
+        t += &format!(" {:>7}", "stable");
+    }
     if s.saturation {
         for a in ACTUATORS {
             t += &format!(" {:>9}", format!("{a} sat"));
@@ -169,6 +173,12 @@ fn table(s: &Summary) -> String {
             b.classes["other"],
             b.branch_class
         );
+        if stability {
+            t += &match b.stable_fraction {
+                Some(f) => format!(" {:>6.1}%", 100.0 * f),
+                None => format!(" {:>7}", "-"),
+            };
+        }
         if s.saturation {
             for a in ACTUATORS {
                 t += &format!(" {:>8.1}%", 100.0 * b.saturated_fraction[a]);

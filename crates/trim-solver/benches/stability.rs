@@ -37,8 +37,18 @@ fn main() {
     for ia in 0..10 {
         for it in 0..10 {
             for ip in 0..10 {
-                let sol = s.solve(-0.3 + 0.09 * it as f64, -0.4 + 0.12 * ip as f64, 0.03 * ia as f64, 0.05);
-                trims.extend(sol.roots.iter().copied().filter(|r| r.is_real() && r.airspeed_mps > 1.0));
+                let sol = s.solve(
+                    -0.3 + 0.09 * it as f64,
+                    -0.4 + 0.12 * ip as f64,
+                    0.03 * ia as f64,
+                    0.05,
+                );
+                trims.extend(
+                    sol.roots
+                        .iter()
+                        .copied()
+                        .filter(|r| r.is_real() && r.airspeed_mps > 1.0),
+                );
             }
         }
     }
@@ -50,7 +60,12 @@ fn main() {
     for iv in 0..8 {
         for ia in 0..10 {
             for iw in 0..5 {
-                let cells = m.solve_cells(60.0 + 25.0 * iv as f64, (-4.0 + 4.5 * ia as f64).to_radians(), 0.0, -0.3 + 0.15 * iw as f64);
+                let cells = m.solve_cells(
+                    60.0 + 25.0 * iv as f64,
+                    (-4.0 + 4.5 * ia as f64).to_radians(),
+                    0.0,
+                    -0.3 + 0.15 * iw as f64,
+                );
                 trims.extend(cells.iter().flat_map(|c| c.roots).filter(Root::is_real));
             }
         }

@@ -39,6 +39,8 @@ pub(crate) struct ChannelIds {
     pub(crate) branches: Vec<u16>,
     /// The Foxglove channels, with `--viz`.
     pub(crate) viz: Option<VizChannels>,
+    /// The branch channels carry `trim_mcap.TrimStability` (with `--stability`).
+    pub(crate) stability: bool,
 }
 
 /// The channel ids of the Foxglove 3D-panel channels.
@@ -175,6 +177,7 @@ impl ChannelIds {
             points,
             branches,
             viz,
+            stability,
         })
     }
 }

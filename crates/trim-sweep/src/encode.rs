@@ -67,7 +67,6 @@ pub(crate) fn encode_lines(
     lines: std::ops::Range<u64>,
     channels: &ChannelIds,
     spare: &writer::Spare,
-    stability: bool,
 ) -> Encoded {
     let n_last = axes[3].len() as u64;
     let dims = [
@@ -116,7 +115,7 @@ pub(crate) fn encode_lines(
         if current != Some(ia) {
             current = Some(ia);
             airflow = None;
-            if stability {
+            if channels.stability {
                 stab = Some(StabilityAnalyzer::new(ac));
             }
             match mode {

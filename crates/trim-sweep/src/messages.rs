@@ -488,15 +488,25 @@ mod tests {
         let s = st.analyze(real).unwrap();
         let f = StabilityFields::new(Some(&s));
         let mut out = Vec::new();
-        write_trim_with_stability(&TrimMessage::new(0, 0, Mode::Subsonic, real, 0.3), &f, &mut out);
+        write_trim_with_stability(
+            &TrimMessage::new(0, 0, Mode::Subsonic, real, 0.3),
+            &f,
+            &mut out,
+        );
         assert_eq!(keys(&out), stab_props);
         let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
         assert_eq!(v["stable"], s.stable);
-        assert_eq!(v["eigenvalues_re"][0].as_f64().unwrap(), s.eigenvalues[0][0]);
+        assert_eq!(
+            v["eigenvalues_re"][0].as_f64().unwrap(),
+            s.eigenvalues[0][0]
+        );
         assert_eq!(v["mode_names"].as_str().unwrap().split(',').count(), 8);
         let mut out = Vec::new();
         StabilityFields::new(None).write_json(&mut out);
-        assert_eq!(out, serde_json::to_vec(&StabilityFields::new(None)).unwrap());
+        assert_eq!(
+            out,
+            serde_json::to_vec(&StabilityFields::new(None)).unwrap()
+        );
         let tr = Aircraft::paper_transonic();
         let mut mach = MachSolver::new(&tr);
         let mach_roots = mach.solve(3.0 * tr.vc_mps(), 0.3, 0.005, -0.02).roots;

@@ -201,7 +201,7 @@ fn write_sweep(
     let stability = opts.stability || spec.stability;
     let channels = ChannelIds::register(&mut w, spec.mode, ac.cell_count(), opts.viz, stability)?;
     let mut sync = Syncer::new(&file)?;
-    let report = write_batches(&mut w, &mut sync, acs, spec.mode, &grid, &channels, opts, stability)?;
+    let report = write_batches(&mut w, &mut sync, acs, spec.mode, &grid, &channels, opts)?;
     let (inner, written) = w.finish()?;
     debug_assert_eq!(written.stats.message_count, report.messages);
     debug_assert!(written.bytes > 0);
@@ -228,7 +228,6 @@ fn write_batches<W: std::io::Write + Send>(
     grid: &Grid,
     channels: &ChannelIds,
     opts: &GenerateOptions,
-    stability: bool,
 ) -> std::io::Result<GenerateReport> {
     let lines = grid.lines.clone();
     // Per channel id, the messages in the chunks handed out so far (the next sequence number).
@@ -247,7 +246,7 @@ fn write_batches<W: std::io::Write + Send>(
             .collect();
         tasks
             .into_par_iter()
-            .map(|r| encode_lines(acs, mode, &grid.axes, r, channels, &spare_in, stability))
+            .map(|r| encode_lines(acs, mode, &grid.axes, r, channels, &spare_in))
             .collect()
     };
     let compress = |jobs: Vec<(ChunkBuilder, Vec<u32>)>| {

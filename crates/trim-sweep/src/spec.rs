@@ -138,8 +138,12 @@ impl SweepSpec {
             expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
         })?;
         for key in root.keys() {
-            if !["mode", "model", "axes", "altitude_m", "cg_m", "stability"].contains(&key.as_str()) {
-                return Err(err(key, "one of mode, model, axes, altitude_m, cg_m, stability"));
+            if !["mode", "model", "axes", "altitude_m", "cg_m", "stability"].contains(&key.as_str())
+            {
+                return Err(err(
+                    key,
+                    "one of mode, model, axes, altitude_m, cg_m, stability",
+                ));
             }
         }
         let finite = |v: &Value| match v {

@@ -405,3 +405,100 @@ fn stability_objects_on_every_solve() {
         "{text}"
     );
 }
+
+/// `generate --stability`: the branch channels carry `trim_mcap.TrimStability`, each message's
+/// stability equals the solver's for that trim, the readers accept the file (schema-validated),
+/// and `analyze` gives each branch's share of stable trims.
+#[test]
+fn generate_with_stability() {
+    use crate::generate::{gen, messages};
+    let dir = tempfile::tempdir().unwrap();
+    let out = gen(
+        dir.path(),
+        F16_SWEEP,
+        "s.mcap",
+        &["-q", "--stability", "--altitude-m", "0"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = dir.path().join("s.mcap");
+    let ac = trim_solver::Aircraft::stevens_lewis_f16()
+        .with_cg(nalgebra::Vector3::new(0.1725168, 0.0, 0.0))
+        .unwrap();
+    let mut st = trim_solver::stability::StabilityAnalyzer::new(&ac);
+    let mut m = trim_solver::mach::MachSolver::new(&ac);
+    let (mut checked, mut stable) = (0, 0);
+    for (topic, _, data) in messages(&file) {
+        if !topic.starts_with("/trim/mach/branch_") {
+            continue;
+        }
+        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+        let num = |k: &str| v[k].as_f64().unwrap();
+        // The same trim, solved and analysed here.
+        let cells = m.solve_cells(
+            num("airspeed_mps"),
+            num("alpha_rad"),
+            num("beta_rad"),
+            num("turn_rate_radps"),
+        );
+        let r = cells[v["cell"].as_u64().unwrap() as usize]
+            .roots
+            .iter()
+            .find(|r| {
+                r.is_real()
+                    && (r.theta_rad - num("theta_rad")).abs() < 1e-12
+                    && (r.phi_rad - num("phi_rad")).abs() < 1e-12
+            })
+            .copied()
+            .expect("the trim");
+        let s = st.analyze(&r).unwrap();
+        assert_eq!(v["stable"], s.stable);
+        assert_eq!(v["unstable_count"], s.unstable_count);
+        assert!((num("max_real_part") - s.max_real_part).abs() <= 1e-12);
+        assert_eq!(v["eigenvalues_re"].as_array().unwrap().len(), 8);
+        stable += s.stable as u32;
+        checked += 1;
+    }
+    assert!(checked > 10, "{checked}");
+    let o = bin()
+        .args(["analyze", "--format", "json"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let total: u64 = v["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["stable_trims"].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, stable as u64);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
+    let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
+    let have = std::process::Command::new("python3")
+        .arg("-c")
+        .arg("import mcap, jsonschema")
+        .status()
+        .is_ok_and(|s| s.success());
+    if !have {
+        assert!(!required, "readers missing");
+        eprintln!(
+            "SKIPPED, NOT PASSED: third-party readers not installed (scripts/install-readers.sh)"
+        );
+        return;
+    }
+    let o = std::process::Command::new("python3")
+        .arg(root.join("check_python.py"))
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "python mcap: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -182,15 +182,14 @@ pub(crate) fn eigen_triples(
             continue;
         }
         // Inverse iteration on H, just off λ so that the system is nearly (not exactly)
-        // singular; two steps from a flat start.
+        // singular; one step from a flat start (the shift is 1e-13 off, so one step amplifies
+        // the eigenvector's component by ~1e13 over the others').
         let lu = HessLu::new(&hess, n, lam + C::new(1e-13 * scale, 1e-13 * scale));
         let (mut r, mut l) = ([C::new(1.0, 0.0); N], [C::new(1.0, 0.0); N]);
-        for _ in 0..2 {
-            lu.solve(&mut r);
-            lu.solve_t(&mut l);
-            unit(&mut r, n);
-            unit(&mut l, n);
-        }
+        lu.solve(&mut r);
+        lu.solve_t(&mut l);
+        unit(&mut r, n);
+        unit(&mut l, n);
         // Back to A = Q H Qᵀ: r_A = Q r_H, l_A = Q l_H (Q orthogonal).
         let back = |x: &[C; N]| -> [C; N] {
             std::array::from_fn(|i| (0..n).map(|j| x[j] * q[i][j]).sum())
