@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use crate::annotate::{AnnotateError, Spill};
-use crate::contract::{BRANCH_COLUMNS, POINTS_TOPIC, SUMMARY_COLUMNS};
+use crate::contract::{BRANCH_COLUMNS, EVENTS_TOPIC, POINTS_TOPIC, SUMMARY_COLUMNS};
 use crate::derive::{col_f64, derive};
 use crate::limits::{Classify, Limits};
 use crate::loader::{
@@ -24,7 +24,8 @@ use crate::loader::{
 use crate::output::{write_file, TempOutput};
 use crate::plot::{Plot, Sample};
 use crate::summary::{
-    accumulate, finish_branch, BranchSummary, ClassifySummary, FileSummary, Summary,
+    accumulate, finish_branch, BranchSummary, ClassifySummary, EventSummary, FileSummary, Summary,
+    EVENTS_LISTED,
 };
 
 /// Why an analysis failed.
@@ -110,6 +111,8 @@ pub struct Analysis<'o> {
     plots: BTreeMap<String, BranchPlots>,
     points: u64,
     points_without_trim: u64,
+    events: BTreeMap<String, u64>,
+    events_listed: Vec<EventSummary>,
     /// `(parquet, csv)` outputs under their temporary names, with `--out`.
     tables: Option<(TempOutput, TempOutput)>,
     writers: Option<Writers>,
@@ -144,6 +147,8 @@ impl<'o> Analysis<'o> {
             plots: BTreeMap::new(),
             points: 0,
             points_without_trim: 0,
+            events: BTreeMap::new(),
+            events_listed: Vec::new(),
             tables,
             writers: None,
             spill: opts.annotate.as_deref().map(Spill::new),
@@ -169,6 +174,49 @@ impl<'o> Analysis<'o> {
         }
     }
 
+    /// Events: counted by kind, the first ones listed.
+    fn on_events(&mut self, df: &DataFrame) {
+        let str_col = |n: &str| df.column(n).ok().and_then(|c| c.str().ok().cloned());
+        let int_col = |n: &str| df.column(n).ok().and_then(|c| c.i64().ok().cloned());
+        let (Some(kind), Some(axis)) = (str_col("kind"), str_col("axis")) else {
+            return;
+        };
+        let (before, after, branch) = (
+            int_col("grid_index_before"),
+            int_col("grid_index_after"),
+            int_col("branch"),
+        );
+        let on_branch = df
+            .column("on_branch")
+            .ok()
+            .and_then(|c| c.bool().ok().cloned());
+        let location = df
+            .column("location")
+            .ok()
+            .and_then(|c| c.f64().ok().cloned());
+        for i in 0..df.height() {
+            let Some(k) = kind.get(i) else { continue };
+            *self.events.entry(k.to_string()).or_default() += 1;
+            if self.events_listed.len() < 16 * EVENTS_LISTED {
+                let get = |c: &Option<polars::prelude::Int64Chunked>| {
+                    c.as_ref().and_then(|c| c.get(i)).unwrap_or(-1)
+                };
+                self.events_listed.push(EventSummary {
+                    kind: k.to_string(),
+                    branch: on_branch
+                        .as_ref()
+                        .and_then(|c| c.get(i))
+                        .filter(|b| *b)
+                        .map(|_| get(&branch)),
+                    grid_index_before: get(&before),
+                    grid_index_after: get(&after),
+                    axis: axis.get(i).unwrap_or("").to_string(),
+                    location: location.as_ref().and_then(|c| c.get(i)).unwrap_or(f64::NAN),
+                });
+            }
+        }
+    }
+
     /// One batch of one topic: grid points are counted; branch trims are classified, checked
     /// against the limits, summarised, plotted, spilled for the annotation and written out.
     pub fn on_batch(&mut self, topic: &str, df: DataFrame) -> Result<(), AnalyzeError> {
@@ -177,6 +225,10 @@ impl<'o> Analysis<'o> {
             if let Ok(c) = df.column("no_real_trim").and_then(|c| c.bool().cloned()) {
                 self.points_without_trim += c.iter().filter(|x| *x == Some(true)).count() as u64;
             }
+            return Ok(());
+        }
+        if topic == EVENTS_TOPIC {
+            self.on_events(&df);
             return Ok(());
         }
         if branch_of_topic(topic).is_none() {
@@ -307,7 +359,7 @@ impl<'o> Analysis<'o> {
     /// The summary of everything read, and the outputs: Parquet, CSV, plots, summary.json
     /// and the annotated copy, each renamed into place once complete.
     pub fn finish(
-        self,
+        mut self,
         reports: &[FileReport],
         inputs: &[PathBuf],
     ) -> Result<Summary, AnalyzeError> {
@@ -320,6 +372,13 @@ impl<'o> Analysis<'o> {
             classify: ClassifySummary::from(&self.classify),
             saturation: with_limits,
             annotation_not_written: None,
+            events: std::mem::take(&mut self.events),
+            events_listed: {
+                let mut e = std::mem::take(&mut self.events_listed);
+                e.sort_by_key(|x| (x.grid_index_before, x.branch));
+                e.truncate(EVENTS_LISTED);
+                e
+            },
         };
         for (_, mut b) in self.branches {
             finish_branch(&mut b, with_limits);

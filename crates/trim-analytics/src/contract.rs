@@ -25,7 +25,7 @@ pub const BRANCH_COLUMNS: [&str; 14] = [
 
 /// Every column a summary-only run converts: the branch columns, the grid index (for the
 /// first saturation and the annotation) and the point channel's `no_real_trim`.
-pub const SUMMARY_COLUMNS: [&str; 20] = [
+pub const SUMMARY_COLUMNS: [&str; 27] = [
     BRANCH_COLUMNS[0],
     BRANCH_COLUMNS[1],
     BRANCH_COLUMNS[2],
@@ -48,7 +48,18 @@ pub const SUMMARY_COLUMNS: [&str; 20] = [
     // Sweeps written with --stability (schema trim_mcap.TrimStability).
     "stable",
     "mode_names",
+    // `/trim/events`.
+    "kind",
+    "branch",
+    "on_branch",
+    "grid_index_before",
+    "grid_index_after",
+    "axis",
+    "location",
 ];
+
+/// Topic of the events along grid lines (the sweep's `EVENTS_TOPIC`, a test ties them).
+pub const EVENTS_TOPIC: &str = "/trim/events";
 
 /// The metadata record a sweep file opens with, and its key for the grid indices the file
 /// holds (`a..b`: the whole grid, or one shard of it).
@@ -127,6 +138,19 @@ mod tests {
     #[test]
     fn topic_names_agree() {
         assert_eq!(POINTS_TOPIC, trim_sweep::POINTS_TOPIC);
+        assert_eq!(EVENTS_TOPIC, trim_sweep::EVENTS_TOPIC);
+        let have = names(&trim_sweep::schema::event_schema());
+        for c in [
+            "kind",
+            "branch",
+            "on_branch",
+            "grid_index_before",
+            "grid_index_after",
+            "axis",
+            "location",
+        ] {
+            assert!(have.iter().any(|h| h == c), "Event schema lacks `{c}`");
+        }
         for mode in [Mode::Subsonic, Mode::Mach] {
             for k in 0..trim_sweep::branch_count(mode, 1) {
                 let topic = trim_sweep::branch_topic(mode, k);

@@ -91,6 +91,34 @@ pub struct Summary {
     /// Why an annotated copy that was asked for was not written (a damaged input).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub annotation_not_written: Option<String>,
+    /// Events along the sweep's grid lines (`/trim/events`, sweeps written with
+    /// `--stability`): how many of each kind.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub events: BTreeMap<String, u64>,
+    /// The first events by grid index (at most [`EVENTS_LISTED`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub events_listed: Vec<EventSummary>,
+}
+
+/// How many events the summary lists one by one.
+pub const EVENTS_LISTED: usize = 50;
+
+/// One event of `/trim/events`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct EventSummary {
+    /// `real_count_change`, `static_fold` or `hopf`.
+    pub kind: String,
+    /// The branch, for eigenvalue events.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub branch: Option<i64>,
+    /// The bracketing grid indices.
+    pub grid_index_before: i64,
+    /// See `grid_index_before`.
+    pub grid_index_after: i64,
+    /// The axis and the interpolated location on it.
+    pub axis: String,
+    /// Interpolated location (SI units of the axis).
+    pub location: f64,
 }
 
 /// [`FileReport`] for JSON.

@@ -195,5 +195,21 @@ fn table(s: &Summary) -> String {
         }
         t.push('\n');
     }
+    if !s.events.is_empty() {
+        let counts: Vec<String> = s.events.iter().map(|(k, n)| format!("{n} {k}")).collect();
+        t += &format!("\nevents along the grid lines: {}\n", counts.join(", "));
+        for e in s.events_listed.iter().take(10) {
+            t += &format!(
+                "  {:<17} {} grid {}..{}  {} ≈ {:.6}\n",
+                e.kind,
+                e.branch
+                    .map_or("(points)".to_string(), |b| format!("branch {b}")),
+                e.grid_index_before,
+                e.grid_index_after,
+                e.axis,
+                e.location
+            );
+        }
+    }
     t
 }

@@ -15,6 +15,9 @@ pub const NS_PER_POINT: u64 = 1_000_000;
 /// Topic of the per-point channel.
 pub const POINTS_TOPIC: &str = "/trim/points";
 
+/// Topic of the events along grid lines (`generate --stability`).
+pub const EVENTS_TOPIC: &str = "/trim/events";
+
 /// Topic of branch `k` in a mode.
 pub fn branch_topic(mode: Mode, k: usize) -> String {
     format!("/trim/{}/branch_{k}", mode.name())
@@ -41,6 +44,8 @@ pub(crate) struct ChannelIds {
     pub(crate) viz: Option<VizChannels>,
     /// The branch channels carry `trim_mcap.TrimStability` (with `--stability`).
     pub(crate) stability: bool,
+    /// `/trim/events`, with `--stability`.
+    pub(crate) events: Option<u16>,
 }
 
 /// The channel ids of the Foxglove 3D-panel channels.
@@ -65,6 +70,7 @@ impl ChannelIds {
         });
         std::iter::once(&self.points)
             .chain(&self.branches)
+            .chain(self.events.iter())
             .chain(viz)
             .map(|&c| c as usize + 1)
             .max()
@@ -147,6 +153,16 @@ impl ChannelIds {
                 w.add_channel(ts, &branch_topic(mode, b), "json", md)
             })
             .collect::<std::io::Result<Vec<u16>>>()?;
+        let events = if stability {
+            let es = w.add_schema(
+                schema::EVENT_SCHEMA_NAME,
+                "jsonschema",
+                &json(&schema::event_schema()),
+            )?;
+            Some(w.add_channel(es, EVENTS_TOPIC, "json", BTreeMap::new())?)
+        } else {
+            None
+        };
         let viz = if viz {
             let mut add = |name: &str| w.add_schema(name, "jsonschema", &json(&viz::schema(name)));
             let (tf, sc, lg) = (
@@ -178,6 +194,7 @@ impl ChannelIds {
             branches,
             viz,
             stability,
+            events,
         })
     }
 }

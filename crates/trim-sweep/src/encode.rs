@@ -9,6 +9,7 @@ use trim_solver::{Aircraft, Root, RootStatus};
 
 use crate::branches::NS_PER_POINT;
 use crate::branches::{branch_count, track, ChannelIds};
+use crate::events::{interpolate, Crossing, EventKind, EventMessage};
 use crate::messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
 use crate::spec::Mode;
 use crate::viz;
@@ -23,6 +24,47 @@ pub(crate) struct Encoded {
     pub(crate) real: u64,
     pub(crate) without: u64,
     pub(crate) failed: u64,
+    pub(crate) events: u64,
+}
+
+/// The eigenvalue events between two neighbouring points of one branch.
+fn eigen_events(
+    mode: Mode,
+    branch: usize,
+    (g0, v0, c0): (u64, f64, &Crossing),
+    (g1, v1, c1): (u64, f64, &Crossing),
+) -> Vec<EventMessage> {
+    let mut out = Vec::new();
+    let mut add = |kind: EventKind, location: f64| {
+        out.push(EventMessage {
+            kind: kind.name(),
+            kind_code: kind as u32,
+            grid_index_before: g0,
+            grid_index_after: g1,
+            axis: mode.param_fields()[3],
+            value_before: v0,
+            value_after: v1,
+            location,
+            on_branch: true,
+            branch: branch as u32,
+            real_count_before: 0,
+            real_count_after: 0,
+        })
+    };
+    let (real, hopf) = c0.crossings(c1);
+    if real {
+        add(
+            EventKind::StaticFold,
+            interpolate(v0, v1, c0.nearest_real, c1.nearest_real),
+        );
+    }
+    if hopf {
+        add(
+            EventKind::Hopf,
+            interpolate(v0, v1, c0.nearest_pair_re, c1.nearest_pair_re),
+        );
+    }
+    out
 }
 
 /// What a user should know about a point, for `/viz/log`: the most severe of a failed root,
@@ -83,6 +125,7 @@ pub(crate) fn encode_lines(
         real: 0,
         without: 0,
         failed: 0,
+        events: 0,
     };
     // Message records go straight into the chunk's buffer (allocated once per chunk).
     let ids = channels.table_len();
@@ -109,6 +152,8 @@ pub(crate) fn encode_lines(
     let mut stab: Option<StabilityAnalyzer> = None;
     let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
     let mut prev: Vec<[Root; 8]> = Vec::with_capacity(cells);
+    // Per branch, its last point on this line with a stability: (grid index, axis value, facts).
+    let mut prev_branch: Vec<Option<(u64, f64, Crossing)>> = vec![None; n];
     for line in lines {
         let ia = (line / lines_per_altitude) as usize;
         let ac = &acs[ia.min(acs.len() - 1)];
@@ -130,6 +175,8 @@ pub(crate) fn encode_lines(
         let i1 = (local / dims[2]) % dims[1];
         let i0 = local / (dims[2] * dims[1]);
         prev.clear();
+        prev_branch.iter_mut().for_each(|b| *b = None);
+        let mut prev_point: Option<(u64, f64, u32)> = None;
         for i3 in 0..n_last {
             let gi = line * n_last + i3;
             let t = gi * NS_PER_POINT;
@@ -171,6 +218,12 @@ pub(crate) fn encode_lines(
                 }
             }
             let real = roots[..n].iter().filter(|r| r.is_real()).count() as u32;
+            // Branches without a real trim here break their line of eigenvalue events.
+            for (k, r) in roots[..n].iter().enumerate() {
+                if !r.is_real() {
+                    prev_branch[k] = None;
+                }
+            }
             let point = PointMessage {
                 grid_index: gi,
                 mode,
@@ -189,10 +242,22 @@ pub(crate) fn encode_lines(
                     let msg = TrimMessage::new(gi, k as u32, mode, r, m);
                     match stab.as_mut() {
                         Some(st) => {
-                            let fields = StabilityFields::new(st.analyze(r).ok().as_ref());
+                            let s = st.analyze(r).ok();
+                            let fields = StabilityFields::new(s.as_ref());
                             push(&mut chunk, channels.branches[k], t, &|out| {
                                 write_trim_with_stability(&msg, &fields, out)
                             });
+                            // Eigenvalue events against this branch's previous point.
+                            let now = s.as_ref().map(|s| (gi, p[3], Crossing::of(s)));
+                            if let (Some(events), Some((g0, v0, c0)), Some((_, v1, c1))) =
+                                (channels.events, prev_branch[k], now)
+                            {
+                                for ev in eigen_events(mode, k, (g0, v0, &c0), (gi, v1, &c1)) {
+                                    push(&mut chunk, events, t, &|out| ev.write_json(out));
+                                    enc.events += 1;
+                                }
+                            }
+                            prev_branch[k] = now;
                         }
                         None => push(&mut chunk, channels.branches[k], t, &|out| {
                             msg.write_json(out)
@@ -218,6 +283,27 @@ pub(crate) fn encode_lines(
                     push(&mut chunk, v.log, t, &|out| serde_write(&log, out));
                 }
             }
+            if let (Some(events), Some((g0, v0, n0))) = (channels.events, prev_point) {
+                if n0 != real {
+                    let ev = EventMessage {
+                        kind: EventKind::RealCountChange.name(),
+                        kind_code: EventKind::RealCountChange as u32,
+                        grid_index_before: g0,
+                        grid_index_after: gi,
+                        axis: mode.param_fields()[3],
+                        value_before: v0,
+                        value_after: p[3],
+                        location: 0.5 * (v0 + p[3]),
+                        on_branch: false,
+                        branch: 0,
+                        real_count_before: n0,
+                        real_count_after: real,
+                    };
+                    push(&mut chunk, events, t, &|out| ev.write_json(out));
+                    enc.events += 1;
+                }
+            }
+            prev_point = Some((gi, p[3], real));
             enc.points += 1;
             if chunk.len() >= writer::CHUNK_BYTES {
                 enc.chunks

@@ -22,6 +22,7 @@
 
 mod branches;
 mod encode;
+pub mod events;
 mod json;
 mod messages;
 mod metadata;
@@ -32,7 +33,7 @@ mod syncer;
 mod viz;
 mod writer;
 
-pub use branches::{branch_count, branch_topic, NS_PER_POINT, POINTS_TOPIC};
+pub use branches::{branch_count, branch_topic, EVENTS_TOPIC, NS_PER_POINT, POINTS_TOPIC};
 pub use messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
 pub use metadata::model_hash;
 pub use pipeline::{generate, temp_path, GenerateOptions, GenerateReport, SweepError};

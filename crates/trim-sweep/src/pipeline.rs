@@ -59,6 +59,8 @@ pub struct GenerateReport {
     pub messages: u64,
     /// Size of the file in bytes.
     pub bytes: u64,
+    /// Messages on `/trim/events` (with stability).
+    pub events: u64,
 }
 
 impl GenerateReport {
@@ -69,6 +71,7 @@ impl GenerateReport {
         self.failed_points += o.failed_points;
         self.messages += o.messages;
         self.bytes += o.bytes;
+        self.events += o.events;
     }
 }
 
@@ -311,6 +314,7 @@ fn sequence_chunks(
         part.real_trims += enc.real;
         part.points_without_trim += enc.without;
         part.failed_points += enc.failed;
+        part.events += enc.events;
         for chunk in enc.chunks {
             let base = seq.to_vec();
             for (s, c) in seq.iter_mut().zip(chunk.counts()) {

@@ -76,6 +76,18 @@ pub fn trim_stability_schema() -> Value {
     )
 }
 
+/// Name of the `/trim/events` schema.
+pub const EVENT_SCHEMA_NAME: &str = "trim_mcap.Event";
+
+/// The `/trim/events` message ([`crate::events`]).
+pub fn event_schema() -> Value {
+    object(
+        EVENT_SCHEMA_NAME,
+        "Where, between two neighbouring points of a grid line, the number of real trims changes or a branch's eigenvalue crosses zero (static fold) or a complex pair the imaginary axis (Hopf).",
+        crate::events::EventMessage::schema_properties(),
+    )
+}
+
 /// The `/trim/points` message of a mode ([`crate::PointMessage`]).
 pub fn point_schema(mode: Mode) -> Value {
     let mut fields = vec![(
@@ -115,6 +127,7 @@ pub fn all_schemas() -> Vec<(String, Value)> {
             format!("{TRIM_STABILITY_SCHEMA_NAME}.json"),
             trim_stability_schema(),
         ),
+        (format!("{EVENT_SCHEMA_NAME}.json"), event_schema()),
         (
             format!("{}.json", point_schema_name(Mode::Subsonic)),
             point_schema(Mode::Subsonic),

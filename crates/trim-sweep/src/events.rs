@@ -1,0 +1,146 @@
+//! Events along a grid line (the sweep's fastest axis), written on `/trim/events` by
+//! `generate --stability`:
+//!
+//! - `real_count_change`: the number of real trims at the point changes. Two roots meet (or
+//!   leave for infinity) between the two points: a fold of the sweep's parameterisation.
+//! - `static_fold`: on one branch, a real eigenvalue of the linearisation crosses zero — the sign
+//!   of det J (the product of the eigenvalues) changes. Trims at fixed *controls* merge there
+//!   (a static departure). This is a different set from the first in general: the first is a
+//!   fold in the swept parameters at free controls, this one a fold at held controls.
+//! - `hopf`: on one branch, a complex pair crosses the imaginary axis: the number of
+//!   eigenvalues with a positive real part changes by more than a real crossing (the sign of
+//!   det J) accounts for. (A complex pair that splits into two real eigenvalues on the same side
+//!   of the axis changes neither.)
+//!
+//! The location is interpolated linearly in the axis: for the eigenvalue events where the
+//! crossing eigenvalue's real part (the real eigenvalue nearest zero, or the real part of the
+//! pair nearest the axis) would be zero; for a change of the real count at the midpoint.
+
+use serde::Serialize;
+use trim_solver::stability::Stability;
+
+use crate::json::{self, Field};
+
+/// What changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventKind {
+    /// The number of real trims changed.
+    RealCountChange = 0,
+    /// A real eigenvalue crossed zero on a branch.
+    StaticFold = 1,
+    /// A complex pair crossed the imaginary axis on a branch.
+    Hopf = 2,
+}
+
+impl EventKind {
+    /// Stable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::RealCountChange => "real_count_change",
+            EventKind::StaticFold => "static_fold",
+            EventKind::Hopf => "hopf",
+        }
+    }
+}
+
+/// The stability facts the eigenvalue events compare between neighbouring points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Crossing {
+    /// Sign of det J: (−1)^(number of negative real eigenvalues).
+    pub(crate) det_sign: i8,
+    /// The real eigenvalue nearest zero (NaN without one).
+    pub(crate) nearest_real: f64,
+    /// Eigenvalues with a positive real part.
+    pub(crate) unstable: u32,
+    /// Real part of the complex pair nearest the imaginary axis (NaN without one).
+    pub(crate) nearest_pair_re: f64,
+}
+
+impl Crossing {
+    pub(crate) fn of(s: &Stability) -> Self {
+        let mut c = Crossing {
+            det_sign: 1,
+            nearest_real: f64::NAN,
+            unstable: s.unstable_count,
+            nearest_pair_re: f64::NAN,
+        };
+        for e in &s.eigenvalues {
+            if e[1] == 0.0 {
+                if e[0] < 0.0 {
+                    c.det_sign = -c.det_sign;
+                }
+                if !(c.nearest_real.abs() <= e[0].abs()) {
+                    c.nearest_real = e[0];
+                }
+            } else {
+                if !(c.nearest_pair_re.abs() <= e[0].abs()) {
+                    c.nearest_pair_re = e[0];
+                }
+            }
+        }
+        c
+    }
+}
+
+macro_rules! event_message {
+    ($($field:ident : $ty:ty = $desc:literal),* $(,)?) => {
+        /// One `/trim/events` message.
+        #[derive(Debug, Clone, Serialize, PartialEq)]
+        pub struct EventMessage {
+            $( #[doc = $desc] pub $field: $ty, )*
+        }
+
+        impl EventMessage {
+            /// The keys, in the order written.
+            pub const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// Appends the message's JSON (the same bytes as serde_json, tested).
+            pub fn write_json(&self, out: &mut Vec<u8>) {
+                let mut o = json::Object::new(out);
+                $( Field::write(&self.$field, &mut o, stringify!($field)); )*
+                o.end();
+            }
+
+            /// The schema's `properties`.
+            pub fn schema_properties() -> Vec<(&'static str, serde_json::Value)> {
+                vec![$((stringify!($field), <$ty as Field>::schema($desc))),*]
+            }
+        }
+    };
+}
+
+event_message! {
+    kind: &'static str = "real_count_change, static_fold (a real eigenvalue crosses zero) or hopf (a complex pair crosses the imaginary axis)",
+    kind_code: u32 = "0 real_count_change, 1 static_fold, 2 hopf",
+    grid_index_before: u64 = "grid index of the point before the event (same line)",
+    grid_index_after: u64 = "grid index of the point after the event",
+    axis: &'static str = "the swept parameter along which the event lies (the fastest axis)",
+    value_before: f64 = "the axis value at grid_index_before (SI units)",
+    value_after: f64 = "the axis value at grid_index_after",
+    location: f64 = "interpolated axis value of the event",
+    on_branch: bool = "the event is on one branch (eigenvalue events); false for real_count_change",
+    branch: u32 = "the branch (0 for real_count_change)",
+    real_count_before: u32 = "real trims at grid_index_before",
+    real_count_after: u32 = "real trims at grid_index_after",
+}
+
+impl Crossing {
+    /// Between `self` and `next`: (a real eigenvalue crossed zero, a complex pair crossed the
+    /// imaginary axis).
+    pub(crate) fn crossings(&self, next: &Crossing) -> (bool, bool) {
+        let real = self.det_sign != next.det_sign;
+        let d = next.unstable as i64 - self.unstable as i64;
+        let hopf = if real { d.abs() >= 2 } else { d != 0 };
+        (real, hopf)
+    }
+}
+
+/// Interpolated location of a zero between `fa` at `a` and `fb` at `b` (midpoint when either
+/// value is missing or both have one sign).
+pub(crate) fn interpolate(a: f64, b: f64, fa: f64, fb: f64) -> f64 {
+    if fa.is_finite() && fb.is_finite() && fa != fb && (fa <= 0.0) != (fb <= 0.0) {
+        a + (b - a) * fa / (fa - fb)
+    } else {
+        0.5 * (a + b)
+    }
+}
