@@ -287,21 +287,29 @@ impl<'o> Analysis<'o> {
         let alpha = col_f64(df, "alpha_rad")?;
         let speed = col_f64(df, "speed_ratio")?;
         let turn = col_f64(df, "turn_rate_ratio")?;
+        // Sweeps written with --stability: the plots are coloured by it.
+        let stable = df
+            .column("stable")
+            .ok()
+            .and_then(|c| c.bool().ok().cloned());
         for i in 0..df.height() {
             let saturated = derived.any_saturated.get(i).copied().unwrap_or(false);
             let class = derived.class[i];
+            let stable = stable.as_ref().and_then(|c| c.get(i));
             let x = alpha[i].to_degrees();
             p.speed.push(Sample {
                 x,
                 y: speed[i],
                 class,
                 saturated,
+                stable,
             });
             p.turn.push(Sample {
                 x,
                 y: turn[i],
                 class,
                 saturated,
+                stable,
             });
         }
         Ok(())

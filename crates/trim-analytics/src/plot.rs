@@ -22,6 +22,9 @@ pub struct Sample {
     pub class: Class,
     /// Saturates some actuator.
     pub saturated: bool,
+    /// Stable or not, for sweeps written with `--stability` (then the colour says this instead
+    /// of the class).
+    pub stable: Option<bool>,
 }
 
 /// A scatter plot being filled.
@@ -35,6 +38,10 @@ pub struct Plot {
     seen: usize,
     log_y: bool,
 }
+
+/// Colours of stable and unstable trims.
+const STABLE: &str = "#2ca02c";
+const UNSTABLE: &str = "#d62728";
 
 /// The colour of a class.
 fn colour(c: Class) -> &'static str {
@@ -203,9 +210,14 @@ impl Plot {
             t + ph / 2.0,
             esc(&self.ylabel)
         );
+        let by_stability = self.samples.iter().any(|p| p.stable.is_some());
         for p in &self.samples {
             let (x, y) = (sx(p.x), sy(ty(p.y)));
-            let c = colour(p.class);
+            let c = match p.stable {
+                Some(true) => STABLE,
+                Some(false) => UNSTABLE,
+                None => colour(p.class),
+            };
             if p.saturated {
                 let _ = writeln!(
                     s,
@@ -218,15 +230,18 @@ impl Plot {
             }
         }
         let lx = l + pw + 16.0;
-        for (i, class) in Class::ALL.iter().enumerate() {
+        let legend: Vec<(&str, &str)> = if by_stability {
+            vec![(STABLE, "stable"), (UNSTABLE, "unstable")]
+        } else {
+            Class::ALL.iter().map(|c| (colour(*c), c.name())).collect()
+        };
+        for (i, (c, name)) in legend.iter().enumerate() {
             let y = t + 20.0 + 20.0 * i as f64;
             let _ = writeln!(
                 s,
-                r#"<circle cx="{lx}" cy="{y}" r="4" fill="{}"/><text x="{}" y="{}">{}</text>"#,
-                colour(*class),
+                r#"<circle cx="{lx}" cy="{y}" r="4" fill="{c}"/><text x="{}" y="{}">{name}</text>"#,
                 lx + 10.0,
                 y + 4.0,
-                class.name()
             );
         }
         let y = t + 80.0;
@@ -280,6 +295,7 @@ mod tests {
                 x: i as f64,
                 y: (i as f64).sin(),
                 class: Class::ALL[i % 3],
+                stable: None,
                 saturated: i % 7 == 0,
             });
         }

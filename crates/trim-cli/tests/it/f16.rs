@@ -477,6 +477,24 @@ fn generate_with_stability() {
         .map(|b| b["stable_trims"].as_u64().unwrap())
         .sum();
     assert_eq!(total, stable as u64);
+    // The plots are coloured by stability.
+    let plots = dir.path().join("out");
+    let o = bin()
+        .args(["analyze", "--out"])
+        .arg(&plots)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_dir(plots.join("plots"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .find(|s| s.contains("circle"))
+        .unwrap();
+    assert!(
+        svg.contains(">stable<") && svg.contains(">unstable<"),
+        "legend by stability"
+    );
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
     let have = std::process::Command::new("python3")
