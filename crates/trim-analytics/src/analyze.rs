@@ -197,7 +197,8 @@ impl<'o> Analysis<'o> {
         for i in 0..df.height() {
             let Some(k) = kind.get(i) else { continue };
             *self.events.entry(k.to_string()).or_default() += 1;
-            if self.events_listed.len() < 16 * EVENTS_LISTED {
+            let listed = self.events_listed.iter().filter(|e| e.kind == k).count();
+            if listed < EVENTS_LISTED {
                 let get = |c: &Option<polars::prelude::Int64Chunked>| {
                     c.as_ref().and_then(|c| c.get(i)).unwrap_or(-1)
                 };
@@ -382,9 +383,21 @@ impl<'o> Analysis<'o> {
             annotation_not_written: None,
             events: std::mem::take(&mut self.events),
             events_listed: {
+                // The first of each kind by grid index.
                 let mut e = std::mem::take(&mut self.events_listed);
-                e.sort_by_key(|x| (x.grid_index_before, x.branch));
-                e.truncate(EVENTS_LISTED);
+                e.sort_by(|a, b| {
+                    (a.kind.as_str(), a.grid_index_before, a.branch).cmp(&(
+                        b.kind.as_str(),
+                        b.grid_index_before,
+                        b.branch,
+                    ))
+                });
+                let mut kept: BTreeMap<String, usize> = BTreeMap::new();
+                e.retain(|x| {
+                    let n = kept.entry(x.kind.clone()).or_default();
+                    *n += 1;
+                    *n <= EVENTS_LISTED
+                });
                 e
             },
         };

@@ -39,6 +39,9 @@ pub struct BranchSummary {
     /// Share of the branch's trims that are stable, with `--stability`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stable_fraction: Option<f64>,
+    /// Stable trims of each class, with `--stability`.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub stable_by_class: BTreeMap<String, u64>,
     /// How many trims have each mode (a trim counts once per mode name it has), with
     /// `--stability`.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
@@ -95,7 +98,8 @@ pub struct Summary {
     /// `--stability`): how many of each kind.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub events: BTreeMap<String, u64>,
-    /// The first events by grid index (at most [`EVENTS_LISTED`]).
+    /// The first events of each kind (at most [`EVENTS_LISTED`] of each; by kind, then grid
+    /// index).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub events_listed: Vec<EventSummary>,
 }
@@ -233,7 +237,11 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
         }
         b.real_trims += 1;
         if let Some(st) = &stable {
-            *b.stable_trims.get_or_insert(0) += (st.get(i) == Some(true)) as u64;
+            let is = (st.get(i) == Some(true)) as u64;
+            *b.stable_trims.get_or_insert(0) += is;
+            *b.stable_by_class
+                .entry(d.class[i].name().to_string())
+                .or_default() += is;
         }
         if let Some(names) = modes.as_ref().and_then(|m| m.get(i)) {
             let mut seen: Vec<&str> = names.split(',').collect();

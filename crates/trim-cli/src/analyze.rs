@@ -195,10 +195,35 @@ fn table(s: &Summary) -> String {
         }
         t.push('\n');
     }
+    if stability {
+        t += "\nstable trims by class:";
+        for b in s.branches.iter().filter(|b| b.stable_trims.is_some()) {
+            let shares: Vec<String> = Class::ALL
+                .iter()
+                .map(|c| {
+                    let n = b.classes[c.name()];
+                    let st = b.stable_by_class.get(c.name()).copied().unwrap_or(0);
+                    if n == 0 {
+                        format!("{} -", c.name())
+                    } else {
+                        format!("{} {:.1}% of {n}", c.name(), 100.0 * st as f64 / n as f64)
+                    }
+                })
+                .collect();
+            t += &format!("\n  {:<28} {}", b.topic, shares.join(", "));
+        }
+        t.push('\n');
+    }
     if !s.events.is_empty() {
         let counts: Vec<String> = s.events.iter().map(|(k, n)| format!("{n} {k}")).collect();
         t += &format!("\nevents along the grid lines: {}\n", counts.join(", "));
-        for e in s.events_listed.iter().take(10) {
+        // The first few of each kind.
+        let mut shown: std::collections::BTreeMap<&str, usize> = Default::default();
+        for e in s.events_listed.iter().filter(|e| {
+            let n = shown.entry(e.kind.as_str()).or_default();
+            *n += 1;
+            *n <= 3
+        }) {
             t += &format!(
                 "  {:<17} {} grid {}..{}  {} ≈ {:.6}\n",
                 e.kind,

@@ -91,16 +91,20 @@ pub struct SpecError {
 }
 
 /// The sweep `trim-mcap generate` runs with no arguments: the built-in paper fighter on a 4-D
-/// subsonic grid around the paper's Fig. 1 slice (β = 0.1, φ = 0.2, θ = 0.3, 0 ≤ α ≤ 0.3).
-pub const DEFAULT_SWEEP: &str = r#"# trim-mcap's default sweep: the paper fighter around the Fig. 1 slice.
+/// subsonic grid around the paper's Fig. 1 slice (β = 0.1, φ = 0.2, θ = 0.3), α from cruise
+/// to the stall (0 ≤ α ≤ 1.2 rad), with every trim's stability: `analyze` on it shows stable
+/// cruise, unstable spin-type trims, and the folds and Hopf points between them.
+pub const DEFAULT_SWEEP: &str = r#"# trim-mcap's default sweep: the paper fighter around the Fig. 1 slice, alpha from
+# cruise to spin-type flight, with the stability of every trim.
 mode = "subsonic"
 model = "paper-fighter"
+stability = true
 
 [axes.alpha]
 unit = "rad"
 start = 0.0
-stop = 0.3
-count = 31
+stop = 1.2
+count = 41
 
 [axes.beta]
 unit = "rad"
@@ -415,8 +419,9 @@ mod tests {
     fn default_parses() {
         let s = SweepSpec::parse(DEFAULT_SWEEP, "default").unwrap();
         assert_eq!(s.mode, Mode::Subsonic);
-        assert_eq!(s.len(), 31 * 11 * 21 * 21);
-        assert!((s.raw[0][30] - 0.3).abs() < 1e-15);
+        assert_eq!(s.len(), 41 * 11 * 21 * 21);
+        assert!((s.raw[0][40] - 1.2).abs() < 1e-15);
+        assert!(s.stability);
     }
 
     #[test]
@@ -448,7 +453,7 @@ mod tests {
             "axes.alpha.unit"
         );
         assert_eq!(
-            field_of(&DEFAULT_SWEEP.replace("count = 31", "count = 0")),
+            field_of(&DEFAULT_SWEEP.replace("count = 41", "count = 0")),
             "axes.alpha.count"
         );
         assert_eq!(
