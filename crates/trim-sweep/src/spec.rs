@@ -447,8 +447,8 @@ mod tests {
     fn bad_fields_are_named() {
         assert_eq!(
             field_of(&DEFAULT_SWEEP.replace(
-                "unit = \"rad\"\nstart = 0.0\nstop = 0.3",
-                "unit = \"furlong\"\nstart = 0.0\nstop = 0.3"
+                "unit = \"rad\"\nstart = 0.0\nstop = 1.2",
+                "unit = \"furlong\"\nstart = 0.0\nstop = 1.2"
             )),
             "axes.alpha.unit"
         );
@@ -466,6 +466,10 @@ mod tests {
         );
         let empty = DEFAULT_SWEEP.replace("start = -0.4\nstop = 0.8\ncount = 21", "values = []");
         assert_eq!(field_of(&empty), "axes.phi.values");
+        assert_eq!(
+            field_of(&DEFAULT_SWEEP.replace("stability = true", "stability = 1")),
+            "stability"
+        );
     }
 
     #[test]
