@@ -72,7 +72,17 @@ fn check_size(
     force: bool,
 ) -> Result<(), CliError> {
     let points = spec.len() / shard.1.max(1);
-    let (bytes, secs) = estimate(spec.mode, viz, points);
+    let (mut bytes, mut secs) = estimate(spec.mode, viz, points);
+    if spec.stability {
+        // Measured on the default sweep (subsonic, 199 k points: 330 B and 1/130 000 s per
+        // point with stability) and the F-16 envelope (Mach: 1/18 000 s per point).
+        let (b, s) = match spec.mode {
+            trim_sweep::spec::Mode::Subsonic => (330.0, 1.0 / 1.3e5),
+            trim_sweep::spec::Mode::Mach => (500.0, 1.0 / 1.8e4),
+        };
+        bytes = bytes.max(points as f64 * b);
+        secs = secs.max(points as f64 * s);
+    }
     let dir = output
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -165,6 +175,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
         inputs.push(model_path);
     }
     let output = check_output(&a.output, "-o", &inputs)?;
+    spec.stability |= a.stability;
     check_size(&spec, a.viz, a.shard.unwrap_or((0, 1)), &output, a.force)?;
     crate::cleanup::watch_all(std::slice::from_ref(&output));
     let shard = a.shard.unwrap_or((0, 1));
