@@ -117,6 +117,32 @@ pub struct ConditionSolution {
     pub solves: usize,
 }
 
+impl ConditionSolution {
+    /// Nothing found yet, over `params`.
+    pub fn empty(params: &ConditionParams) -> Self {
+        Self {
+            trims: Vec::new(),
+            rejected: Vec::new(),
+            folds: Vec::new(),
+            params: *params,
+            solves: 0,
+        }
+    }
+
+    /// Keeps a root found at the condition: among the trims when it is one, else among the
+    /// rejected; once (neighbouring intervals and overlapping tasks can find it twice).
+    pub(crate) fn keep(&mut self, r: ConditionRoot) {
+        let target = if r.root.is_real() {
+            &mut self.trims
+        } else {
+            &mut self.rejected
+        };
+        if !target.iter().any(|t| same_root(t, &r)) {
+            target.push(r);
+        }
+    }
+}
+
 /// A real root of a cell's affine model (in the cell or not) with its climb angle.
 #[derive(Debug, Clone, Copy)]
 struct Sample {
@@ -172,13 +198,7 @@ impl<'a> ConditionSolver<'a> {
     /// Every trim at `c` over `p`'s α range.
     pub fn solve(&mut self, c: &Condition, p: &ConditionParams) -> ConditionSolution {
         self.solves = 0;
-        let mut sol = ConditionSolution {
-            trims: Vec::new(),
-            rejected: Vec::new(),
-            folds: Vec::new(),
-            params: *p,
-            solves: 0,
-        };
+        let mut sol = ConditionSolution::empty(p);
         let (lo, hi) = p.alpha_range_rad;
         let valid = [
             c.airspeed_mps,

@@ -2,8 +2,8 @@
 //! γ − G polished, dips of |γ − G| searched, folds located (docs/paper-notes.md).
 
 use super::{
-    dist, same_root, Condition, ConditionParams, ConditionRoot, ConditionSolution, ConditionSolver,
-    Fold, Sample,
+    dist, Condition, ConditionParams, ConditionRoot, ConditionSolution, ConditionSolver, Fold,
+    Sample,
 };
 use crate::trim::{Root, RootStatus};
 
@@ -18,13 +18,7 @@ impl ConditionSolver<'_> {
         n: usize,
     ) -> ConditionSolution {
         self.solves = 0;
-        let mut sol = ConditionSolution {
-            trims: Vec::new(),
-            rejected: Vec::new(),
-            folds: Vec::new(),
-            params: *p,
-            solves: 0,
-        };
+        let mut sol = ConditionSolution::empty(p);
         let (lo, hi) = p.alpha_range_rad;
         let alpha_at = |i: usize| lo + (hi - lo) * i as f64 / n as f64;
         let (mut prev, mut cur) = (Vec::new(), Vec::new());
@@ -84,14 +78,7 @@ impl ConditionSolver<'_> {
             return;
         }
         if let Some(r) = self.polish(c, cell, (a0, s0, g0), (a1, s1, g1)) {
-            let target = if r.root.is_real() {
-                &mut sol.trims
-            } else {
-                &mut sol.rejected
-            };
-            if !target.iter().any(|t| same_root(t, &r)) {
-                target.push(r);
-            }
+            sol.keep(r);
         }
     }
 
@@ -265,15 +252,10 @@ impl ConditionSolver<'_> {
             }
         }
         if let Some(s) = found.filter(|s| g(s).abs() <= 1e-9) {
-            let r = ConditionRoot {
+            sol.keep(ConditionRoot {
                 root: s.root,
                 climb_angle_rad: s.gamma,
-            };
-            if r.root.is_real() {
-                sol.trims.push(r);
-            } else {
-                sol.rejected.push(r);
-            }
+            });
         }
     }
 

@@ -169,11 +169,7 @@ impl Aircraft {
         mach: f64,
         cell: usize,
     ) -> Result<AeroCoeffs, ModelError> {
-        for (name, value) in [("alpha", alpha), ("beta", beta), ("mach", mach)] {
-            if !value.is_finite() {
-                return Err(ModelError::NotFinite { name, value });
-            }
-        }
+        finite_airflow(alpha, beta, mach)?;
         let mut c = match &self.aero {
             Aero::PaperFighter => paper_fighter_coeffs(alpha, beta),
             Aero::PaperTransonic => paper_fighter_coeffs(alpha, beta).scaled(eq58_factor(mach)),
@@ -195,11 +191,7 @@ impl Aircraft {
         mach: f64,
         cell: usize,
     ) -> Result<[AeroCoeffs; 4], ModelError> {
-        for (name, value) in [("alpha", alpha), ("beta", beta), ("mach", mach)] {
-            if !value.is_finite() {
-                return Err(ModelError::NotFinite { name, value });
-            }
-        }
+        finite_airflow(alpha, beta, mach)?;
         let mut out = match &self.aero {
             Aero::PaperFighter => {
                 let [da, db] = paper_fighter_partials(alpha, beta);
@@ -233,6 +225,16 @@ impl Aircraft {
             .as_ref()?
             .throttle_for(thrust_n, self.mach(airspeed_mps), self.altitude_m)
     }
+}
+
+/// α, β and M must be finite to look anything up.
+fn finite_airflow(alpha: f64, beta: f64, mach: f64) -> Result<(), ModelError> {
+    for (name, value) in [("alpha", alpha), ("beta", beta), ("mach", mach)] {
+        if !value.is_finite() {
+            return Err(ModelError::NotFinite { name, value });
+        }
+    }
+    Ok(())
 }
 
 /// Moves the moment coefficients from the reference point to the CG at `r` from it:
