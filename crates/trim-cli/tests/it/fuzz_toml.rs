@@ -74,7 +74,7 @@ fn fixture(rel: &str) -> String {
 #[test]
 fn damaged_input_files_never_panic_and_errors_name_the_file() {
     type Parse = fn(&str) -> Result<(), String>;
-    let parsers: [(&str, String, Parse); 3] = [
+    let parsers: [(&str, String, Parse); 4] = [
         (
             "fixtures/sweeps/mach-section-ix.toml",
             fixture("fixtures/sweeps/mach-section-ix.toml"),
@@ -101,6 +101,16 @@ fn damaged_input_files_never_panic_and_errors_name_the_file() {
                 .take(3000)
                 .collect::<Vec<_>>()
                 .join("\n"),
+            |t| {
+                trim_solver::model::parse_model(t, "F.toml")
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            },
+        ),
+        (
+            // Format 2: terms, control axes, the engine, an atmosphere.
+            "fixtures/aircraft/stevens-lewis-f16.toml",
+            fixture("fixtures/aircraft/stevens-lewis-f16.toml"),
             |t| {
                 trim_solver::model::parse_model(t, "F.toml")
                     .map(|_| ())

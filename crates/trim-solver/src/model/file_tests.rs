@@ -196,3 +196,75 @@ fn unknown_keys_are_named() {
         expect_field_error(&t, field);
     }
 }
+
+/// Format 2's parts: each malformed one is an error naming its field.
+#[test]
+fn format_2_errors_name_the_field() {
+    let f16 = crate::model::STEVENS_LEWIS_F16_TOML;
+    assert!(parse_model(f16, "f16.toml").is_ok());
+    for (from, to, field) in [
+        (
+            "atmosphere = \"stevens-lewis-adc\"",
+            "atmosphere = \"mars\"",
+            "environment.atmosphere",
+        ),
+        (
+            "cg_m = [0.0, 0.0, 0.0]",
+            "cg_m = [0.0, 0.0]",
+            "geometry.cg_m",
+        ),
+        (
+            "extrapolate = true",
+            "extrapolate = \"yes\"",
+            "breakpoints.extrapolate",
+        ),
+        (
+            "cfw = [[0.0, \"CXq\", 0.0]",
+            "cfw = [[0.0, \"CX\", 0.0]",
+            "aero.cfw[0][1]",
+        ),
+        (
+            "{ table = \"CL\", odd_in_beta = true }",
+            "{ table = \"CL\", odd = true }",
+            "aero.ct0[0].odd",
+        ),
+        (
+            "upto = [0.77, 1.0]",
+            "upto = [1.0, 0.77]",
+            "engine.throttle_to_power.upto[1]",
+        ),
+        (
+            "slope = [64.94, 217.38]",
+            "slope = [64.94, -1.0]",
+            "engine.throttle_to_power.slope[1]",
+        ),
+        (
+            "power_levels = [0.0, 50.0, 100.0]",
+            "power_levels = [0.0, 50.0]",
+            "engine.thrust_n",
+        ),
+    ] {
+        let t = f16.replacen(from, to, 1);
+        assert_ne!(t, f16, "{from}");
+        expect_field_error(&t, field);
+    }
+    // Format 1 knows none of it.
+    let t = f16.replacen("format = 2", "format = 1", 1);
+    assert!(parse_model(&t, "f.toml").is_err());
+    // A second control axis, and a table over two control axes.
+    let t = f16
+        .replacen(
+            "axes = [\"elevator\", \"alpha\"]\nvalues",
+            "axes = [\"aileron\", \"alpha\"]\nvalues",
+            1,
+        )
+        .replacen(
+            "elevator_rad = ",
+            "aileron_rad = [-0.4, -0.2, 0.0, 0.2, 0.4]\nelevator_rad = ",
+            1,
+        );
+    assert!(parse_model(&t, "f.toml")
+        .unwrap_err()
+        .to_string()
+        .contains("control axis"));
+}
