@@ -73,9 +73,10 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
     let mut params = ConditionParams::for_model(&ac);
     if let Some(s) = a.alpha_step {
         let s = finite("alpha-step", s)? * k;
-        if !(s > 0.0 && s <= 0.2) {
+        // Below 1e-4 rad the search would take millions of closed-form solves.
+        if !(1e-4..=0.2).contains(&s) {
             return Err(CliError::usage(anyhow!(
-                "--alpha-step: expected a step in (0, 0.2] rad, got {s}"
+                "--alpha-step: expected a step in [1e-4, 0.2] rad, got {s}"
             )));
         }
         params.step_rad = s;
