@@ -104,6 +104,19 @@ mod tests {
                 "Trim schema lacks `{c}`: {have:?}"
             );
         }
+        // The stability columns the summary reads exist in the --stability branch schema.
+        let have_st = names(&trim_sweep::schema::trim_stability_schema());
+        for c in BRANCH_COLUMNS.iter().chain(&[
+            "stable",
+            "mode_names",
+            "unstable_count",
+            "max_real_part",
+        ]) {
+            assert!(
+                have_st.iter().any(|h| h == c),
+                "TrimStability schema lacks `{c}`"
+            );
+        }
         for mode in [Mode::Subsonic, Mode::Mach] {
             let have = names(&trim_sweep::schema::point_schema(mode));
             assert!(have.iter().any(|h| h == "no_real_trim"), "{have:?}");
