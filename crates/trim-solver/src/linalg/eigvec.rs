@@ -58,52 +58,84 @@ fn to_hessenberg(a: &mut [[f64; N]; N], n: usize) -> [[f64; N]; N] {
     q
 }
 
+/// The arithmetic the Hessenberg LU needs: real for real eigenvalues (about four times
+/// cheaper), complex for the others.
+trait Scalar:
+    Copy
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::SubAssign
+{
+    fn of(x: f64) -> Self;
+    fn abs2(self) -> f64;
+}
+
+impl Scalar for f64 {
+    fn of(x: f64) -> Self {
+        x
+    }
+    fn abs2(self) -> f64 {
+        self * self
+    }
+}
+
+impl Scalar for C {
+    fn of(x: f64) -> Self {
+        C::new(x, 0.0)
+    }
+    fn abs2(self) -> f64 {
+        self.norm_sqr()
+    }
+}
+
 /// LU of the Hessenberg matrix H − σI with partial pivoting (only rows k and k + 1 compete
 /// for pivot k, so this is O(n²)): `u` upper triangular, `m[k]` the multiplier of step k,
 /// `swap[k]` whether rows k and k + 1 were exchanged first.
-struct HessLu {
-    u: [[C; N]; N],
-    m: [C; N],
+struct HessLu<T> {
+    u: [[T; N]; N],
+    m: [T; N],
     swap: [bool; N],
     n: usize,
 }
 
-impl HessLu {
-    fn new(h: &[[f64; N]; N], n: usize, sigma: C) -> Self {
-        let mut u = [[C::new(0.0, 0.0); N]; N];
+impl<T: Scalar> HessLu<T> {
+    fn new(h: &[[f64; N]; N], n: usize, sigma: T) -> Self {
+        let zero = T::of(0.0);
+        let mut u = [[zero; N]; N];
         for i in 0..n {
             for j in i.saturating_sub(1)..n {
-                u[i][j] = C::new(h[i][j], 0.0);
+                u[i][j] = T::of(h[i][j]);
             }
             u[i][i] -= sigma;
         }
-        let (mut m, mut swap) = ([C::new(0.0, 0.0); N], [false; N]);
+        let (mut m, mut swap) = ([zero; N], [false; N]);
         for k in 0..n.saturating_sub(1) {
-            if u[k + 1][k].norm_sqr() > u[k][k].norm_sqr() {
+            if u[k + 1][k].abs2() > u[k][k].abs2() {
                 u.swap(k, k + 1);
                 swap[k] = true;
             }
-            if u[k][k].norm_sqr() == 0.0 {
+            if u[k][k].abs2() == 0.0 {
                 // λ exact to the last bit: nudge the pivot (inverse iteration needs only a
                 // nearly singular system).
-                u[k][k] = C::new(1e-300, 0.0);
+                u[k][k] = T::of(1e-300);
             }
             let f = u[k + 1][k] / u[k][k];
             m[k] = f;
-            u[k + 1][k] = C::new(0.0, 0.0);
+            u[k + 1][k] = zero;
             for j in k + 1..n {
                 let x = u[k][j];
                 u[k + 1][j] -= f * x;
             }
         }
-        if n > 0 && u[n - 1][n - 1].norm_sqr() == 0.0 {
-            u[n - 1][n - 1] = C::new(1e-300, 0.0);
+        if n > 0 && u[n - 1][n - 1].abs2() == 0.0 {
+            u[n - 1][n - 1] = T::of(1e-300);
         }
         Self { u, m, swap, n }
     }
 
     /// x = (H − σI)⁻¹ b, in place.
-    fn solve(&self, b: &mut [C; N]) {
+    fn solve(&self, b: &mut [T; N]) {
         let n = self.n;
         for k in 0..n.saturating_sub(1) {
             if self.swap[k] {
@@ -122,7 +154,7 @@ impl HessLu {
     }
 
     /// y = (H − σI)⁻ᵀ c, in place: Uᵀ z = c, then the elimination steps transposed, last first.
-    fn solve_t(&self, c: &mut [C; N]) {
+    fn solve_t(&self, c: &mut [T; N]) {
         let n = self.n;
         for i in 0..n {
             let mut s = c[i];
@@ -141,11 +173,20 @@ impl HessLu {
     }
 }
 
-fn unit(x: &mut [C; N], n: usize) {
-    let s = x[..n].iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-    if s > 0.0 {
-        x[..n].iter_mut().for_each(|z| *z /= s);
+/// One step of inverse iteration from a flat start: (right, left) vectors of H, unit length.
+fn inverse_iteration<T: Scalar>(hess: &[[f64; N]; N], n: usize, sigma: T) -> ([T; N], [T; N]) {
+    let lu = HessLu::new(hess, n, sigma);
+    let (mut r, mut l) = ([T::of(1.0); N], [T::of(1.0); N]);
+    lu.solve(&mut r);
+    lu.solve_t(&mut l);
+    for x in [&mut r, &mut l] {
+        let s = x[..n].iter().map(|z| z.abs2()).sum::<f64>().sqrt();
+        if s > 0.0 {
+            let inv = T::of(1.0 / s);
+            x[..n].iter_mut().for_each(|z| *z = *z * inv);
+        }
     }
+    (r, l)
 }
 
 /// One eigenvalue with its right vector r and left vector l, normalised so that l·r = 1.
@@ -183,13 +224,13 @@ pub(crate) fn eigen_triples(
         }
         // Inverse iteration on H, just off λ so that the system is nearly (not exactly)
         // singular; one step from a flat start (the shift is 1e-13 off, so one step amplifies
-        // the eigenvector's component by ~1e13 over the others').
-        let lu = HessLu::new(&hess, n, lam + C::new(1e-13 * scale, 1e-13 * scale));
-        let (mut r, mut l) = ([C::new(1.0, 0.0); N], [C::new(1.0, 0.0); N]);
-        lu.solve(&mut r);
-        lu.solve_t(&mut l);
-        unit(&mut r, n);
-        unit(&mut l, n);
+        // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ.
+        let (r, l) = if im[k] == 0.0 {
+            let (r, l) = inverse_iteration(&hess, n, re[k] + 1e-13 * scale);
+            (r.map(C::of), l.map(C::of))
+        } else {
+            inverse_iteration(&hess, n, lam + C::new(1e-13 * scale, 1e-13 * scale))
+        };
         // Back to A = Q H Qᵀ: r_A = Q r_H, l_A = Q l_H (Q orthogonal).
         let back = |x: &[C; N]| -> [C; N] {
             std::array::from_fn(|i| (0..n).map(|j| x[j] * q[i][j]).sum())
