@@ -213,24 +213,27 @@ impl StabilityFields {
                 mode_names: "none".to_string(),
             };
         };
-        // Each eigenvalue's mode: the mode with that eigenvalue (a pair shares its mode).
-        let names: Vec<&str> = s
-            .eigenvalues
-            .iter()
-            .map(|e| {
-                s.modes
-                    .iter()
-                    .find(|m| m.eigenvalue[0] == e[0] && m.eigenvalue[1] == e[1].abs())
-                    .map_or("coupled", |m| m.name.name())
-            })
-            .collect();
+        // Each eigenvalue's mode: the mode with that eigenvalue (a pair shares its mode);
+        // written into one string (this runs for every trim of a sweep).
+        let mut mode_names = String::with_capacity(96);
+        for (k, e) in s.eigenvalues.iter().enumerate() {
+            if k > 0 {
+                mode_names.push(',');
+            }
+            let name = s
+                .modes
+                .iter()
+                .find(|m| m.eigenvalue[0] == e[0] && m.eigenvalue[1] == e[1].abs())
+                .map_or("coupled", |m| m.name.name());
+            mode_names.push_str(name);
+        }
         Self {
             stable: s.stable,
             unstable_count: s.unstable_count,
             max_real_part: s.max_real_part,
             eigenvalues_re: s.eigenvalues.map(|e| e[0]),
             eigenvalues_im: s.eigenvalues.map(|e| e[1]),
-            mode_names: names.join(","),
+            mode_names,
         }
     }
 }

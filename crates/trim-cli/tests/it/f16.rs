@@ -250,51 +250,7 @@ fn f16_sweep_over_altitude() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!dir.path().join("h.mcap").exists());
 
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
-    let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
-    let have = root.join("node_modules/@mcap/core").exists()
-        && std::process::Command::new("pymcap-cli")
-            .arg("--version")
-            .output()
-            .is_ok_and(|o| o.status.success());
-    if !have {
-        assert!(!required, "readers missing");
-        eprintln!(
-            "SKIPPED, NOT PASSED: third-party readers not installed (scripts/install-readers.sh)"
-        );
-        return;
-    }
-    for (cmd, script) in [("python3", "check_python.py"), ("node", "check_node.mjs")] {
-        let o = std::process::Command::new(cmd)
-            .arg(root.join(script))
-            .arg(&file)
-            .current_dir(&root)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{script}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        let total: u64 = v["counts"]
-            .as_object()
-            .unwrap()
-            .values()
-            .map(|c| c.as_u64().unwrap())
-            .sum();
-        assert_eq!(total, msgs.len() as u64, "{script}");
-    }
-    let doc = std::process::Command::new("pymcap-cli")
-        .args(["doctor", "--strict-message-order"])
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(
-        doc.status.success(),
-        "doctor: {}",
-        String::from_utf8_lossy(&doc.stdout)
-    );
+    readers_accept(&file, msgs.len() as u64);
 }
 
 /// `--stability` on every solve: each real solution gains the issue's `stability` object.
@@ -495,13 +451,20 @@ fn generate_with_stability() {
         svg.contains(">stable<") && svg.contains(">unstable<"),
         "legend by stability"
     );
+    readers_accept(&file, messages(&file).len() as u64);
+}
+
+/// The Python `mcap` package (every message validated against its schema), Foxglove's
+/// `@mcap/core` and `pymcap-cli doctor` accept `file` and count `expected` messages; when the
+/// readers are not installed this says so, and fails where they are required (CI).
+fn readers_accept(file: &std::path::Path, expected: u64) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
-    let have = std::process::Command::new("python3")
-        .arg("-c")
-        .arg("import mcap, jsonschema")
-        .status()
-        .is_ok_and(|s| s.success());
+    let have = root.join("node_modules/@mcap/core").exists()
+        && std::process::Command::new("pymcap-cli")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success());
     if !have {
         assert!(!required, "readers missing");
         eprintln!(
@@ -509,14 +472,35 @@ fn generate_with_stability() {
         );
         return;
     }
-    let o = std::process::Command::new("python3")
-        .arg(root.join("check_python.py"))
-        .arg(&file)
+    for (cmd, script) in [("python3", "check_python.py"), ("node", "check_node.mjs")] {
+        let o = std::process::Command::new(cmd)
+            .arg(root.join(script))
+            .arg(file)
+            .current_dir(&root)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{script}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let total: u64 = v["counts"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|c| c.as_u64().unwrap())
+            .sum();
+        assert_eq!(total, expected, "{script}");
+    }
+    let doc = std::process::Command::new("pymcap-cli")
+        .args(["doctor", "--strict-message-order"])
+        .arg(file)
         .output()
         .unwrap();
     assert!(
-        o.status.success(),
-        "python mcap: {}",
-        String::from_utf8_lossy(&o.stderr)
+        doc.status.success(),
+        "doctor: {}",
+        String::from_utf8_lossy(&doc.stdout)
     );
 }

@@ -46,8 +46,6 @@ pub struct ConditionParams {
     pub alpha_range_rad: (f64, f64),
     /// Sample spacing, rad.
     pub step_rad: f64,
-    /// A polished zero: |γ − G| at most this, rad.
-    pub climb_tol_rad: f64,
 }
 
 /// Degrees beyond a tabular model's end breakpoints that the search goes (the book's 130 ft/s
@@ -71,7 +69,6 @@ impl ConditionParams {
         Self {
             alpha_range_rad: range,
             step_rad: 1f64.to_radians(),
-            climb_tol_rad: 1e-12,
         }
     }
 }

@@ -7,6 +7,12 @@ use super::{
 };
 use crate::trim::{Root, RootStatus};
 
+/// Polishing stops once |γ − G| is this small, rad.
+const POLISHED_RAD: f64 = 1e-12;
+/// A zero is kept when |γ − G| is at most this after polishing, rad (the trim's EOM check
+/// follows).
+const ACCEPTED_RAD: f64 = 1e-9;
+
 impl ConditionSolver<'_> {
     /// The search on one control cell over samples `range` of the `n` steps of α.
     pub(super) fn solve_cell(
@@ -251,7 +257,7 @@ impl ConditionSolver<'_> {
                 break;
             }
         }
-        if let Some(s) = found.filter(|s| g(s).abs() <= 1e-9) {
+        if let Some(s) = found.filter(|s| g(s).abs() <= ACCEPTED_RAD) {
             sol.keep(ConditionRoot {
                 root: s.root,
                 climb_angle_rad: s.gamma,
@@ -276,7 +282,7 @@ impl ConditionSolver<'_> {
             (a1, s1, g1)
         };
         for it in 0..100 {
-            if best.2.abs() <= 1e-12 || (a1 - a0).abs() < 1e-14 {
+            if best.2.abs() <= POLISHED_RAD || (a1 - a0).abs() < 1e-14 {
                 break;
             }
             let mut a = if it % 4 == 3 {
@@ -316,7 +322,7 @@ impl ConditionSolver<'_> {
             }
         }
         let (_, s, g) = best;
-        (g.abs() <= 1e-9).then_some(ConditionRoot {
+        (g.abs() <= ACCEPTED_RAD).then_some(ConditionRoot {
             root: s.root,
             climb_angle_rad: s.gamma,
         })

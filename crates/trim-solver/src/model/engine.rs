@@ -178,3 +178,32 @@ impl Engine {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::model::Aircraft;
+
+    /// The throttle found for a thrust gives that thrust back through the forward maps
+    /// (gearing, then the power levels), at several Mach numbers and altitudes, inside and
+    /// outside the tables; a thrust beyond maximum is flagged with a throttle above 1.
+    #[test]
+    fn throttle_for_inverts_gearing_and_tables() {
+        let ac = Aircraft::stevens_lewis_f16();
+        let e = ac.engine.as_ref().unwrap();
+        for &(mach, h) in &[(0.1, 0.0), (0.45, 3000.0), (0.8, 9000.0), (1.1, 16_000.0)] {
+            for &t in &[0.05, 0.3, 0.7, 0.77, 0.9, 1.0] {
+                let thrust = e.thrust_at_power(e.power_at_throttle(t), mach, h);
+                let s = e.throttle_for(thrust, mach, h).unwrap();
+                assert!(
+                    (s.throttle - t).abs() < 1e-9,
+                    "M {mach} h {h}: {t} → {}",
+                    s.throttle
+                );
+                assert!(!s.outside_range);
+            }
+            let max = e.thrust_at_power(100.0, mach, h);
+            let s = e.throttle_for(max * 1.2, mach, h).unwrap();
+            assert!(s.outside_range && s.throttle > 1.0);
+        }
+    }
+}
