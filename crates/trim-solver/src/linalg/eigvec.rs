@@ -101,6 +101,8 @@ trait Scalar:
     + std::ops::SubAssign
 {
     fn of(x: f64) -> Self;
+    #[cfg(test)]
+    fn complex(self) -> C;
     fn abs2(self) -> f64;
     fn scale(self, x: f64) -> Self;
 }
@@ -108,6 +110,10 @@ trait Scalar:
 impl Scalar for f64 {
     fn of(x: f64) -> Self {
         x
+    }
+    #[cfg(test)]
+    fn complex(self) -> C {
+        C::new(self, 0.0)
     }
     fn abs2(self) -> f64 {
         self * self
@@ -120,6 +126,10 @@ impl Scalar for f64 {
 impl Scalar for C {
     fn of(x: f64) -> Self {
         C::new(x, 0.0)
+    }
+    #[cfg(test)]
+    fn complex(self) -> C {
+        self
     }
     fn abs2(self) -> f64 {
         self.norm_sqr()
@@ -259,8 +269,49 @@ pub(crate) struct EigenTriple {
     pub(crate) left: [C; N],
 }
 
-/// Every eigenvalue of the real row-major 8×8 `a` with its vectors.
-pub(crate) fn eigen_triples(a: &[[f64; N]; N]) -> Result<[EigenTriple; N], LinalgError> {
+/// One eigenvalue with the participation of each state in it: p_s = |r_s l_s| / Σ |r_s l_s|
+/// (modes.rs), which is all the mode names need of the vectors.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct EigenParticipation {
+    pub(crate) value: C,
+    pub(crate) participation: [f64; N],
+}
+
+impl EigenParticipation {
+    fn of<T: Scalar>(value: C, right: &[T; N], left: &[T; N]) -> Self {
+        // |r_s l_s| = |r_s| |l_s|: one square root per state.
+        let mut participation: [f64; N] =
+            std::array::from_fn(|s| (right[s].abs2() * left[s].abs2()).sqrt());
+        let sum: f64 = participation.iter().sum();
+        if sum > 0.0 {
+            let inv = 1.0 / sum;
+            participation.iter_mut().for_each(|p| *p *= inv);
+        }
+        Self {
+            value,
+            participation,
+        }
+    }
+}
+
+impl From<&EigenTriple> for EigenParticipation {
+    fn from(t: &EigenTriple) -> Self {
+        Self::of(t.value, &t.right, &t.left)
+    }
+}
+
+/// What [`eigen_each`] hands each eigenvalue to: the vectors are lent, not stored, so the
+/// production path keeps 8 × 9 numbers instead of 8 × 17 complex ones (copying those arrays
+/// was 6 % of a stability evaluation).
+trait Visit {
+    /// Eigenvalue k with its right vector (unit length) and left vector (l·r = 1).
+    fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]);
+    /// Eigenvalue k is the conjugate of eigenvalue k − 1 (and so are its vectors).
+    fn conjugate(&mut self, k: usize, value: C);
+}
+
+/// Every eigenvalue of the real row-major 8×8 `a`, each handed to `visit` with its vectors.
+fn eigen_each(a: &[[f64; N]; N], visit: &mut impl Visit) -> Result<(), LinalgError> {
     let mut hess = *a;
     let refl = to_hessenberg(&mut hess);
     let mut h = hess;
@@ -270,39 +321,89 @@ pub(crate) fn eigen_triples(a: &[[f64; N]; N]) -> Result<[EigenTriple; N], Linal
         .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
         .fold(1.0, f64::max);
     let defective = LinalgError::NoConvergence("eigenvectors (defective matrix)");
-    let zero = C::new(0.0, 0.0);
-    let mut out = [EigenTriple {
-        value: zero,
-        right: [zero; N],
-        left: [zero; N],
-    }; N];
     for k in 0..N {
         let value = C::new(re[k], im[k]);
         // The second of a complex pair (the QR gives the pair adjacent): its vectors are the
         // conjugates of the first's.
         if k > 0 && im[k] != 0.0 && re[k] == re[k - 1] && im[k] == -im[k - 1] {
-            let first = out[k - 1];
-            out[k] = EigenTriple {
-                value,
-                right: first.right.map(|z| z.conj()),
-                left: first.left.map(|z| z.conj()),
-            };
+            visit.conjugate(k, value);
             continue;
         }
         // Inverse iteration on H, just off λ so that the system is nearly (not exactly)
         // singular; one step from a flat start (the shift is 1e-13 off, so one step amplifies
         // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ
         // (about four times cheaper).
-        let (right, left) = if im[k] == 0.0 {
+        if im[k] == 0.0 {
             let (r, l) = vectors(&hess, &refl, re[k] + 1e-13 * scale).ok_or(defective)?;
-            (r.map(C::of), l.map(C::of))
+            visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            vectors(&hess, &refl, sigma).ok_or(defective)?
-        };
-        out[k] = EigenTriple { value, right, left };
+            let (r, l) = vectors(&hess, &refl, sigma).ok_or(defective)?;
+            visit.vectors(k, value, &r, &l);
+        }
     }
-    Ok(out)
+    Ok(())
+}
+
+/// Every eigenvalue of the real row-major 8×8 `a` with the participation of each state in it.
+pub(crate) fn eigen_participations(
+    a: &[[f64; N]; N],
+) -> Result<[EigenParticipation; N], LinalgError> {
+    struct Shares([EigenParticipation; N]);
+    impl Visit for Shares {
+        fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]) {
+            self.0[k] = EigenParticipation::of(value, right, left);
+        }
+        fn conjugate(&mut self, k: usize, value: C) {
+            // |conj z| = |z|: the pair's participations are the same.
+            self.0[k] = EigenParticipation {
+                value,
+                ..self.0[k - 1]
+            };
+        }
+    }
+    let mut out = Shares(
+        [EigenParticipation {
+            value: C::new(0.0, 0.0),
+            participation: [0.0; N],
+        }; N],
+    );
+    eigen_each(a, &mut out)?;
+    Ok(out.0)
+}
+
+/// Every eigenvalue of the real row-major 8×8 `a` with its vectors (the same computation as
+/// [`eigen_participations`], vectors kept: for the tests).
+#[cfg(test)]
+pub(crate) fn eigen_triples(a: &[[f64; N]; N]) -> Result<[EigenTriple; N], LinalgError> {
+    struct Triples([EigenTriple; N]);
+    impl Visit for Triples {
+        fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]) {
+            self.0[k] = EigenTriple {
+                value,
+                right: right.map(T::complex),
+                left: left.map(T::complex),
+            };
+        }
+        fn conjugate(&mut self, k: usize, value: C) {
+            let first = self.0[k - 1];
+            self.0[k] = EigenTriple {
+                value,
+                right: first.right.map(|z| z.conj()),
+                left: first.left.map(|z| z.conj()),
+            };
+        }
+    }
+    let zero = C::new(0.0, 0.0);
+    let mut out = Triples(
+        [EigenTriple {
+            value: zero,
+            right: [zero; N],
+            left: [zero; N],
+        }; N],
+    );
+    eigen_each(a, &mut out)?;
+    Ok(out.0)
 }
 
 #[cfg(test)]

@@ -7,6 +7,11 @@ use super::{LinalgError, MAX_EIG_DIM};
 /// every ten (as LAPACK's dlahqr, whose total cap is 30 per row for n ≤ 10).
 const MAX_QR_SWEEPS: usize = 300;
 
+/// The range of |p| + |q| + |r| in which a sweep's reflector is computed without rescaling
+/// (squares of numbers up to 2^501 neither overflow nor, from 2^-500, underflow).
+const SAFE_MIN: f64 = 3.054936363499605e-151; // 2^-500
+const SAFE_MAX: f64 = 3.273390607896142e150; // 2^500
+
 /// Eigenvalues of an upper-Hessenberg `n × n` matrix (n ≤ [`MAX_EIG_DIM`], row-major
 /// `h[row][col]`, destroyed), by balancing and the Francis double-shift QR iteration
 /// (EISPACK `balanc` + `hqr`), eigenvalues only.
@@ -159,11 +164,16 @@ pub fn hessenberg_eigenvalues(
                     q = a[k + 1][k - 1];
                     r = if k != n_ - 1 { a[k + 2][k - 1] } else { 0.0 };
                     xk = p.abs() + q.abs() + r.abs();
-                    if xk != 0.0 {
+                    // The scaling only guards p² + q² + r² against overflow and underflow:
+                    // the reflector's coefficients below are ratios. Within 2^±500 it is
+                    // skipped (xk = 1), which takes a division off the sweep's critical path.
+                    if xk != 0.0 && !(SAFE_MIN..=SAFE_MAX).contains(&xk) {
                         let inv = 1.0 / xk;
                         p *= inv;
                         q *= inv;
                         r *= inv;
+                    } else {
+                        xk = 1.0;
                     }
                 }
                 let s = sign((p * p + q * q + r * r).sqrt(), p);
@@ -176,9 +186,11 @@ pub fn hessenberg_eigenvalues(
                         a[k][k - 1] = -s * xk;
                     }
                     p += s;
-                    let inv_s = 1.0 / s;
+                    // 1/s and 1/p from one division (|p| ≥ |s| > 0 by the sign choice, and
+                    // both are at most 2^502 here, so p·s cannot overflow).
+                    let d = 1.0 / (p * s);
+                    let (inv_s, inv_p) = (p * d, s * d);
                     let (hx, hy, hz) = (p * inv_s, q * inv_s, r * inv_s);
-                    let inv_p = 1.0 / p;
                     q *= inv_p;
                     r *= inv_p;
                     // The reflector from the left on rows k..k+3 and from the right on

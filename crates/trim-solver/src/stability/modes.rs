@@ -18,7 +18,9 @@ use faer::c64;
 use nalgebra::SMatrix;
 
 use super::reduced::STATE_NAMES;
-use crate::linalg::{eigen_triples, EigenTriple, LinalgError, Workspace};
+use crate::linalg::{
+    eigen_participations, EigenParticipation, EigenTriple, LinalgError, Workspace,
+};
 
 /// The name of a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,15 +80,15 @@ pub(crate) fn modes(
 ) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
     // Right vectors and left ones (l·r = 1) by the hand-written Hessenberg QR and inverse
     // iteration; faer's decomposition as the fallback.
-    let t = match eigen_triples(jac) {
+    let t = match eigen_participations(jac) {
         Ok(t) => t,
-        Err(_) => with_faer(jac, ws)?,
+        Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
     };
     modes_of(&t)
 }
 
-/// Eigenvalues (in decreasing real part) and modes from the eigen-triples.
-fn modes_of(t: &[EigenTriple; 8]) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
+/// Eigenvalues (in decreasing real part) and modes from the eigenvalues' participations.
+fn modes_of(t: &[EigenParticipation; 8]) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
     let scale = t
         .iter()
         .map(|x| x.value.norm_sqr().sqrt())
@@ -118,14 +120,7 @@ fn modes_of(t: &[EigenTriple; 8]) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgEr
                 k += 1;
             }
         }
-        // |r_k l_k| = |r_k| |l_k|, one square root per state.
-        let mut part: [f64; 8] =
-            std::array::from_fn(|s| (t[i].right[s].norm_sqr() * t[i].left[s].norm_sqr()).sqrt());
-        let sum: f64 = part.iter().sum();
-        if sum > 0.0 {
-            let inv = 1.0 / sum;
-            part.iter_mut().for_each(|p| *p *= inv);
-        }
+        let part = t[i].participation;
         let n = lam.norm_sqr().sqrt();
         out.push(Mode {
             name: name(&part, complex),
@@ -233,8 +228,14 @@ mod tests {
                     .filter(|r| r.is_real() && r.airspeed_mps > 1.0)
                 {
                     let (jac, _) = jacobian(&ac, r).unwrap();
-                    let (fast_vals, fast) = modes_of(&eigen_triples(&jac).unwrap()).unwrap();
-                    let (faer_vals, faer) = modes_of(&with_faer(&jac, &mut ws).unwrap()).unwrap();
+                    let (fast_vals, fast) = modes_of(&eigen_participations(&jac).unwrap()).unwrap();
+                    let (faer_vals, faer) = modes_of(
+                        &with_faer(&jac, &mut ws)
+                            .unwrap()
+                            .each_ref()
+                            .map(EigenParticipation::from),
+                    )
+                    .unwrap();
                     let scale = fast_vals
                         .iter()
                         .map(|e| e[0].hypot(e[1]))
