@@ -121,48 +121,43 @@ pub fn hessenberg_eigenvalues(
                 w = -0.4375 * s * s;
             }
             its += 1;
-            // Two consecutive small subdiagonal elements: start the bulge at row m.
-            let mut m = n_ - 2;
-            let (mut p, mut q, mut r);
-            loop {
-                let z = a[m][m];
-                let r0 = x - z;
-                let s0 = y - z;
-                p = (r0 * s0 - w) / a[m + 1][m] + a[m][m + 1];
-                q = a[m + 1][m + 1] - z - r0 - s0;
-                r = a[m + 2][m + 1];
-                // Reciprocals instead of repeated divisions throughout the sweep (a
-                // division costs several multiplications and sits on the sweep's critical
-                // path). The scalings of p, q, r only guard against overflow; in the
-                // reflector's coefficients below, a product for a quotient moves the rounding
-                // by an ulp and leaves the step backward stable.
-                let inv = 1.0 / (p.abs() + q.abs() + r.abs());
-                p *= inv;
-                q *= inv;
-                r *= inv;
-                if m == l {
-                    break;
-                }
-                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
-                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
-                if u + v == v {
-                    break;
-                }
-                m -= 1;
-            }
-            for i in m + 2..=n_ {
-                a[i][i - 2] = 0.0;
-                if i != m + 2 {
-                    a[i][i - 3] = 0.0;
-                }
-            }
-            // The double-shift QR step on rows l..=nn, columns m..=nn (Householder 3×3).
+            // The bulge starts at the top of the active block. EISPACK and LAPACK first look
+            // for two consecutive small subdiagonal elements to start it lower; on blocks of
+            // at most 8 rows that search (two divisions per row tried) cost more than the
+            // rows it saved, and the Francis step from the top is the textbook one.
+            let m = l;
+            let z = a[m][m];
+            let r0 = x - z;
+            let s0 = y - z;
+            let mut p = (r0 * s0 - w) / a[m + 1][m] + a[m][m + 1];
+            let mut q = a[m + 1][m + 1] - z - r0 - s0;
+            let mut r = a[m + 2][m + 1];
+            // Reciprocals instead of repeated divisions throughout the sweep (a division
+            // costs several multiplications and sits on the sweep's critical path). The
+            // scalings of p, q, r only guard against overflow; in the reflector's
+            // coefficients below, a product for a quotient moves the rounding by an ulp and
+            // leaves the step backward stable.
+            let inv = 1.0 / (p.abs() + q.abs() + r.abs());
+            p *= inv;
+            q *= inv;
+            r *= inv;
+            // The double-shift QR step on rows and columns l..=nn (Householder 3×3).
             let mut xk = 0.0;
             for k in m..n_ {
                 if k != m {
+                    // The bulge the previous reflector left below the subdiagonal, read and
+                    // cleared (this reflector annihilates it; nothing after reads column
+                    // k − 1), so every sweep starts on an exact Hessenberg matrix.
                     p = a[k][k - 1];
                     q = a[k + 1][k - 1];
-                    r = if k != n_ - 1 { a[k + 2][k - 1] } else { 0.0 };
+                    a[k + 1][k - 1] = 0.0;
+                    r = if k != n_ - 1 {
+                        let r = a[k + 2][k - 1];
+                        a[k + 2][k - 1] = 0.0;
+                        r
+                    } else {
+                        0.0
+                    };
                     xk = p.abs() + q.abs() + r.abs();
                     // The scaling only guards p² + q² + r² against overflow and underflow:
                     // the reflector's coefficients below are ratios. Within 2^±500 it is
@@ -178,11 +173,7 @@ pub fn hessenberg_eigenvalues(
                 }
                 let s = sign((p * p + q * q + r * r).sqrt(), p);
                 if s != 0.0 {
-                    if k == m {
-                        if l != m {
-                            a[k][k - 1] = -a[k][k - 1];
-                        }
-                    } else {
+                    if k != m {
                         a[k][k - 1] = -s * xk;
                     }
                     p += s;
