@@ -191,6 +191,45 @@ impl<T: Scalar> HessLu<T> {
         }
     }
 
+    /// Whether u_nn is the one tiny pivot: |u_nn| below 10⁻⁶ of every other. For σ next to an
+    /// eigenvalue of an unreduced Hessenberg matrix the first n − 1 columns stay independent,
+    /// so elimination leaves the near-singularity in the last pivot; where H is nearly
+    /// reduced (decoupled blocks, as in symmetric flight) an earlier pivot can be tiny too,
+    /// and the flat-start solves are used instead.
+    fn last_pivot_alone(&self) -> bool {
+        let last = self.u[N - 1][N - 1].abs2();
+        let others = (0..N - 1)
+            .map(|k| self.u[k][k].abs2())
+            .fold(f64::INFINITY, f64::min);
+        last <= 1e-12 * others
+    }
+
+    /// r = U⁻¹ e_n, in place (back substitution from the last unit vector).
+    fn null_right(&self, r: &mut [T; N]) {
+        r[N - 1] = self.inv_diag[N - 1];
+        for i in (0..N - 1).rev() {
+            let mut s = T::of(0.0);
+            for j in i + 1..N {
+                s -= self.u[i][j] * r[j];
+            }
+            r[i] = s * self.inv_diag[i];
+        }
+    }
+
+    /// l = (Pᵀ L)⁻ᵀ e_n, in place: the elimination steps of [`Self::solve_t`] on the last unit
+    /// vector (Uᵀ z = u_nn e_n has z = e_n).
+    fn null_left(&self, l: &mut [T; N]) {
+        *l = [T::of(0.0); N];
+        l[N - 1] = T::of(1.0);
+        for k in (0..N - 1).rev() {
+            let x = l[k + 1];
+            l[k] -= self.m[k] * x;
+            if self.swap[k] {
+                l.swap(k, k + 1);
+            }
+        }
+    }
+
     /// x = (H − σI)⁻¹ b, in place.
     fn solve(&self, b: &mut [T; N]) {
         for k in 0..N - 1 {
@@ -237,8 +276,17 @@ fn vectors<T: Scalar>(
 ) -> Option<([T; N], [T; N])> {
     let lu = HessLu::new(hess, sigma);
     let (mut r, mut l) = ([T::of(1.0); N], [T::of(1.0); N]);
-    lu.solve(&mut r);
-    lu.solve_t(&mut l);
+    if lu.last_pivot_alone() {
+        // H − σI = Pᵀ L U with u_nn the only tiny pivot: r = U⁻¹ e_n and l = (Pᵀ L)⁻ᵀ e_n
+        // have residuals |u_nn| (‖(H − σI) r‖ = ‖Pᵀ L e_n‖ = 1 against ‖r‖ ≥ 1/|u_nn|, and
+        // lᵀ(H − σI) = e_nᵀ U = u_nn e_nᵀ): the vectors one inverse-iteration step from a flat
+        // start gives, to the same order, without its forward solves (half the work).
+        lu.null_right(&mut r);
+        lu.null_left(&mut l);
+    } else {
+        lu.solve(&mut r);
+        lu.solve_t(&mut l);
+    }
     // r_A = Q r_H, l_A = Q l_H (Q orthogonal); l·r is the same in either basis.
     refl.apply(&mut r);
     refl.apply(&mut l);
