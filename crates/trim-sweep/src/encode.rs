@@ -9,7 +9,7 @@ use trim_solver::{Aircraft, Root, RootStatus};
 
 use crate::branches::NS_PER_POINT;
 use crate::branches::{branch_count, track, ChannelIds};
-use crate::events::{interpolate, Crossing, EventKind, EventMessage};
+use crate::events::{Crossing, EventKind, EventMessage};
 use crate::messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
 use crate::spec::Mode;
 use crate::viz;
@@ -53,16 +53,10 @@ fn eigen_events(
     };
     let (real, hopf) = c0.crossings(c1);
     if real {
-        add(
-            EventKind::StaticFold,
-            interpolate(v0, v1, c0.nearest_real, c1.nearest_real),
-        );
+        add(EventKind::StaticFold, c0.fold_location(c1, v0, v1));
     }
     if hopf {
-        add(
-            EventKind::Hopf,
-            interpolate(v0, v1, c0.nearest_pair_re, c1.nearest_pair_re),
-        );
+        add(EventKind::Hopf, c0.hopf_location(c1, v0, v1));
     }
     out
 }

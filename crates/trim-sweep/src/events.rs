@@ -13,8 +13,9 @@
 //!   of the axis changes neither.)
 //!
 //! The location is interpolated linearly in the axis: for the eigenvalue events where the
-//! crossing eigenvalue's real part (the real eigenvalue nearest zero, or the real part of the
-//! pair nearest the axis) would be zero; for a change of the real count at the midpoint.
+//! crossing eigenvalue's real part would be zero, the crossing eigenvalue paired across the
+//! two points as the one of opposite sign nearest it (the real eigenvalue, or the pair, nearest
+//! the axis where no such pair exists); for a change of the real count at the midpoint.
 
 use serde::Serialize;
 use trim_solver::stability::Stability;
@@ -54,6 +55,8 @@ pub(crate) struct Crossing {
     pub(crate) unstable: u32,
     /// Real part of the complex pair nearest the imaginary axis (NaN without one).
     pub(crate) nearest_pair_re: f64,
+    /// The eigenvalues [Re, Im], to pair the crossing one across the two points.
+    pub(crate) eigenvalues: [[f64; 2]; 8],
 }
 
 impl Crossing {
@@ -63,6 +66,7 @@ impl Crossing {
             nearest_real: f64::NAN,
             unstable: s.unstable_count,
             nearest_pair_re: f64::NAN,
+            eigenvalues: s.eigenvalues,
         };
         for e in &s.eigenvalues {
             if e[1] == 0.0 {
@@ -135,9 +139,87 @@ impl Crossing {
     }
 }
 
+impl Crossing {
+    /// Location of a static fold between `self` at `a` and `next` at `b`: where the real
+    /// eigenvalue that changed sign would be zero, interpolated linearly. The crossing one is
+    /// the pair (λ here, μ there) of real eigenvalues of opposite signs nearest each other,
+    /// which is the same eigenvalue moved along the line where the grid resolves it; where no
+    /// such pair exists (one of them joined a complex pair between the points), the real
+    /// eigenvalue nearest zero at each end.
+    pub(crate) fn fold_location(&self, next: &Crossing, a: f64, b: f64) -> f64 {
+        let real = |c: &Crossing| {
+            c.eigenvalues
+                .into_iter()
+                .filter(|e| e[1] == 0.0)
+                .map(|e| e[0])
+                .collect::<Vec<_>>()
+        };
+        let pair = Self::nearest_opposite(&real(self), &real(next), |x, y| (x - y).abs());
+        match pair {
+            Some((x, y)) => interpolate(a, b, x, y),
+            None => interpolate(a, b, self.nearest_real, next.nearest_real),
+        }
+    }
+
+    /// Location of a Hopf point between `self` at `a` and `next` at `b`: where the real part
+    /// of the pair that crossed the imaginary axis would be zero, the pair found as for
+    /// [`Self::fold_location`] (members with Im > 0, nearest in the complex plane).
+    pub(crate) fn hopf_location(&self, next: &Crossing, a: f64, b: f64) -> f64 {
+        let upper = |c: &Crossing| {
+            c.eigenvalues
+                .into_iter()
+                .filter(|e| e[1] > 0.0)
+                .collect::<Vec<_>>()
+        };
+        let dist = |x: [f64; 2], y: [f64; 2]| (x[0] - y[0]).hypot(x[1] - y[1]);
+        match Self::nearest_opposite(&upper(self), &upper(next), dist) {
+            Some((x, y)) => interpolate(a, b, x[0], y[0]),
+            None => interpolate(a, b, self.nearest_pair_re, next.nearest_pair_re),
+        }
+    }
+
+    /// Of the pairs (x from `here`, y from `there`) whose real parts lie on opposite sides of
+    /// zero, the one with the smallest `dist`.
+    fn nearest_opposite<T: Copy + Re>(
+        here: &[T],
+        there: &[T],
+        dist: impl Fn(T, T) -> f64,
+    ) -> Option<(T, T)> {
+        let mut best: Option<(f64, (T, T))> = None;
+        for &x in here {
+            for &y in there {
+                if (x.re() <= 0.0) != (y.re() <= 0.0) {
+                    let d = dist(x, y);
+                    if best.is_none_or(|(b, _)| d < b) {
+                        best = Some((d, (x, y)));
+                    }
+                }
+            }
+        }
+        best.map(|(_, p)| p)
+    }
+}
+
+/// The real part of an eigenvalue, stored as Re alone (real ones) or [Re, Im].
+trait Re {
+    fn re(self) -> f64;
+}
+
+impl Re for f64 {
+    fn re(self) -> f64 {
+        self
+    }
+}
+
+impl Re for [f64; 2] {
+    fn re(self) -> f64 {
+        self[0]
+    }
+}
+
 /// Interpolated location of a zero between `fa` at `a` and `fb` at `b` (midpoint when either
 /// value is missing or both have one sign).
-pub(crate) fn interpolate(a: f64, b: f64, fa: f64, fb: f64) -> f64 {
+fn interpolate(a: f64, b: f64, fa: f64, fb: f64) -> f64 {
     if fa.is_finite() && fb.is_finite() && fa != fb && (fa <= 0.0) != (fb <= 0.0) {
         a + (b - a) * fa / (fa - fb)
     } else {

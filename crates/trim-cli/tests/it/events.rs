@@ -97,3 +97,108 @@ fn events_are_where_the_determinant_and_the_count_change() {
         counts.len()
     );
 }
+
+/// The static folds' interpolated locations against the fold itself: along the line, the
+/// determinant of the branch's Jacobian (nalgebra's LU, not the eigenvalues) is bisected
+/// between the two grid points to where it changes sign. On a grid step of 0.05 rad in φ the
+/// linear interpolation of the crossing eigenvalue (paired across the two points) lands on
+/// average within a tenth of the step of it (0.055 measured; the midpoint would average a
+/// quarter), and no farther overall than interpolating the real eigenvalue nearest zero at
+/// each end. Where the trim itself changes fast along the line (α = 0 with sideslip, where
+/// the trim speed varies by orders of magnitude over a step) the linear estimate can be most
+/// of a step off: the message says "interpolated", and a finer grid there is the remedy.
+#[test]
+fn fold_locations_agree_with_bisection_of_the_determinant() {
+    let dir = tempfile::tempdir().unwrap();
+    let fine = SMALL.replace("count = 6", "count = 27");
+    assert_ne!(fine, SMALL);
+    let out = gen(dir.path(), &fine, "e.mcap", &["-q", "--stability"]);
+    assert!(out.status.success());
+    let mut params: BTreeMap<u64, [f64; 4]> = BTreeMap::new();
+    let mut folds = Vec::new();
+    for (topic, _, data) in messages(&dir.path().join("e.mcap")) {
+        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+        let f = |k: &str| v[k].as_f64().unwrap();
+        match topic.as_str() {
+            "/trim/points" => {
+                params.insert(
+                    v["grid_index"].as_u64().unwrap(),
+                    [f("alpha_rad"), f("beta_rad"), f("theta_rad"), f("phi_rad")],
+                );
+            }
+            "/trim/events" if v["kind"] == "static_fold" => folds.push((
+                v["grid_index_before"].as_u64().unwrap(),
+                v["branch"].as_u64().unwrap() as usize,
+                f("value_before"),
+                f("value_after"),
+                f("location"),
+            )),
+            _ => {}
+        }
+    }
+    let ac = Aircraft::paper_fighter();
+    let mut s = SubsonicSolver::new(&ac).unwrap();
+    let mut st = StabilityAnalyzer::new(&ac);
+    // (det J, the real eigenvalue nearest zero) of branch k at φ on the line of p.
+    let mut at = |p: [f64; 4], phi: f64, k: usize| -> Option<(f64, f64)> {
+        let r = s.solve(p[2], phi, p[0], p[1]).roots[k];
+        let x = st.analyze(&r).ok()?;
+        let det = nalgebra::SMatrix::<f64, 8, 8>::from_fn(|i, j| x.jacobian[i][j]).determinant();
+        let nearest = x
+            .eigenvalues
+            .iter()
+            .filter(|e| e[1] == 0.0)
+            .map(|e| e[0])
+            .min_by(|a, b| a.abs().total_cmp(&b.abs()))?;
+        Some((det, nearest))
+    };
+    let (mut worst, mut sum, mut sum_nearest, mut checked) = (0.0f64, 0.0, 0.0, 0);
+    for &(g0, k, a, b, loc) in &folds {
+        let p = params[&g0];
+        let (Some((da, na)), Some((db, nb))) = (at(p, a, k), at(p, b, k)) else {
+            continue;
+        };
+        assert!(
+            (da < 0.0) != (db < 0.0),
+            "a fold event without a sign change of det J"
+        );
+        let (mut lo, mut hi, mut dlo) = (a, b, da);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            let Some((dm, _)) = at(p, mid, k) else { break };
+            if (dm < 0.0) == (dlo < 0.0) {
+                (lo, dlo) = (mid, dm);
+            } else {
+                hi = mid;
+            }
+        }
+        let zero = 0.5 * (lo + hi);
+        let step = (b - a).abs();
+        let e = (zero - loc).abs() / step;
+        let nearest = if (na <= 0.0) != (nb <= 0.0) {
+            a + (b - a) * na / (na - nb)
+        } else {
+            0.5 * (a + b)
+        };
+        worst = worst.max(e);
+        sum += e;
+        sum_nearest += (zero - nearest).abs() / step;
+        checked += 1;
+    }
+    assert!(checked >= 20, "the test wants folds to bisect ({checked})");
+    eprintln!(
+        "{checked} folds bisected: located within {worst:.3} grid steps of det J's zero \
+         (mean {:.4}; nearest-to-zero rule: mean {:.4})",
+        sum / checked as f64,
+        sum_nearest / checked as f64
+    );
+    assert!(
+        sum / (checked as f64) < 0.1,
+        "mean location error {} grid steps",
+        sum / checked as f64
+    );
+    assert!(
+        sum <= sum_nearest,
+        "pairing should not locate worse ({sum} vs {sum_nearest})"
+    );
+}

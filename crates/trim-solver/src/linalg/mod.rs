@@ -18,8 +18,6 @@ mod workspace;
 // Named by the tests; the solvers only call `Workspace::companion_eigenvalues`.
 #[cfg(test)]
 pub(crate) use companion::EigenMethod;
-#[cfg(test)]
-pub(crate) use eigvec::eigen_triples;
 pub(crate) use eigvec::{eigen_participations, EigenParticipation, EigenTriple};
 #[cfg(test)]
 pub(crate) use hqr::hessenberg_eigenvalues;
