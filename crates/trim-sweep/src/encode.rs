@@ -144,6 +144,8 @@ pub(crate) fn encode_lines(
     let mut sub: Option<SubsonicSolver> = None;
     let mut mach: Option<MachSolver> = None;
     let mut stab: Option<StabilityAnalyzer> = None;
+    // Filled per trim (its mode list reused: no allocation per trim).
+    let mut stab_buf = trim_solver::stability::Stability::default();
     let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
     let mut prev: Vec<[Root; 8]> = Vec::with_capacity(cells);
     // Per branch, its last point on this line with a stability: (grid index, axis value, facts).
@@ -236,13 +238,13 @@ pub(crate) fn encode_lines(
                     let msg = TrimMessage::new(gi, k as u32, mode, r, m);
                     match stab.as_mut() {
                         Some(st) => {
-                            let s = st.analyze(r).ok();
-                            let fields = StabilityFields::new(s.as_ref());
+                            let s = st.analyze_into(r, &mut stab_buf).ok().map(|_| &stab_buf);
+                            let fields = StabilityFields::new(s);
                             push(&mut chunk, channels.branches[k], t, &|out| {
                                 write_trim_with_stability(&msg, &fields, out)
                             });
                             // Eigenvalue events against this branch's previous point.
-                            let now = s.as_ref().map(|s| (gi, p[3], Crossing::of(s)));
+                            let now = s.map(|s| (gi, p[3], Crossing::of(s)));
                             if let (Some(events), Some((g0, v0, c0)), Some((_, v1, c1))) =
                                 (channels.events, prev_branch[k], now)
                             {

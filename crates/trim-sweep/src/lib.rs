@@ -34,6 +34,8 @@ mod viz;
 mod writer;
 
 pub use branches::{branch_count, branch_topic, EVENTS_TOPIC, NS_PER_POINT, POINTS_TOPIC};
-pub use messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
+pub use messages::{
+    write_trim_with_stability, ModeNames, PointMessage, StabilityFields, TrimMessage,
+};
 pub use metadata::model_hash;
 pub use pipeline::{generate, temp_path, GenerateOptions, GenerateReport, SweepError};

@@ -5,6 +5,7 @@
 
 use serde::Serialize;
 use serde_json::{json, Value};
+use trim_solver::stability::ModeName;
 use trim_solver::{Root, RootStatus};
 
 use crate::json::{self, Field};
@@ -196,7 +197,7 @@ message! {
         /// Imaginary parts, same order.
         eigenvalues_im: [f64; 8] = "imaginary parts of the eight eigenvalues (same order), rad/s",
         /// Mode name of each eigenvalue, comma-separated, same order.
-        mode_names: String = "the mode of each eigenvalue, comma-separated in eigenvalue order: short_period, phugoid, dutch_roll, roll, spiral, coupled (none where the stability could not be computed)",
+        mode_names: ModeNames = "the mode of each eigenvalue, comma-separated in eigenvalue order: short_period, phugoid, dutch_roll, roll, spiral, coupled (none where the stability could not be computed)",
     }
 }
 
@@ -210,31 +211,65 @@ impl StabilityFields {
                 max_real_part: 0.0,
                 eigenvalues_re: [0.0; 8],
                 eigenvalues_im: [0.0; 8],
-                mode_names: "none".to_string(),
+                mode_names: ModeNames(None),
             };
         };
-        // Each eigenvalue's mode: the mode with that eigenvalue (a pair shares its mode);
-        // written into one string (this runs for every trim of a sweep).
-        let mut mode_names = String::with_capacity(96);
-        for (k, e) in s.eigenvalues.iter().enumerate() {
-            if k > 0 {
-                mode_names.push(',');
-            }
-            let name = s
-                .modes
+        // Each eigenvalue's mode: the mode with that eigenvalue (a pair shares its mode).
+        let names = s.eigenvalues.map(|e| {
+            s.modes
                 .iter()
                 .find(|m| m.eigenvalue[0] == e[0] && m.eigenvalue[1] == e[1].abs())
-                .map_or("coupled", |m| m.name.name());
-            mode_names.push_str(name);
-        }
+                .map_or(ModeName::Coupled, |m| m.name)
+        });
         Self {
             stable: s.stable,
             unstable_count: s.unstable_count,
             max_real_part: s.max_real_part,
             eigenvalues_re: s.eigenvalues.map(|e| e[0]),
             eigenvalues_im: s.eigenvalues.map(|e| e[1]),
-            mode_names,
+            mode_names: ModeNames(Some(names)),
         }
+    }
+}
+
+/// The mode of each of the eight eigenvalues, written as one comma-separated string ("none"
+/// without a stability). Held as names, not as a `String`, so that building the fields of a
+/// trim allocates nothing (this runs for every trim of a sweep).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModeNames(pub Option<[ModeName; 8]>);
+
+impl ModeNames {
+    fn parts(&self) -> impl Iterator<Item = &'static str> + '_ {
+        let none = self.0.is_none().then_some("none");
+        none.into_iter()
+            .chain(self.0.iter().flatten().map(|m| m.name()))
+    }
+}
+
+impl std::fmt::Display for ModeNames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (i, p) in self.parts().enumerate() {
+            if i > 0 {
+                f.write_str(",")?;
+            }
+            f.write_str(p)?;
+        }
+        Ok(())
+    }
+}
+
+impl Serialize for ModeNames {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_str(self)
+    }
+}
+
+impl Field for ModeNames {
+    fn write(&self, o: &mut json::Object<'_>, key: &str) {
+        o.joined(key, self.parts(), b',');
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        serde_json::json!({"type": "string", "description": d})
     }
 }
 

@@ -82,6 +82,15 @@ impl<'a> StabilityAnalyzer<'a> {
 
     /// The stability of a real trim.
     pub fn analyze(&mut self, root: &Root) -> Result<Stability, StabilityError> {
+        let mut out = Stability::default();
+        self.analyze_into(root, &mut out)?;
+        Ok(out)
+    }
+
+    /// The stability of a real trim into `out`, whose mode list is reused: a sweep that keeps
+    /// one [`Stability`] per thread allocates nothing per trim. On an error `out` is left
+    /// unspecified.
+    pub fn analyze_into(&mut self, root: &Root, out: &mut Stability) -> Result<(), StabilityError> {
         if !root.is_real() {
             return Err(StabilityError::NotATrim(root.status));
         }
@@ -89,22 +98,34 @@ impl<'a> StabilityAnalyzer<'a> {
             return Err(StabilityError::Hover);
         }
         let (jacobian, f) = reduced::jacobian(self.ac, root)?;
-        let (eigenvalues, modes) = modes::modes(&jacobian, &mut self.ws)?;
+        let eigenvalues = modes::modes(&jacobian, &mut self.ws, &mut out.modes)?;
         let scale = eigenvalues
             .iter()
             .map(|e| (e[0] * e[0] + e[1] * e[1]).sqrt())
             .fold(1.0, f64::max);
         let tol = 1e-10 * scale;
-        let unstable_count = eigenvalues.iter().filter(|e| e[0] > tol).count() as u32;
-        Ok(Stability {
-            eigenvalues,
-            stable: eigenvalues.iter().all(|e| e[0] < -tol),
-            unstable_count,
-            max_real_part: eigenvalues[0][0],
-            modes,
-            jacobian,
-            equilibrium_residual: f.iter().fold(0.0f64, |m, x| m.max(x.abs())),
-        })
+        out.eigenvalues = eigenvalues;
+        out.stable = eigenvalues.iter().all(|e| e[0] < -tol);
+        out.unstable_count = eigenvalues.iter().filter(|e| e[0] > tol).count() as u32;
+        out.max_real_part = eigenvalues[0][0];
+        out.jacobian = jacobian;
+        out.equilibrium_residual = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        Ok(())
+    }
+}
+
+/// An empty stability (no modes, not stable), for [`StabilityAnalyzer::analyze_into`] to fill.
+impl Default for Stability {
+    fn default() -> Self {
+        Self {
+            eigenvalues: [[0.0; 2]; 8],
+            stable: false,
+            unstable_count: 0,
+            max_real_part: 0.0,
+            modes: Vec::with_capacity(8),
+            jacobian: [[0.0; 8]; 8],
+            equilibrium_residual: 0.0,
+        }
     }
 }
 

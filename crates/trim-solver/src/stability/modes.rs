@@ -73,22 +73,27 @@ pub struct Mode {
     pub dominant: [usize; 2],
 }
 
-/// Eigenvalues (in decreasing real part) and modes of an 8×8 Jacobian.
+/// Eigenvalues (in decreasing real part) of an 8×8 Jacobian, its modes into `out` (cleared
+/// first; a buffer reused across trims allocates nothing).
 pub(crate) fn modes(
     jac: &[[f64; 8]; 8],
     ws: &mut Workspace,
-) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
+    out: &mut Vec<Mode>,
+) -> Result<[[f64; 2]; 8], LinalgError> {
     // Right vectors and left ones (l·r = 1) by the hand-written Hessenberg QR and inverse
     // iteration; faer's decomposition as the fallback.
     let t = match eigen_participations(jac) {
         Ok(t) => t,
         Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
     };
-    modes_of(&t)
+    modes_of(&t, out)
 }
 
 /// Eigenvalues (in decreasing real part) and modes from the eigenvalues' participations.
-fn modes_of(t: &[EigenParticipation; 8]) -> Result<([[f64; 2]; 8], Vec<Mode>), LinalgError> {
+fn modes_of(
+    t: &[EigenParticipation; 8],
+    out: &mut Vec<Mode>,
+) -> Result<[[f64; 2]; 8], LinalgError> {
     let scale = t
         .iter()
         .map(|x| x.value.norm_sqr().sqrt())
@@ -109,7 +114,7 @@ fn modes_of(t: &[EigenParticipation; 8]) -> Result<([[f64; 2]; 8], Vec<Mode>), L
     order.sort_unstable_by(|&i, &j| t[j].value.re.total_cmp(&t[i].value.re));
     let mut eigenvalues = [[0.0; 2]; 8];
     let mut k = 0;
-    let mut out = Vec::with_capacity(count);
+    out.clear();
     for &i in order.iter() {
         let lam = t[i].value;
         let complex = is_complex(i);
@@ -136,7 +141,7 @@ fn modes_of(t: &[EigenParticipation; 8]) -> Result<([[f64; 2]; 8], Vec<Mode>), L
         // An unpaired complex eigenvalue: the solve did not resolve the spectrum.
         return Err(LinalgError::NoConvergence("eigenvalue pairing"));
     }
-    Ok((eigenvalues, out))
+    Ok(eigenvalues)
 }
 
 /// Indices of the largest and second-largest entries (the first of equals first).
@@ -228,12 +233,15 @@ mod tests {
                     .filter(|r| r.is_real() && r.airspeed_mps > 1.0)
                 {
                     let (jac, _) = jacobian(&ac, r).unwrap();
-                    let (fast_vals, fast) = modes_of(&eigen_participations(&jac).unwrap()).unwrap();
-                    let (faer_vals, faer) = modes_of(
+                    let (mut fast, mut faer) = (Vec::new(), Vec::new());
+                    let fast_vals =
+                        modes_of(&eigen_participations(&jac).unwrap(), &mut fast).unwrap();
+                    let faer_vals = modes_of(
                         &with_faer(&jac, &mut ws)
                             .unwrap()
                             .each_ref()
                             .map(EigenParticipation::from),
+                        &mut faer,
                     )
                     .unwrap();
                     let scale = fast_vals
