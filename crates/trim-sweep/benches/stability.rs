@@ -1,6 +1,6 @@
 //! The cost of `generate --stability` against `generate` on the same sweep, end to end (solve,
 //! stability, JSON, zstd, file), both cores: trim messages per second each way and their ratio
-//! (the aim is ≥ 40 %). Runs alternate, five pairs, in one process so that both sides see the
+//! (the aim is ≥ 40 %). Runs alternate (eleven pairs on the default sweep, five on the F-16's), in one process so that both sides see the
 //! same machine. `cargo bench -p trim-sweep --bench stability`
 //!
 //! Two sweeps: the embedded default (the paper fighter, subsonic: a trim costs about 0.5 µs,
@@ -38,7 +38,7 @@ fn median(mut x: Vec<f64>) -> f64 {
     x[x.len() / 2]
 }
 
-fn bench(name: &str, text: &str, dir: &Path) {
+fn bench(name: &str, text: &str, dir: &Path, pairs: usize) {
     let mut spec = SweepSpec::parse(text, name).expect("the bench sweep parses");
     spec.stability = false;
     let mut ac = Aircraft::builtin(&spec.model).expect("a built-in model");
@@ -48,7 +48,7 @@ fn bench(name: &str, text: &str, dir: &Path) {
     let out = dir.join("bench.mcap");
     let (mut without, mut with, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let mut trims = 0;
-    for _ in 0..5 {
+    for _ in 0..pairs {
         let (a, n) = rate(&spec, &ac, &out, false);
         let (b, _) = rate(&spec, &ac, &out, true);
         println!(
@@ -61,7 +61,7 @@ fn bench(name: &str, text: &str, dir: &Path) {
         ratios.push(b / a);
     }
     println!(
-        "{name} (median of 5, {trims} trims): {:.0} / {:.0} trim messages/s, with stability {:.1} % of without (pairs {:.1}–{:.1} %)",
+        "{name} (median of {pairs}, {trims} trims): {:.0} / {:.0} trim messages/s, with stability {:.1} % of without (pairs {:.1}–{:.1} %)",
         median(without),
         median(with),
         100.0 * median(ratios.clone()),
@@ -73,11 +73,12 @@ fn bench(name: &str, text: &str, dir: &Path) {
 fn main() {
     let dir = std::env::temp_dir().join(format!("trim-sweep-stab-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("a temporary folder");
-    bench("default sweep", DEFAULT_SWEEP, &dir);
+    // The default sweep's runs are short (about 0.4 s without stability), so more pairs.
+    bench("default sweep", DEFAULT_SWEEP, &dir, 11);
     let f16 = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/sweeps/f16-envelope.toml"),
     )
     .expect("fixtures/sweeps/f16-envelope.toml");
-    bench("f16-envelope", &f16, &dir);
+    bench("f16-envelope", &f16, &dir, 5);
     let _ = std::fs::remove_dir_all(&dir);
 }
