@@ -7,7 +7,7 @@
 
 use nalgebra::Complex;
 
-use super::hqr::hessenberg_eigenvalues;
+use super::hqr::{balance, francis_qr};
 use super::{LinalgError, MAX_EIG_DIM};
 
 type C = Complex<f64>;
@@ -44,7 +44,7 @@ impl Reflectors {
 
 /// Reduces `a` (row-major) to upper Hessenberg form H in place by Householder similarity
 /// transforms and returns the reflectors (A = Q H Qᵀ). Entries below the subdiagonal are set to
-/// exact zeros (the QR's balancing reads the whole matrix).
+/// exact zeros (the QR never reads them, but the LUs copy the whole matrix).
 fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
     let mut refl = Reflectors {
         v: [[0.0; N]; N - 2],
@@ -272,6 +272,7 @@ impl<T: Scalar> HessLu<T> {
 fn vectors<T: Scalar>(
     hess: &[[f64; N]; N],
     refl: &Reflectors,
+    d: &[f64; N],
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
     let lu = HessLu::new(hess, sigma);
@@ -287,9 +288,14 @@ fn vectors<T: Scalar>(
         lu.solve(&mut r);
         lu.solve_t(&mut l);
     }
-    // r_A = Q r_H, l_A = Q l_H (Q orthogonal); l·r is the same in either basis.
+    // r_B = Q r_H, l_B = Q l_H (Q orthogonal), then through the balancing B = D⁻¹ A D:
+    // r_A = D r_B, l_A = D⁻¹ l_B (powers of two: exact). l·r is the same in every basis.
     refl.apply(&mut r);
     refl.apply(&mut l);
+    for ((x, y), s) in r.iter_mut().zip(l.iter_mut()).zip(d) {
+        *x = x.scale(*s);
+        *y = y.scale(1.0 / s);
+    }
     let rr = r.iter().map(|z| z.abs2()).sum::<f64>();
     if !(rr > 0.0) || !rr.is_finite() {
         return None;
@@ -360,11 +366,16 @@ trait Visit {
 
 /// Every eigenvalue of the real row-major 8×8 `a`, each handed to `visit` with its vectors.
 fn eigen_each(a: &[[f64; N]; N], visit: &mut impl Visit) -> Result<(), LinalgError> {
+    // Balanced first, then reduced, then the QR (LAPACK dgeev's order): the balancing acts on
+    // the Jacobian's own rows and columns, whose sizes follow the states' units, and converges
+    // in a few passes; on the Hessenberg form, where the reduction has mixed them, it took
+    // several times as long (a quarter of the QR's instructions).
     let mut hess = *a;
+    let d = balance(&mut hess, N);
     let refl = to_hessenberg(&mut hess);
     let mut h = hess;
     let (mut re, mut im) = ([0.0; N], [0.0; N]);
-    hessenberg_eigenvalues(&mut h, N, &mut re, &mut im)?;
+    francis_qr(&mut h, N, &mut re, &mut im)?;
     let scale = (0..N)
         .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
         .fold(1.0, f64::max);
@@ -382,11 +393,11 @@ fn eigen_each(a: &[[f64; N]; N], visit: &mut impl Visit) -> Result<(), LinalgErr
         // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ
         // (about four times cheaper).
         if im[k] == 0.0 {
-            let (r, l) = vectors(&hess, &refl, re[k] + 1e-13 * scale).ok_or(defective)?;
+            let (r, l) = vectors(&hess, &refl, &d, re[k] + 1e-13 * scale).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) = vectors(&hess, &refl, sigma).ok_or(defective)?;
+            let (r, l) = vectors(&hess, &refl, &d, sigma).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
     }
@@ -475,9 +486,11 @@ mod tests {
             for i in 0..N {
                 let ar: C = (0..N).map(|j| t.right[j] * a[i][j]).sum();
                 let la: C = (0..N).map(|j| t.left[j] * a[j][i]).sum();
-                // One step of inverse iteration from a flat start: residuals up to 1e-9 of
-                // ‖A‖‖x‖ over these 4 000 matrices (2e-9 at worst, where two eigenvalues lie
-                // close), far below what participation factors need.
+                // The LU's null vectors (18 871 eigenvalues here) or one step of inverse
+                // iteration from a flat start (2 975, where H nearly splits): relative
+                // residuals up to 1e-10 (right) and 2.2e-9 (left) of ‖A‖‖x‖ over these 4 000
+                // matrices, the worst where two eigenvalues lie close; far below what
+                // participation factors need.
                 let (rr, lr) = (
                     (ar - t.value * t.right[i]).norm(),
                     (la - t.value * t.left[i]).norm(),
@@ -544,11 +557,12 @@ mod tests {
             let scale: [f64; N] = std::array::from_fn(|_| 10f64.powf(3.0 * rnd()));
             let a: [[f64; N]; N] =
                 std::array::from_fn(|i| std::array::from_fn(|j| b[i][j] * scale[i] / scale[j]));
-            // faer on B is backward stable for B (‖B‖ ≤ 4): the two agree to 3e-14 at worst
-            // here. On A, ‖A‖ reaches 10⁵ and the balancing (powers of two) recovers most of
-            // the accuracy: 3.5e-11 at worst here (3.3e-11 before this file's rewrite).
+            // faer on B is backward stable for B (‖B‖ ≤ 4): the two agree to 2.4e-14 at worst
+            // here. On A, ‖A‖ reaches 10⁵; balanced before its reduction (powers of two, so D
+            // is undone exactly) it agrees with faer on B to 1.1e-14 at worst here (3.5e-11
+            // when the balancing ran on the Hessenberg form instead).
             complex += check(&b, &b, 1e-13, &mut ws);
-            complex += check(&a, &b, 1e-10, &mut ws);
+            complex += check(&a, &b, 1e-13, &mut ws);
         }
         assert!(complex > 4000, "the test wants complex pairs ({complex})");
     }

@@ -28,10 +28,23 @@ pub fn hessenberg_eigenvalues(
     im: &mut [f64],
 ) -> Result<(), LinalgError> {
     assert!(n <= MAX_EIG_DIM, "hessenberg_eigenvalues: matrix too large");
+    balance(h, n);
+    francis_qr(h, n, re, im)
+}
+
+/// The Francis double-shift QR of [`hessenberg_eigenvalues`] without its balancing, for a
+/// matrix balanced before its reduction to Hessenberg form (as LAPACK's dgeev orders the
+/// steps: the stability Jacobian, eigvec.rs).
+pub(crate) fn francis_qr(
+    h: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM],
+    n: usize,
+    re: &mut [f64],
+    im: &mut [f64],
+) -> Result<(), LinalgError> {
+    assert!(n <= MAX_EIG_DIM, "francis_qr: matrix too large");
     if n == 0 {
         return Ok(());
     }
-    balance(h, n);
     let a = h;
     let mut anorm = 0.0;
     for (i, row) in a.iter().enumerate().take(n) {
@@ -238,7 +251,11 @@ pub fn hessenberg_eigenvalues(
 /// Diagonal similarity by powers of two that makes row and column norms comparable
 /// (EISPACK `balanc`); exact in floating point, so the eigenvalues do not move, but their
 /// computed accuracy improves for badly scaled companion matrices.
-fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) {
+///
+/// Returns the scaling d (A ← D⁻¹ A D, D = diag(d)), for eigenvectors to be mapped back.
+#[inline(always)]
+pub(crate) fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) -> [f64; MAX_EIG_DIM] {
+    let mut d = [1.0; MAX_EIG_DIM];
     const RADIX: f64 = 2.0;
     // Each pass that rescales shrinks the matrix norm, so this ends; the cap is a guard.
     for _ in 0..64 {
@@ -268,6 +285,7 @@ fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) {
             }
             if (c + r) / f < 0.95 * s {
                 done = false;
+                d[i] *= f;
                 let g = 1.0 / f;
                 for x in a[i].iter_mut().take(n) {
                     *x *= g;
@@ -281,4 +299,5 @@ fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) {
             break;
         }
     }
+    d
 }
