@@ -486,7 +486,7 @@ mod tests {
             for i in 0..N {
                 let ar: C = (0..N).map(|j| t.right[j] * a[i][j]).sum();
                 let la: C = (0..N).map(|j| t.left[j] * a[j][i]).sum();
-                // The LU’s null vectors (18 872 eigenvalues here) or one step of inverse
+                // The LU's null vectors (18 872 eigenvalues here) or one step of inverse
                 // iteration from a flat start (2 974, where H nearly splits): relative
                 // residuals up to 1e-10 (right) and 2.2e-9 (left) of ‖A‖‖x‖ over these 4 000
                 // matrices, the worst where two eigenvalues lie close; far below what
