@@ -267,8 +267,9 @@ impl<T: Scalar> HessLu<T> {
     }
 }
 
-/// One step of inverse iteration from a flat start on H, both sides, mapped back to A: (right,
-/// left) vectors of A with l·r = 1 (`None` when l·r vanishes: a defective eigenvalue).
+/// The right and left vectors of H for the eigenvalue next to σ (the LU's null vectors, or one
+/// step of inverse iteration from a flat start), mapped back to A, in any scale (`None` when
+/// l·r vanishes: a defective eigenvalue).
 fn vectors<T: Scalar>(
     hess: &[[f64; N]; N],
     refl: &Reflectors,
@@ -296,22 +297,28 @@ fn vectors<T: Scalar>(
         *x = x.scale(*s);
         *y = y.scale(1.0 / s);
     }
+    // Not normalised here: the participations are ratios, so only the tests' visitor scales
+    // them (`normalised`). l·r/‖r‖ vanishing marks a defective eigenvalue.
     let rr = r.iter().map(|z| z.abs2()).sum::<f64>();
     if !(rr > 0.0) || !rr.is_finite() {
         return None;
     }
-    let inv = 1.0 / rr.sqrt();
-    r.iter_mut().for_each(|z| *z = z.scale(inv));
-    let mut dot = T::of(0.0);
-    for (x, y) in l.iter().zip(&r) {
-        dot = dot + *x * *y;
-    }
-    if !(dot.abs2() > 1e-300) || !dot.abs2().is_finite() {
+    let dot = l.iter().zip(&r).fold(T::of(0.0), |s, (x, y)| s + *x * *y);
+    if !(dot.abs2() > 1e-300 * rr) || !dot.abs2().is_finite() {
         return None;
     }
+    Some((r, l))
+}
+
+/// (r, l) scaled to ‖r‖ = 1 and l·r = 1.
+#[cfg(test)]
+fn normalised<T: Scalar>(mut r: [T; N], mut l: [T; N]) -> ([T; N], [T; N]) {
+    let inv = 1.0 / r.iter().map(|z| z.abs2()).sum::<f64>().sqrt();
+    r.iter_mut().for_each(|z| *z = z.scale(inv));
+    let dot = l.iter().zip(&r).fold(T::of(0.0), |s, (x, y)| s + *x * *y);
     let inv = T::of(1.0) / dot;
     l.iter_mut().for_each(|z| *z = *z * inv);
-    Some((r, l))
+    (r, l)
 }
 
 /// One eigenvalue with its right vector r (unit length) and left vector l, normalised so that
@@ -358,7 +365,7 @@ impl From<&EigenTriple> for EigenParticipation {
 /// production path keeps 8 × 9 numbers instead of 8 × 17 complex ones (copying those arrays
 /// was 6 % of a stability evaluation).
 trait Visit {
-    /// Eigenvalue k with its right vector (unit length) and left vector (l·r = 1).
+    /// Eigenvalue k with its right and left vectors, in any scale (l·r ≠ 0).
     fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]);
     /// Eigenvalue k is the conjugate of eigenvalue k − 1 (and so are its vectors).
     fn conjugate(&mut self, k: usize, value: C);
@@ -438,6 +445,7 @@ pub(crate) fn eigen_triples(a: &[[f64; N]; N]) -> Result<[EigenTriple; N], Linal
     struct Triples([EigenTriple; N]);
     impl Visit for Triples {
         fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]) {
+            let (right, left) = normalised(*right, *left);
             self.0[k] = EigenTriple {
                 value,
                 right: right.map(T::complex),

@@ -80,7 +80,7 @@ pub(crate) fn modes(
     ws: &mut Workspace,
     out: &mut Vec<Mode>,
 ) -> Result<[[f64; 2]; 8], LinalgError> {
-    // Right vectors and left ones (l·r = 1) by the hand-written Hessenberg QR and inverse
+    // Right and left vectors by the hand-written Hessenberg QR and inverse
     // iteration; faer's decomposition as the fallback.
     let t = match eigen_participations(jac) {
         Ok(t) => t,
