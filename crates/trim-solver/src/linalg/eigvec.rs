@@ -1,9 +1,9 @@
-//! Eigenvalues with right and left eigenvectors of a small real matrix, fast: Householder
-//! reduction to Hessenberg form, the crate's Francis QR for the eigenvalues, then one LU of
-//! (A − λI) per eigenvalue (shifted off λ by a rounding-level amount) and inverse iteration
-//! with it for the right vector and, through its transpose, the left one. For the 8×8
-//! stability Jacobian this is about five times faster than faer's complex eigen-decomposition,
-//! which stays the fallback.
+//! Eigenvalues with right and left eigenvectors of a small real matrix, fast: balancing,
+//! Householder reduction to Hessenberg form, the crate's Francis QR for the eigenvalues, then
+//! one LU of (H − λI) per eigenvalue (shifted off λ by a rounding-level amount) whose null
+//! vectors, read off the factors or by one step of inverse iteration, are the right vector
+//! and, through its transpose, the left one. For the 8×8 stability Jacobian this is about five
+//! times faster than faer's complex eigen-decomposition, which stays the fallback.
 
 use nalgebra::Complex;
 
