@@ -23,20 +23,23 @@ struct Reflectors {
 }
 
 impl Reflectors {
-    /// x ← Q x (P₅ first): a vector of H to the same vector of A.
-    fn apply<T: Scalar>(&self, x: &mut [T; N]) {
+    /// x ← Q x and y ← Q y (P₅ first): two vectors of H to the same vectors of A, in one pass
+    /// over each reflector.
+    fn apply2<T: Scalar>(&self, x: &mut [T; N], y: &mut [T; N]) {
         for k in (0..N - 2).rev() {
             if self.tau[k] == 0.0 {
                 continue;
             }
             let v = &self.v[k];
-            let mut s = T::of(0.0);
+            let (mut sx, mut sy) = (T::of(0.0), T::of(0.0));
             for i in k + 1..N {
-                s = s + x[i].scale(v[i]);
+                sx = sx + x[i].scale(v[i]);
+                sy = sy + y[i].scale(v[i]);
             }
-            let s = s.scale(self.tau[k]);
+            let (sx, sy) = (sx.scale(self.tau[k]), sy.scale(self.tau[k]));
             for i in k + 1..N {
-                x[i] -= s.scale(v[i]);
+                x[i] -= sx.scale(v[i]);
+                y[i] -= sy.scale(v[i]);
             }
         }
     }
@@ -291,8 +294,7 @@ fn vectors<T: Scalar>(
     }
     // r_B = Q r_H, l_B = Q l_H (Q orthogonal), then through the balancing B = D⁻¹ A D:
     // r_A = D r_B, l_A = D⁻¹ l_B (powers of two: exact). l·r is the same in every basis.
-    refl.apply(&mut r);
-    refl.apply(&mut l);
+    refl.apply2(&mut r, &mut l);
     for ((x, y), s) in r.iter_mut().zip(l.iter_mut()).zip(d) {
         *x = x.scale(*s);
         *y = y.scale(1.0 / s);
