@@ -147,73 +147,40 @@ impl Crossing {
     /// such pair exists (one of them joined a complex pair between the points), the real
     /// eigenvalue nearest zero at each end.
     pub(crate) fn fold_location(&self, next: &Crossing, a: f64, b: f64) -> f64 {
-        let real = |c: &Crossing| {
-            c.eigenvalues
-                .into_iter()
-                .filter(|e| e[1] == 0.0)
-                .map(|e| e[0])
-                .collect::<Vec<_>>()
-        };
-        let pair = Self::nearest_opposite(&real(self), &real(next), |x, y| (x - y).abs());
-        match pair {
-            Some((x, y)) => interpolate(a, b, x, y),
-            None => interpolate(a, b, self.nearest_real, next.nearest_real),
-        }
+        self.paired_location(next, a, b, |e| e[1] == 0.0)
+            .unwrap_or_else(|| interpolate(a, b, self.nearest_real, next.nearest_real))
     }
 
     /// Location of a Hopf point between `self` at `a` and `next` at `b`: where the real part
     /// of the pair that crossed the imaginary axis would be zero, the pair found as for
     /// [`Self::fold_location`] (members with Im > 0, nearest in the complex plane).
     pub(crate) fn hopf_location(&self, next: &Crossing, a: f64, b: f64) -> f64 {
-        let upper = |c: &Crossing| {
-            c.eigenvalues
-                .into_iter()
-                .filter(|e| e[1] > 0.0)
-                .collect::<Vec<_>>()
-        };
-        let dist = |x: [f64; 2], y: [f64; 2]| (x[0] - y[0]).hypot(x[1] - y[1]);
-        match Self::nearest_opposite(&upper(self), &upper(next), dist) {
-            Some((x, y)) => interpolate(a, b, x[0], y[0]),
-            None => interpolate(a, b, self.nearest_pair_re, next.nearest_pair_re),
-        }
+        self.paired_location(next, a, b, |e| e[1] > 0.0)
+            .unwrap_or_else(|| interpolate(a, b, self.nearest_pair_re, next.nearest_pair_re))
     }
 
-    /// Of the pairs (x from `here`, y from `there`) whose real parts lie on opposite sides of
-    /// zero, the one with the smallest `dist`.
-    fn nearest_opposite<T: Copy + Re>(
-        here: &[T],
-        there: &[T],
-        dist: impl Fn(T, T) -> f64,
-    ) -> Option<(T, T)> {
-        let mut best: Option<(f64, (T, T))> = None;
-        for &x in here {
-            for &y in there {
-                if (x.re() <= 0.0) != (y.re() <= 0.0) {
-                    let d = dist(x, y);
-                    if best.is_none_or(|(b, _)| d < b) {
-                        best = Some((d, (x, y)));
+    /// Of the eigenvalues `keep` selects here and at `next`, the pair with real parts on
+    /// opposite sides of zero nearest each other in the complex plane, its real part
+    /// interpolated to zero (`None` without such a pair).
+    fn paired_location(
+        &self,
+        next: &Crossing,
+        a: f64,
+        b: f64,
+        keep: impl Fn(&[f64; 2]) -> bool,
+    ) -> Option<f64> {
+        let mut best: Option<(f64, f64, f64)> = None;
+        for x in self.eigenvalues.iter().filter(|e| keep(e)) {
+            for y in next.eigenvalues.iter().filter(|e| keep(e)) {
+                if (x[0] <= 0.0) != (y[0] <= 0.0) {
+                    let d = (x[0] - y[0]).hypot(x[1] - y[1]);
+                    if best.is_none_or(|(bd, _, _)| d < bd) {
+                        best = Some((d, x[0], y[0]));
                     }
                 }
             }
         }
-        best.map(|(_, p)| p)
-    }
-}
-
-/// The real part of an eigenvalue, stored as Re alone (real ones) or [Re, Im].
-trait Re {
-    fn re(self) -> f64;
-}
-
-impl Re for f64 {
-    fn re(self) -> f64 {
-        self
-    }
-}
-
-impl Re for [f64; 2] {
-    fn re(self) -> f64 {
-        self[0]
+        best.map(|(_, x, y)| interpolate(a, b, x, y))
     }
 }
 
