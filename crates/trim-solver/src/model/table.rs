@@ -97,6 +97,37 @@ pub(super) struct Table1 {
     pub(super) values: Vec<f64>,
 }
 
+/// Where a table's values lie: for each axis it is interpolated along, (axis, breakpoint
+/// count, stride in `values`) in nesting order, and the stride of the control axis, which is
+/// read at a cell's end breakpoints instead.
+#[derive(Debug, Clone, PartialEq)]
+struct Layout {
+    free: Vec<(usize, usize, usize)>,
+    control_stride: usize,
+}
+
+impl Layout {
+    fn new(t: &Table1, breakpoints: &[Option<Vec<f64>>; 7], control_axis: Option<usize>) -> Self {
+        let mut stride = 1;
+        let mut free = Vec::new();
+        let mut control_stride = 0;
+        for &ax in t.axes.iter().rev() {
+            let n = breakpoints[ax].as_ref().map_or(0, Vec::len).max(1);
+            if Some(ax) == control_axis {
+                control_stride = stride;
+            } else {
+                free.push((ax, n, stride));
+            }
+            stride *= n;
+        }
+        free.reverse();
+        Self {
+            free,
+            control_stride,
+        }
+    }
+}
+
 /// Coefficients given as sums of constants and tables over breakpoints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TabularAero {
@@ -105,6 +136,8 @@ pub struct TabularAero {
     elems: [(usize, usize); N_ELEMS],
     terms: Vec<Term>,
     tables: Vec<Table1>,
+    /// Per table, where its values lie (precomputed: interpolation runs per trim).
+    layouts: Vec<Layout>,
     /// For each axis, the first table that uses it (for error messages and range checks).
     axis_user: [Option<usize>; 7],
     extrapolate: bool,
@@ -127,6 +160,10 @@ impl TabularAero {
             }
         }
         let control_axis = (FIRST_CONTROL_AXIS..AXES.len()).find(|&a| axis_user[a].is_some());
+        let layouts = tables
+            .iter()
+            .map(|t| Layout::new(t, &breakpoints, control_axis))
+            .collect();
         let mut elems = [(0, 0); N_ELEMS];
         let mut terms = Vec::new();
         for (e, ts) in elems.iter_mut().zip(elem_terms) {
@@ -138,6 +175,7 @@ impl TabularAero {
             elems,
             terms,
             tables,
+            layouts,
             axis_user,
             extrapolate,
             control_axis,
@@ -295,16 +333,13 @@ impl TabularAero {
                     }
                 };
                 match self.control_axis.filter(|a| t.axes.contains(a)) {
-                    None => add(e, self.interp(t, &loc, &dloc, grad, &axis_var)),
+                    None => add(e, self.interp(ti, &loc, &dloc, grad, &axis_var, 0)),
                     Some(a) => {
                         // Affine on the cell: value at its two breakpoints → intercept, slope.
                         let bp = self.bp(a);
                         let k = cell.min(bp.len() - 2);
-                        let mut l = loc;
-                        l[a] = (k, 0.0);
-                        let v0 = self.interp(t, &l, &dloc, grad, &axis_var);
-                        l[a] = (k, 1.0);
-                        let v1 = self.interp(t, &l, &dloc, grad, &axis_var);
+                        let v0 = self.interp(ti, &loc, &dloc, grad, &axis_var, k);
+                        let v1 = self.interp(ti, &loc, &dloc, grad, &axis_var, k + 1);
                         let width = bp[k + 1] - bp[k];
                         let slope: [f64; 4] = std::array::from_fn(|c| (v1[c] - v0[c]) / width);
                         add(e, std::array::from_fn(|c| v0[c] - slope[c] * bp[k]));
@@ -319,48 +354,111 @@ impl TabularAero {
         Ok(out)
     }
 
-    /// Multilinear interpolation of `t`, and with `grad` its derivatives in α, β, M.
+    /// Multilinear interpolation of table `ti`, and with `grad` its derivatives in α, β, M;
+    /// a table over the control axis is read at that axis' breakpoint `control` (a control
+    /// cell's end) instead of interpolated along it.
+    ///
+    /// The corners and their weights are those of the textbook loop over all 2^d corners
+    /// (corner bit k for the table's k-th interpolated axis, weights multiplied in axis order,
+    /// so the sums are the same to the bit); one and two interpolated axes, every table of the
+    /// F-16, are written out (the general loop cost more in bookkeeping than in arithmetic).
     fn interp(
         &self,
-        t: &Table1,
+        ti: usize,
         loc: &[(usize, f64); 7],
         dloc: &[f64; 7],
         grad: bool,
         axis_var: &[Option<usize>; 7],
+        control: usize,
     ) -> [f64; 4] {
-        let d = t.axes.len();
+        let values = &self.tables[ti].values;
+        let layout = &self.layouts[ti];
+        // Per interpolated axis: the offset of its lower corner, the offset to its upper one
+        // (0 past the last breakpoint, where the upper corner is the lower one), its weight f,
+        // d(f)/d(variable) and the variable it feeds.
+        let axis = |&(a, n, stride): &(usize, usize, usize)| {
+            let (i, f) = loc[a];
+            let up = if i + 1 < n { stride } else { 0 };
+            (i * stride, up, f, dloc[a], axis_var[a])
+        };
+        let base = control * layout.control_stride;
         let mut sum = [0.0; 4];
-        for corner in 0..(1usize << d) {
-            let mut w = 1.0;
-            let mut flat = 0usize;
-            // d(corner weight)/d(variable), by the product rule over the axes.
-            let mut dw = [0.0; 4];
-            for (k, &ax) in t.axes.iter().enumerate() {
-                let n = self.bp(ax).len().max(1);
-                let (i, f) = loc[ax];
-                let up = (corner >> k) & 1 == 1;
-                let idx = if up { (i + 1).min(n - 1) } else { i };
-                let (wk, dwk) = if up {
-                    (f, dloc[ax])
-                } else {
-                    (1.0 - f, -dloc[ax])
-                };
-                if grad {
-                    for x in dw.iter_mut() {
-                        *x *= wk;
-                    }
-                    if let Some(v) = axis_var[ax] {
-                        dw[v] += w * dwk;
+        match layout.free.as_slice() {
+            [] => sum[0] += values[base],
+            [x] => {
+                let (o, u, f, dl, var) = axis(x);
+                let (v0, v1) = (values[base + o], values[base + o + u]);
+                sum[0] += (1.0 - f) * v0;
+                sum[0] += f * v1;
+                if let (true, Some(v)) = (grad, var) {
+                    sum[v] += -dl * v0;
+                    sum[v] += dl * v1;
+                }
+            }
+            [x, y] => {
+                let (o0, u0, f0, dl0, var0) = axis(x);
+                let (o1, u1, f1, dl1, var1) = axis(y);
+                let b = base + o0 + o1;
+                let corners = [
+                    (values[b], 1.0 - f0, -dl0, 1.0 - f1, -dl1),
+                    (values[b + u0], f0, dl0, 1.0 - f1, -dl1),
+                    (values[b + u1], 1.0 - f0, -dl0, f1, dl1),
+                    (values[b + u0 + u1], f0, dl0, f1, dl1),
+                ];
+                for (value, w0, dw0, w1, dw1) in corners {
+                    sum[0] += w0 * w1 * value;
+                    if grad {
+                        // d(w0 w1) = dw0 w1 + w0 dw1, each part to its variable.
+                        let mut dw = [0.0; 4];
+                        if let Some(v) = var0 {
+                            dw[v] += dw0 * w1;
+                        }
+                        if let Some(v) = var1 {
+                            dw[v] += w0 * dw1;
+                        }
+                        for v in 1..4 {
+                            sum[v] += dw[v] * value;
+                        }
                     }
                 }
-                w *= wk;
-                flat = flat * n + idx;
             }
-            let value = t.values[flat];
-            sum[0] += w * value;
-            if grad {
-                for v in 1..4 {
-                    sum[v] += dw[v] * value;
+            free => {
+                let mut base = base;
+                let mut ax = [(0, 0.0, 0.0, None); 7];
+                for (slot, x) in ax.iter_mut().zip(free) {
+                    let (o, u, f, dl, var) = axis(x);
+                    base += o;
+                    *slot = (u, f, dl, var);
+                }
+                let ax = &ax[..free.len()];
+                for corner in 0..(1usize << ax.len()) {
+                    let mut w = 1.0;
+                    let mut flat = base;
+                    // d(corner weight)/d(variable), by the product rule over the axes.
+                    let mut dw = [0.0; 4];
+                    for (k, &(u, f, dl, var)) in ax.iter().enumerate() {
+                        let up = (corner >> k) & 1 == 1;
+                        let (wk, dwk) = if up { (f, dl) } else { (1.0 - f, -dl) };
+                        if up {
+                            flat += u;
+                        }
+                        if grad {
+                            for x in dw.iter_mut() {
+                                *x *= wk;
+                            }
+                            if let Some(v) = var {
+                                dw[v] += w * dwk;
+                            }
+                        }
+                        w *= wk;
+                    }
+                    let value = values[flat];
+                    sum[0] += w * value;
+                    if grad {
+                        for v in 1..4 {
+                            sum[v] += dw[v] * value;
+                        }
+                    }
                 }
             }
         }
