@@ -1,12 +1,13 @@
 //! Eigenvalues with right and left eigenvectors of a small real matrix, fast: balancing,
 //! Householder reduction to Hessenberg form, the crate's Francis QR for the eigenvalues, then
-//! one LU of (H − λI) per eigenvalue (shifted off λ by a rounding-level amount) whose null
+//! one LU of (H − λI) per eigenvalue (hess_lu.rs; shifted off λ by a rounding-level amount) whose null
 //! vectors, read off the factors or by one step of inverse iteration, are the right vector
 //! and, through its transpose, the left one. For the 8×8 stability Jacobian this is about five
 //! times faster than faer's complex eigen-decomposition, which stays the fallback.
 
 use nalgebra::Complex;
 
+use super::hess_lu::{HessLu, Scalar};
 use super::hqr::{balance, francis_qr};
 use super::{LinalgError, MAX_EIG_DIM};
 
@@ -93,183 +94,6 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
     refl
 }
 
-/// The arithmetic the Hessenberg LU needs: real for real eigenvalues (about four times
-/// cheaper), complex for the others.
-trait Scalar:
-    Copy
-    + std::ops::Sub<Output = Self>
-    + std::ops::Mul<Output = Self>
-    + std::ops::Add<Output = Self>
-    + std::ops::Div<Output = Self>
-    + std::ops::SubAssign
-{
-    fn of(x: f64) -> Self;
-    #[cfg(test)]
-    fn complex(self) -> C;
-    fn abs2(self) -> f64;
-    fn scale(self, x: f64) -> Self;
-}
-
-impl Scalar for f64 {
-    fn of(x: f64) -> Self {
-        x
-    }
-    #[cfg(test)]
-    fn complex(self) -> C {
-        C::new(self, 0.0)
-    }
-    fn abs2(self) -> f64 {
-        self * self
-    }
-    fn scale(self, x: f64) -> Self {
-        self * x
-    }
-}
-
-impl Scalar for C {
-    fn of(x: f64) -> Self {
-        C::new(x, 0.0)
-    }
-    #[cfg(test)]
-    fn complex(self) -> C {
-        self
-    }
-    fn abs2(self) -> f64 {
-        self.norm_sqr()
-    }
-    fn scale(self, x: f64) -> Self {
-        C::new(self.re * x, self.im * x)
-    }
-}
-
-/// LU of the Hessenberg matrix H − σI with partial pivoting (only rows k and k + 1 compete
-/// for pivot k, so this is O(n²)): `u` upper triangular, `m[k]` the multiplier of step k,
-/// `swap[k]` whether rows k and k + 1 were exchanged first.
-struct HessLu<T> {
-    u: [[T; N]; N],
-    /// 1 / u_ii: one (complex) division per pivot instead of one per use.
-    inv_diag: [T; N],
-    m: [T; N],
-    swap: [bool; N],
-}
-
-impl<T: Scalar> HessLu<T> {
-    fn new(h: &[[f64; N]; N], sigma: T) -> Self {
-        let zero = T::of(0.0);
-        // Entries below the subdiagonal are zero in H and never read.
-        let mut u: [[T; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| T::of(h[i][j])));
-        for (i, row) in u.iter_mut().enumerate() {
-            row[i] -= sigma;
-        }
-        let (mut m, mut swap, mut inv_diag) = ([zero; N], [false; N], [zero; N]);
-        for k in 0..N - 1 {
-            if u[k + 1][k].abs2() > u[k][k].abs2() {
-                u.swap(k, k + 1);
-                swap[k] = true;
-            }
-            if u[k][k].abs2() == 0.0 {
-                // λ exact to the last bit: nudge the pivot (inverse iteration needs only a
-                // nearly singular system).
-                u[k][k] = T::of(1e-300);
-            }
-            let inv = T::of(1.0) / u[k][k];
-            inv_diag[k] = inv;
-            let f = u[k + 1][k] * inv;
-            m[k] = f;
-            u[k + 1][k] = zero;
-            let (top, bottom) = u.split_at_mut(k + 1);
-            for (x, y) in bottom[0][k + 1..].iter_mut().zip(&top[k][k + 1..]) {
-                *x -= f * *y;
-            }
-        }
-        if u[N - 1][N - 1].abs2() == 0.0 {
-            u[N - 1][N - 1] = T::of(1e-300);
-        }
-        inv_diag[N - 1] = T::of(1.0) / u[N - 1][N - 1];
-        Self {
-            u,
-            inv_diag,
-            m,
-            swap,
-        }
-    }
-
-    /// Whether u_nn is the one tiny pivot: |u_nn| below 10⁻⁶ of every other. For σ next to an
-    /// eigenvalue of an unreduced Hessenberg matrix the first n − 1 columns stay independent,
-    /// so elimination leaves the near-singularity in the last pivot; where H is nearly
-    /// reduced (decoupled blocks, as in symmetric flight) an earlier pivot can be tiny too,
-    /// and the flat-start solves are used instead.
-    fn last_pivot_alone(&self) -> bool {
-        let last = self.u[N - 1][N - 1].abs2();
-        let others = (0..N - 1)
-            .map(|k| self.u[k][k].abs2())
-            .fold(f64::INFINITY, f64::min);
-        last <= 1e-12 * others
-    }
-
-    /// r = U⁻¹ e_n, in place (back substitution from the last unit vector).
-    fn null_right(&self, r: &mut [T; N]) {
-        r[N - 1] = self.inv_diag[N - 1];
-        for i in (0..N - 1).rev() {
-            let mut s = T::of(0.0);
-            for j in i + 1..N {
-                s -= self.u[i][j] * r[j];
-            }
-            r[i] = s * self.inv_diag[i];
-        }
-    }
-
-    /// l = (Pᵀ L)⁻ᵀ e_n, in place: the elimination steps of [`Self::solve_t`] on the last unit
-    /// vector (Uᵀ z = u_nn e_n has z = e_n).
-    fn null_left(&self, l: &mut [T; N]) {
-        *l = [T::of(0.0); N];
-        l[N - 1] = T::of(1.0);
-        for k in (0..N - 1).rev() {
-            let x = l[k + 1];
-            l[k] -= self.m[k] * x;
-            if self.swap[k] {
-                l.swap(k, k + 1);
-            }
-        }
-    }
-
-    /// x = (H − σI)⁻¹ b, in place.
-    fn solve(&self, b: &mut [T; N]) {
-        for k in 0..N - 1 {
-            if self.swap[k] {
-                b.swap(k, k + 1);
-            }
-            let x = b[k];
-            b[k + 1] -= self.m[k] * x;
-        }
-        for i in (0..N).rev() {
-            let mut s = b[i];
-            for j in i + 1..N {
-                s -= self.u[i][j] * b[j];
-            }
-            b[i] = s * self.inv_diag[i];
-        }
-    }
-
-    /// y = (H − σI)⁻ᵀ c, in place: Uᵀ z = c, then the elimination steps transposed, last first.
-    fn solve_t(&self, c: &mut [T; N]) {
-        for i in 0..N {
-            let mut s = c[i];
-            for j in 0..i {
-                s -= self.u[j][i] * c[j];
-            }
-            c[i] = s * self.inv_diag[i];
-        }
-        for k in (0..N - 1).rev() {
-            let x = c[k + 1];
-            c[k] -= self.m[k] * x;
-            if self.swap[k] {
-                c.swap(k, k + 1);
-            }
-        }
-    }
-}
-
 /// The right and left vectors of H for the eigenvalue next to σ (the LU's null vectors, or one
 /// step of inverse iteration from a flat start), mapped back to A, in any scale (`None` when
 /// l·r vanishes: a defective eigenvalue).
@@ -277,6 +101,7 @@ fn vectors<T: Scalar>(
     hess: &[[f64; N]; N],
     refl: &Reflectors,
     d: &[f64; N],
+    first: usize,
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
     let lu = HessLu::new(hess, sigma);
@@ -299,6 +124,9 @@ fn vectors<T: Scalar>(
         *x = x.scale(*s);
         *y = y.scale(1.0 / s);
     }
+    // Undo the exchange of states 0 and `first` (eigen_each).
+    r.swap(0, first);
+    l.swap(0, first);
     // Not normalised here: the participations are ratios, so only the tests' visitor scales
     // them (`normalised`). l·r/‖r‖ vanishing marks a defective eigenvalue.
     let rr = r.iter().map(|z| z.abs2()).sum::<f64>();
@@ -373,13 +201,27 @@ trait Visit {
     fn conjugate(&mut self, k: usize, value: C);
 }
 
-/// Every eigenvalue of the real row-major 8×8 `a`, each handed to `visit` with its vectors.
-fn eigen_each(a: &[[f64; N]; N], visit: &mut impl Visit) -> Result<(), LinalgError> {
+/// Every eigenvalue of the real row-major 8×8 `a`, each handed to `visit` with its vectors;
+/// the reduction to Hessenberg form starts from state `first` (Q e₁ = e_first).
+///
+/// The start matters to the QR: the Hessenberg form is fixed by A and Q e₁ (the implicit Q
+/// theorem), its first columns spanning the Krylov space of e_first. Where A nearly decouples
+/// (the stability Jacobian in nearly symmetric flight: longitudinal and lateral states), a
+/// start on one side makes H nearly split after that side's rows, and the QR deflates sooner.
+fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result<(), LinalgError> {
     // Balanced first, then reduced, then the QR (LAPACK dgeev's order): the balancing acts on
     // the Jacobian's own rows and columns, whose sizes follow the states' units, and converges
     // in a few passes; on the Hessenberg form, where the reduction has mixed them, it took
     // several times as long (a quarter of the QR's instructions).
-    let mut hess = *a;
+    assert!(first < N, "eigen_each: no state {first}");
+    // P A Pᵀ with P exchanging states 0 and `first` (exact; the vectors are exchanged back).
+    let swap = |i: usize| match i {
+        0 => first,
+        i if i == first => 0,
+        i => i,
+    };
+    let mut hess: [[f64; N]; N] =
+        std::array::from_fn(|i| std::array::from_fn(|j| a[swap(i)][swap(j)]));
     let d = balance(&mut hess, N);
     let refl = to_hessenberg(&mut hess);
     let mut h = hess;
@@ -402,20 +244,23 @@ fn eigen_each(a: &[[f64; N]; N], visit: &mut impl Visit) -> Result<(), LinalgErr
         // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ
         // (about four times cheaper).
         if im[k] == 0.0 {
-            let (r, l) = vectors(&hess, &refl, &d, re[k] + 1e-13 * scale).ok_or(defective)?;
+            let (r, l) =
+                vectors(&hess, &refl, &d, first, re[k] + 1e-13 * scale).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) = vectors(&hess, &refl, &d, sigma).ok_or(defective)?;
+            let (r, l) = vectors(&hess, &refl, &d, first, sigma).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
     }
     Ok(())
 }
 
-/// Every eigenvalue of the real row-major 8×8 `a` with the participation of each state in it.
+/// Every eigenvalue of the real row-major 8×8 `a` with the participation of each state in it,
+/// the reduction starting from state `first` ([`eigen_each`]).
 pub(crate) fn eigen_participations(
     a: &[[f64; N]; N],
+    first: usize,
 ) -> Result<[EigenParticipation; N], LinalgError> {
     struct Shares([EigenParticipation; N]);
     impl Visit for Shares {
@@ -436,14 +281,17 @@ pub(crate) fn eigen_participations(
             participation: [0.0; N],
         }; N],
     );
-    eigen_each(a, &mut out)?;
+    eigen_each(a, first, &mut out)?;
     Ok(out.0)
 }
 
 /// Every eigenvalue of the real row-major 8×8 `a` with its vectors (the same computation as
 /// [`eigen_participations`], vectors kept: for the tests).
 #[cfg(test)]
-pub(crate) fn eigen_triples(a: &[[f64; N]; N]) -> Result<[EigenTriple; N], LinalgError> {
+pub(crate) fn eigen_triples(
+    a: &[[f64; N]; N],
+    first: usize,
+) -> Result<[EigenTriple; N], LinalgError> {
     struct Triples([EigenTriple; N]);
     impl Visit for Triples {
         fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]) {
@@ -471,7 +319,7 @@ pub(crate) fn eigen_triples(a: &[[f64; N]; N]) -> Result<[EigenTriple; N], Linal
             left: [zero; N],
         }; N],
     );
-    eigen_each(a, &mut out)?;
+    eigen_each(a, first, &mut out)?;
     Ok(out.0)
 }
 
@@ -486,9 +334,10 @@ mod tests {
         a: &[[f64; N]; N],
         b: &[[f64; N]; N],
         tol: f64,
+        first: usize,
         ws: &mut crate::linalg::Workspace,
     ) -> usize {
-        let out = eigen_triples(a).unwrap();
+        let out = eigen_triples(a, first).unwrap();
         let norm = a.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
         for t in &out {
             let rn = t.right.iter().map(|z| z.norm()).fold(0.0, f64::max);
@@ -496,11 +345,12 @@ mod tests {
             for i in 0..N {
                 let ar: C = (0..N).map(|j| t.right[j] * a[i][j]).sum();
                 let la: C = (0..N).map(|j| t.left[j] * a[j][i]).sum();
-                // The LU's null vectors (18 872 eigenvalues here) or one step of inverse
-                // iteration from a flat start (2 974, where H nearly splits): relative
-                // residuals up to 1e-10 (right) and 2.2e-9 (left) of ‖A‖‖x‖ over these 4 000
-                // matrices, the worst where two eigenvalues lie close; far below what
-                // participation factors need.
+                // The LU's null vectors (18 860 eigenvalues here) or one step of inverse
+                // iteration from a flat start (2 986, where H nearly splits): relative
+                // residuals up to 8.4e-11 (right) and 8.6e-9 (left) of ‖A‖‖x‖ over these 4 000
+                // matrices and eight starts (from β, production's: 1.2e-12 and 2.6e-9), the
+                // worst where two eigenvalues lie close; far below what participation factors
+                // need.
                 let (rr, lr) = (
                     (ar - t.value * t.right[i]).norm(),
                     (la - t.value * t.left[i]).norm(),
@@ -571,8 +421,9 @@ mod tests {
             // here. On A, ‖A‖ reaches 10⁵; balanced before its reduction (powers of two, so D
             // is undone exactly) it agrees with faer on B to 1.1e-14 at worst here (3.5e-11
             // when the balancing ran on the Hessenberg form instead).
-            complex += check(&b, &b, 1e-13, &mut ws);
-            complex += check(&a, &b, 1e-13, &mut ws);
+            // Every state in turn starts the reduction (production starts from β).
+            complex += check(&b, &b, 1e-13, trial % N, &mut ws);
+            complex += check(&a, &b, 1e-13, trial % N, &mut ws);
         }
         assert!(complex > 4000, "the test wants complex pairs ({complex})");
     }

@@ -190,10 +190,11 @@ pub(crate) fn francis_qr(
                         a[k][k - 1] = -s * xk;
                     }
                     p += s;
-                    // 1/s and 1/p from one division (|p| ≥ |s| > 0 by the sign choice, and
-                    // both are at most 2^502 here, so p·s cannot overflow).
-                    let d = 1.0 / (p * s);
-                    let (inv_s, inv_p) = (p * d, s * d);
+                    // 1/s and 1/p as two independent divisions: they overlap in the
+                    // pipeline, while one division of p·s (fewer instructions) put a
+                    // multiplication before and after it on the sweep's critical path
+                    // (4 % slower, interleaved A/B on the stability bench's matrices).
+                    let (inv_s, inv_p) = (1.0 / s, 1.0 / p);
                     let (hx, hy, hz) = (p * inv_s, q * inv_s, r * inv_s);
                     q *= inv_p;
                     r *= inv_p;

@@ -73,6 +73,15 @@ pub struct Mode {
     pub dominant: [usize; 2],
 }
 
+/// The state the eigen step's Hessenberg reduction starts from: β. In nearly symmetric flight
+/// the Jacobian nearly splits into longitudinal and lateral blocks, and a start on one side
+/// makes the Hessenberg form nearly split too (linalg/eigvec.rs, `eigen_each`). On the
+/// stability bench's 1 456 Jacobians a start from β takes 10.17 QR sweeps per matrix on the
+/// paper fighter's and 11.81 on the F-16's, against 11.12 and 12.68 from ‖v‖ (the first state)
+/// and no fewer than 11.1 and 12.2 from any other; the eigenvalues' QR runs 11 % faster
+/// (interleaved A/B, docs/performance.md).
+const REDUCTION_START: usize = 2;
+
 /// Eigenvalues (in decreasing real part) of an 8×8 Jacobian, its modes into `out` (cleared
 /// first; a buffer reused across trims allocates nothing).
 pub(crate) fn modes(
@@ -82,7 +91,7 @@ pub(crate) fn modes(
 ) -> Result<[[f64; 2]; 8], LinalgError> {
     // Right and left vectors by the hand-written Hessenberg QR and inverse
     // iteration; faer's decomposition as the fallback.
-    let t = match eigen_participations(jac) {
+    let t = match eigen_participations(jac, REDUCTION_START) {
         Ok(t) => t,
         Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
     };
@@ -234,8 +243,11 @@ mod tests {
                 {
                     let (jac, _) = jacobian(&ac, r).unwrap();
                     let (mut fast, mut faer) = (Vec::new(), Vec::new());
-                    let fast_vals =
-                        modes_of(&eigen_participations(&jac).unwrap(), &mut fast).unwrap();
+                    let fast_vals = modes_of(
+                        &eigen_participations(&jac, REDUCTION_START).unwrap(),
+                        &mut fast,
+                    )
+                    .unwrap();
                     let faer_vals = modes_of(
                         &with_faer(&jac, &mut ws)
                             .unwrap()
