@@ -86,6 +86,44 @@ impl Engine {
         a + (self.level_thrust(k + 1, mach, altitude_m) - a) * f
     }
 
+    /// dT/dM, N per unit Mach, with the power held at the one that gives `thrust_n` here (the
+    /// throttle a stability holds; altitude frozen): each level's Mach slope on its tables'
+    /// segment, weighted between the levels as the thrust is. The same value as
+    /// [`Self::throttle_for`] then [`Self::thrust_and_mach_slope`], in one pass over the levels
+    /// (three bilinear look-ups for the F-16 instead of nine). `None` where `throttle_for` is.
+    pub fn mach_slope_at_thrust(&self, thrust_n: f64, mach: f64, altitude_m: f64) -> Option<f64> {
+        let (i, fi) = segment(&self.mach, mach);
+        let (j, fj) = segment(&self.altitude_m, altitude_m);
+        let n = self.altitude_m.len();
+        let count = self.power_levels.len().min(MAX_POWER_LEVELS);
+        let (mut t, mut dt) = ([0.0; MAX_POWER_LEVELS], [0.0; MAX_POWER_LEVELS]);
+        for k in 0..count {
+            let tab = &self.thrust_n[k];
+            let at = |r: usize, c: usize| tab[r.min(self.mach.len() - 1) * n + c.min(n - 1)];
+            // Mach rows i and i + 1 at the altitude: the level's thrust and its Mach slope on
+            // that segment (as level_thrust at the segment's ends gives them).
+            let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
+            let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
+            t[k] = lo * (1.0 - fi) + hi * fi;
+            dt[k] = if self.mach.len() < 2 {
+                0.0
+            } else {
+                (hi - lo) / (self.mach[i + 1] - self.mach[i])
+            };
+        }
+        let levels = &t[..count];
+        if levels.windows(2).any(|w| !(w[1] > w[0])) || !thrust_n.is_finite() {
+            return None;
+        }
+        if count == 1 {
+            return Some(dt[0]);
+        }
+        // Thrust is piecewise linear in power, so the power's place between two levels is the
+        // thrust's.
+        let (k, f) = segment(levels, thrust_n);
+        Some(dt[k] + (dt[k + 1] - dt[k]) * f)
+    }
+
     /// Thrust at `power` and its derivative in Mach, N (altitude held).
     pub fn thrust_and_mach_slope(&self, power: f64, mach: f64, altitude_m: f64) -> (f64, f64) {
         let (i, _) = segment(&self.mach, mach);
@@ -205,5 +243,39 @@ mod tests {
             let s = e.throttle_for(max * 1.2, mach, h).unwrap();
             assert!(s.outside_range && s.throttle > 1.0);
         }
+    }
+
+    /// The held-throttle Mach slope in one pass equals the two-step route (throttle, then the
+    /// slope at its power), inside the tables, beyond them (extrapolated) and past maximum
+    /// thrust; and it is the thrust's difference quotient in Mach at that power.
+    #[test]
+    fn mach_slope_at_thrust_matches_the_two_step_route() {
+        let ac = Aircraft::stevens_lewis_f16();
+        let e = ac.engine.as_ref().unwrap();
+        let mut n = 0;
+        for &(mach, h) in &[(0.1, 0.0), (0.45, 3000.0), (0.8, 9000.0), (1.1, 16_000.0)] {
+            for &t in &[0.05, 0.3, 0.77, 0.9, 1.0, 1.1] {
+                let thrust = e.thrust_at_power(e.power_at_throttle(t), mach, h);
+                let power = e.throttle_for(thrust, mach, h).unwrap().power;
+                let (_, two_step) = e.thrust_and_mach_slope(power, mach, h);
+                let one = e.mach_slope_at_thrust(thrust, mach, h).unwrap();
+                assert!(
+                    (one - two_step).abs() <= 1e-9 * two_step.abs().max(1.0),
+                    "M {mach} h {h} throttle {t}: {one} vs {two_step}"
+                );
+                // A forward difference: at a Mach breakpoint (0.8) the slope is the segment's
+                // to the right, as the tables' partials are everywhere.
+                let dm = 1e-6;
+                let fd = (e.thrust_at_power(power, mach + dm, h)
+                    - e.thrust_at_power(power, mach, h))
+                    / dm;
+                assert!(
+                    (one - fd).abs() <= 1e-5 * fd.abs().max(1.0),
+                    "{one} vs {fd}"
+                );
+                n += 1;
+            }
+        }
+        assert_eq!(n, 24);
     }
 }

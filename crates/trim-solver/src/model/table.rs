@@ -104,6 +104,8 @@ pub(super) struct Table1 {
 struct Layout {
     free: Vec<(usize, usize, usize)>,
     control_stride: usize,
+    /// Whether the table has the control axis.
+    on_control: bool,
 }
 
 impl Layout {
@@ -111,6 +113,7 @@ impl Layout {
         let mut stride = 1;
         let mut free = Vec::new();
         let mut control_stride = 0;
+        let on_control = control_axis.is_some_and(|a| t.axes.contains(&a));
         for &ax in t.axes.iter().rev() {
             let n = breakpoints[ax].as_ref().map_or(0, Vec::len).max(1);
             if Some(ax) == control_axis {
@@ -124,6 +127,7 @@ impl Layout {
         Self {
             free,
             control_stride,
+            on_control,
         }
     }
 }
@@ -138,6 +142,10 @@ pub struct TabularAero {
     tables: Vec<Table1>,
     /// Per table, where its values lie (precomputed: interpolation runs per trim).
     layouts: Vec<Layout>,
+    /// The sum of each element's terms when all are plain constants (no table, no β factor);
+    /// zero for the others, which are listed in `live` and evaluated per call.
+    constants: [f64; N_ELEMS],
+    live: Vec<usize>,
     /// For each axis, the first table that uses it (for error messages and range checks).
     axis_user: [Option<usize>; 7],
     extrapolate: bool,
@@ -166,8 +174,16 @@ impl TabularAero {
             .collect();
         let mut elems = [(0, 0); N_ELEMS];
         let mut terms = Vec::new();
-        for (e, ts) in elems.iter_mut().zip(elem_terms) {
-            *e = (terms.len(), ts.len());
+        let mut constants = [0.0; N_ELEMS];
+        let mut live = Vec::new();
+        for (e, ts) in elem_terms.into_iter().enumerate() {
+            elems[e] = (terms.len(), ts.len());
+            let plain = |t: &Term| t.table.is_none() && t.beta_poly.is_empty() && !t.odd_in_beta;
+            if ts.iter().all(plain) {
+                constants[e] = ts.iter().fold(0.0, |s, t| s + t.scale);
+            } else {
+                live.push(e);
+            }
             terms.extend(ts);
         }
         Self {
@@ -176,6 +192,8 @@ impl TabularAero {
             terms,
             tables,
             layouts,
+            constants,
+            live,
             axis_user,
             extrapolate,
             control_axis,
@@ -311,10 +329,16 @@ impl TabularAero {
             loc[ax] = (i, (x - bp[i]) / width);
             dloc[ax] = var[ax].1 / width;
         }
-        let mut out = [[0.0; N_ELEMS]; 4];
+        // Elements of plain constants are summed once (`new`); the others term by term.
+        let mut out = [
+            self.constants,
+            [0.0; N_ELEMS],
+            [0.0; N_ELEMS],
+            [0.0; N_ELEMS],
+        ];
         // Which derivative (1 α, 2 β, 3 M) each axis feeds; control axes feed none.
         let axis_var: [Option<usize>; 7] = std::array::from_fn(|ax| var.get(ax).map(|v| v.0));
-        for e in 0..N_ELEMS {
+        for &e in &self.live {
             let (start, len) = self.elems[e];
             for term in &self.terms[start..start + len] {
                 let (f, df) = term.factor_and_slope(beta);
@@ -323,7 +347,6 @@ impl TabularAero {
                     out[2][e] += df;
                     continue;
                 };
-                let t = &self.tables[ti];
                 let mut add = |target: usize, v: [f64; 4]| {
                     out[0][target] += f * v[0];
                     if grad {
@@ -332,7 +355,7 @@ impl TabularAero {
                         out[3][target] += f * v[3];
                     }
                 };
-                match self.control_axis.filter(|a| t.axes.contains(a)) {
+                match self.control_axis.filter(|_| self.layouts[ti].on_control) {
                     None => add(e, self.interp(ti, &loc, &dloc, grad, &axis_var, 0)),
                     Some(a) => {
                         // Affine on the cell: value at its two breakpoints → intercept, slope.

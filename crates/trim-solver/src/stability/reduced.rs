@@ -125,16 +125,14 @@ pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 
     let c = ac.coeffs_with_partials(a0, b0, v0 / a_sound, r.cell as usize)?;
     let u_ctl = r.controls();
     let defl = [u_ctl.aileron_rad, u_ctl.elevator_rad, u_ctl.rudder_rad];
-    // Thrust and its ‖v‖-slope: held throttle (engine tables at the trim's power, thrust
-    // following Mach) or held thrust.
-    let (t0, dt) = match (&ac.engine, ac.throttle_for(u_ctl.thrust_n, v0)) {
-        (Some(e), Some(set)) => {
-            let (t, dt_dm) = e.thrust_and_mach_slope(set.power, v0 / a_sound, ac.altitude_m);
-            // The tables' thrust at the trim's power is the trim's thrust (to rounding).
-            (t, dt_dm / a_sound)
-        }
-        _ => (u_ctl.thrust_n, 0.0),
-    };
+    // Thrust and its ‖v‖-slope: held throttle (the engine tables' Mach slope at the trim's
+    // power, thrust following Mach) or held thrust.
+    let t0 = u_ctl.thrust_n;
+    let dt = ac
+        .engine
+        .as_ref()
+        .and_then(|e| e.mach_slope_at_thrust(t0, v0 / a_sound, ac.altitude_m))
+        .map_or(0.0, |dt_dm| dt_dm / a_sound);
     let half_rho_s = 0.5 * p.air_density_kgpm3 * p.wing_area_m2;
     let b = p.b_diag();
     let fac = Factors {
