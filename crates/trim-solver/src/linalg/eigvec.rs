@@ -71,23 +71,34 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
         }
         let tau = 2.0 / vv;
         refl.tau[k] = tau;
+        // A ← P A P with P = I − τ v vᵀ, on whole rows: w = τ vᵀA, A −= v w, then
+        // A −= τ (A v) vᵀ. Loops of fixed length eight vectorise and carry no bounds; the
+        // entries they add are exact zeros (v is zero above row k + 1, and so are columns
+        // before k below row k + 1), so the sums are those of the loops over k + 1.. alone.
+        let mut w = [0.0; N];
+        for (row, vi) in a[k + 1..].iter().zip(&v[k + 1..]) {
+            for (wj, x) in w.iter_mut().zip(row) {
+                *wj += vi * x;
+            }
+        }
+        for wj in w.iter_mut() {
+            *wj *= tau;
+        }
+        for (row, vi) in a[k + 1..].iter_mut().zip(&v[k + 1..]) {
+            for (x, wj) in row.iter_mut().zip(&w) {
+                *x -= wj * vi;
+            }
+        }
         // Column k becomes (…, a_{k+1,k} = alpha, 0, …) exactly: set it rather than leave
         // rounding below the subdiagonal.
         a[k + 1][k] = alpha;
         for row in a.iter_mut().skip(k + 2) {
             row[k] = 0.0;
         }
-        // A ← P A P with P = I − τ v vᵀ (columns before k are already zero below k + 1).
-        for j in k + 1..N {
-            let s: f64 = (k + 1..N).map(|i| v[i] * a[i][j]).sum::<f64>() * tau;
-            for i in k + 1..N {
-                a[i][j] -= s * v[i];
-            }
-        }
         for row in a.iter_mut() {
-            let s: f64 = (k + 1..N).map(|j| row[j] * v[j]).sum::<f64>() * tau;
-            for j in k + 1..N {
-                row[j] -= s * v[j];
+            let s = row.iter().zip(v.iter()).fold(0.0, |s, (x, y)| s + x * y) * tau;
+            for (x, vj) in row.iter_mut().zip(v.iter()) {
+                *x -= s * vj;
             }
         }
     }
@@ -98,13 +109,14 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
 /// step of inverse iteration from a flat start), mapped back to A, in any scale (`None` when
 /// l·r vanishes: a defective eigenvalue).
 fn vectors<T: Scalar>(
+    lu: &mut HessLu<T>,
     hess: &[[f64; N]; N],
     refl: &Reflectors,
     d: &[f64; N],
     first: usize,
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
-    let lu = HessLu::new(hess, sigma);
+    lu.factor(hess, sigma);
     let (mut r, mut l) = ([T::of(1.0); N], [T::of(1.0); N]);
     if lu.last_pivot_alone() {
         // H − σI = Pᵀ L U with u_nn the only tiny pivot: r = U⁻¹ e_n and l = (Pᵀ L)⁻ᵀ e_n
@@ -231,6 +243,7 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
         .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
         .fold(1.0, f64::max);
     let defective = LinalgError::NoConvergence("eigenvectors (defective matrix)");
+    let (mut lu_real, mut lu_complex) = (HessLu::<f64>::empty(), HessLu::<C>::empty());
     for k in 0..N {
         let value = C::new(re[k], im[k]);
         // The second of a complex pair (the QR gives the pair adjacent): its vectors are the
@@ -244,12 +257,13 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
         // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ
         // (about four times cheaper).
         if im[k] == 0.0 {
-            let (r, l) =
-                vectors(&hess, &refl, &d, first, re[k] + 1e-13 * scale).ok_or(defective)?;
+            let (r, l) = vectors(&mut lu_real, &hess, &refl, &d, first, re[k] + 1e-13 * scale)
+                .ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) = vectors(&hess, &refl, &d, first, sigma).ok_or(defective)?;
+            let (r, l) =
+                vectors(&mut lu_complex, &hess, &refl, &d, first, sigma).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
     }

@@ -24,6 +24,9 @@ pub(super) trait Scalar:
     fn complex(self) -> C;
     fn abs2(self) -> f64;
     fn scale(self, x: f64) -> Self;
+    /// 1 / self (one real division for a complex number, where the generic quotient takes
+    /// two).
+    fn recip(self) -> Self;
 }
 
 impl Scalar for f64 {
@@ -39,6 +42,9 @@ impl Scalar for f64 {
     }
     fn scale(self, x: f64) -> Self {
         self * x
+    }
+    fn recip(self) -> Self {
+        1.0 / self
     }
 }
 
@@ -56,6 +62,10 @@ impl Scalar for C {
     fn scale(self, x: f64) -> Self {
         C::new(self.re * x, self.im * x)
     }
+    fn recip(self) -> Self {
+        let inv = 1.0 / self.norm_sqr();
+        C::new(self.re * inv, -self.im * inv)
+    }
 }
 
 /// LU of the Hessenberg matrix H − σI with partial pivoting (only rows k and k + 1 compete
@@ -70,44 +80,61 @@ pub(super) struct HessLu<T> {
 }
 
 impl<T: Scalar> HessLu<T> {
-    pub(super) fn new(h: &[[f64; N]; N], sigma: T) -> Self {
+    /// An empty factorization, to be filled by [`Self::factor`] (one per eigen step, reused
+    /// for each eigenvalue: building a fresh one per eigenvalue and moving it out cost a
+    /// copy of the 8×8, a kilobyte for complex σ, every time).
+    pub(super) fn empty() -> Self {
         let zero = T::of(0.0);
-        // Entries below the subdiagonal are zero in H and never read.
-        let mut u: [[T; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| T::of(h[i][j])));
-        for (i, row) in u.iter_mut().enumerate() {
+        Self {
+            u: [[zero; N]; N],
+            inv_diag: [zero; N],
+            m: [zero; N],
+            swap: [false; N],
+        }
+    }
+
+    /// Factors H − σI in place of the previous factorization. Only U's upper triangle, the
+    /// multipliers and the pivots are written: nothing below U's diagonal is read.
+    pub(super) fn factor(&mut self, h: &[[f64; N]; N], sigma: T) {
+        let zero = T::of(0.0);
+        let u = &mut self.u;
+        // H's upper Hessenberg part (entries below the subdiagonal are zero and not read).
+        for (i, (row, hrow)) in u.iter_mut().zip(h).enumerate() {
+            for (x, y) in row[i.saturating_sub(1)..]
+                .iter_mut()
+                .zip(&hrow[i.saturating_sub(1)..])
+            {
+                *x = T::of(*y);
+            }
             row[i] -= sigma;
         }
-        let (mut m, mut swap, mut inv_diag) = ([zero; N], [false; N], [zero; N]);
         for k in 0..N - 1 {
-            if u[k + 1][k].abs2() > u[k][k].abs2() {
-                u.swap(k, k + 1);
-                swap[k] = true;
+            let swap = u[k + 1][k].abs2() > u[k][k].abs2();
+            self.swap[k] = swap;
+            let (top, bottom) = u.split_at_mut(k + 1);
+            let (upper, lower) = (&mut top[k][k..], &mut bottom[0][k..]);
+            if swap {
+                // Both rows are zero left of column k: exchange the rest.
+                upper.swap_with_slice(lower);
             }
-            if u[k][k].abs2() == 0.0 {
+            if upper[0].abs2() == 0.0 {
                 // λ exact to the last bit: nudge the pivot (inverse iteration needs only a
                 // nearly singular system).
-                u[k][k] = T::of(1e-300);
+                upper[0] = T::of(1e-300);
             }
-            let inv = T::of(1.0) / u[k][k];
-            inv_diag[k] = inv;
-            let f = u[k + 1][k] * inv;
-            m[k] = f;
-            u[k + 1][k] = zero;
-            let (top, bottom) = u.split_at_mut(k + 1);
-            for (x, y) in bottom[0][k + 1..].iter_mut().zip(&top[k][k + 1..]) {
+            let inv = upper[0].recip();
+            self.inv_diag[k] = inv;
+            let f = lower[0] * inv;
+            self.m[k] = f;
+            lower[0] = zero;
+            for (x, y) in lower[1..].iter_mut().zip(&upper[1..]) {
                 *x -= f * *y;
             }
         }
         if u[N - 1][N - 1].abs2() == 0.0 {
             u[N - 1][N - 1] = T::of(1e-300);
         }
-        inv_diag[N - 1] = T::of(1.0) / u[N - 1][N - 1];
-        Self {
-            u,
-            inv_diag,
-            m,
-            swap,
-        }
+        self.inv_diag[N - 1] = u[N - 1][N - 1].recip();
     }
 
     /// Whether u_nn is the one tiny pivot: |u_nn| below 10⁻⁶ of every other. For σ next to an

@@ -263,11 +263,15 @@ pub(crate) fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) -> [f
         let mut done = true;
         for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..n {
-                if j != i {
-                    c += a[j][i].abs();
-                    r += a[i][j].abs();
-                }
+            // Off-diagonal sums, in two loops around the diagonal (a test in the loop kept
+            // it from vectorising: the balancing was a tenth of the stability's eigen step).
+            for j in 0..i {
+                c += a[j][i].abs();
+                r += a[i][j].abs();
+            }
+            for j in i + 1..n {
+                c += a[j][i].abs();
+                r += a[i][j].abs();
             }
             if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
                 continue;
