@@ -385,6 +385,7 @@ impl TabularAero {
     /// (corner bit k for the table's k-th interpolated axis, weights multiplied in axis order,
     /// so the sums are the same to the bit); one and two interpolated axes, every table of the
     /// F-16, are written out (the general loop cost more in bookkeeping than in arithmetic).
+    #[inline(always)]
     fn interp(
         &self,
         ti: usize,
