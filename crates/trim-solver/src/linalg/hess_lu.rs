@@ -139,9 +139,11 @@ impl<T: Scalar> HessLu<T> {
 
     /// Whether u_nn is the one tiny pivot: |u_nn| below 10⁻⁶ of every other. For σ next to an
     /// eigenvalue of an unreduced Hessenberg matrix the first n − 1 columns stay independent,
-    /// so elimination leaves the near-singularity in the last pivot; where H is nearly
-    /// reduced (decoupled blocks, as in symmetric flight) an earlier pivot can be tiny too,
-    /// and the flat-start solves are used instead.
+    /// so elimination often leaves the near-singularity in the last pivot. Not always: where
+    /// H nearly splits an earlier pivot can be tiny too, and with a stiff spectrum partial
+    /// pivoting can spread the near-singularity over U's off-diagonal growth with no pivot
+    /// small at all (a third of the stability bench's solves); the flat-start solves are used
+    /// then.
     pub(super) fn last_pivot_alone(&self) -> bool {
         let last = self.u[N - 1][N - 1].abs2();
         let others = (0..N - 1)
