@@ -268,3 +268,98 @@ fn format_2_errors_name_the_field() {
         .to_string()
         .contains("control axis"));
 }
+
+/// Multilinear interpolation reproduces a multilinear function exactly, partials included (on
+/// each cell the interpolant is the one multilinear function with those corner values): a
+/// table over (Mach, α, β), which takes the general loop over 2³ corners, against the function
+/// and its analytic partials at points across the cells, breakpoints and the ends included.
+#[test]
+fn three_axis_tables_reproduce_multilinear_functions() {
+    let f = |m: f64, a: f64, b: f64| {
+        1.0 + 2.0 * m + 3.0 * a - b + 0.5 * m * a + 0.25 * a * b - 0.7 * m * b + 0.3 * m * a * b
+    };
+    let df = |m: f64, a: f64, b: f64| {
+        [
+            3.0 + 0.5 * m + 0.25 * b + 0.3 * m * b,
+            -1.0 + 0.25 * a - 0.7 * m + 0.3 * m * a,
+            2.0 + 0.5 * a - 0.7 * b + 0.3 * a * b,
+        ]
+    };
+    let (mach, alpha, beta) = ([0.0, 0.5, 1.2], [-0.2, 0.1, 0.4, 0.9], [-0.3, 0.0, 0.35]);
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let values: Vec<String> = mach
+        .iter()
+        .map(|&m| {
+            let rows: Vec<String> = alpha
+                .iter()
+                .map(|&a| format!("[{}]", list(&beta.map(|b| f(m, a, b)))))
+                .collect();
+            format!("[{}]", rows.join(", "))
+        })
+        .collect();
+    let text = format!(
+        r#"
+format = 1
+name = "trilinear"
+[mass]
+mass_kg = 1000
+inertia_kgm2 = [[1, 0, 0], [0, 2, 0], [0, 0, 3]]
+[geometry]
+wing_area_m2 = 10
+span_m = 10
+chord_m = 1
+[environment]
+air_density_kgpm3 = 1.2
+gravity_mps2 = 9.81
+speed_of_sound_mps = 300
+[breakpoints]
+alpha_rad = [{}]
+beta_rad = [{}]
+mach = [{}]
+[tables.t]
+axes = ["mach", "alpha", "beta"]
+values = [{}]
+[aero]
+cf0 = ["t", 0, 0]
+ct0 = [0, 0, 0]
+cfw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+cfh = [[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]]
+cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+"#,
+        list(&alpha),
+        list(&beta),
+        list(&mach),
+        values.join(", ")
+    );
+    let ac = parse_model(&text, "trilinear.toml").unwrap();
+    let mut n = 0;
+    for &m in &[0.0, 0.2, 0.5, 0.93, 1.2] {
+        for &a in &[-0.2, -0.05, 0.1, 0.33, 0.9] {
+            for &b in &[-0.3, -0.1, 0.0, 0.2, 0.35] {
+                let c = ac.coeffs_with_partials(a, b, m, 0).unwrap();
+                let scale = 1.0 + f(m, a, b).abs();
+                assert!(
+                    (c[0].cf0.x - f(m, a, b)).abs() < 1e-13 * scale,
+                    "({m}, {a}, {b}): {} vs {}",
+                    c[0].cf0.x,
+                    f(m, a, b)
+                );
+                for (k, d) in df(m, a, b).iter().enumerate() {
+                    let got = c[k + 1].cf0.x;
+                    assert!(
+                        (got - d).abs() < 1e-12 * scale,
+                        "∂{k} at ({m}, {a}, {b}): {got} vs {d}"
+                    );
+                }
+                n += 1;
+            }
+        }
+    }
+    assert_eq!(n, 125);
+}
