@@ -78,8 +78,9 @@ pub struct Mode {
 /// makes the Hessenberg form nearly split too (linalg/eigvec.rs, `eigen_each`). On the
 /// stability bench's 1 456 Jacobians a start from β takes 10.17 QR sweeps per matrix on the
 /// paper fighter's and 11.81 on the F-16's, against 11.12 and 12.68 from ‖v‖ (the first state)
-/// and no fewer than 11.1 and 12.2 from any other; the eigenvalues' QR runs 11 % faster
-/// (interleaved A/B, docs/performance.md).
+/// and no fewer than 11.1 and 12.2 from any other (10.66 against 11.95 on the default sweep's
+/// Jacobians); balancing, reduction and QR take 0.89 of the time with this and the QR's
+/// two-division change (in-process A/B, docs/performance.md, "Session 8").
 const REDUCTION_START: usize = 2;
 
 /// Eigenvalues (in decreasing real part) of an 8×8 Jacobian, its modes into `out` (cleared
