@@ -1,9 +1,9 @@
 //! Eigenvalues with right and left eigenvectors of a small real matrix, fast: balancing,
 //! Householder reduction to Hessenberg form, the crate's Francis QR for the eigenvalues, then
-//! one LU of (H − λI) per eigenvalue (hess_lu.rs; shifted off λ by a rounding-level amount) whose null
-//! vectors, read off the factors or by one step of inverse iteration, are the right vector
-//! and, through its transpose, the left one. For the 8×8 stability Jacobian this is about five
-//! times faster than faer's complex eigen-decomposition, which stays the fallback.
+//! one LU of (H − λI) per eigenvalue (hess_lu.rs; shifted off λ by a rounding-level amount)
+//! whose null vectors, read off the factors or by one step of inverse iteration, are the right
+//! vector and, through its transpose, the left one. For the 8×8 stability Jacobian this is
+//! about five times faster than faer's complex eigen-decomposition, which stays the fallback.
 
 use nalgebra::Complex;
 
@@ -73,8 +73,9 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
         refl.tau[k] = tau;
         // A ← P A P with P = I − τ v vᵀ, on whole rows: w = τ vᵀA, A −= v w, then
         // A −= τ (A v) vᵀ. Loops of fixed length eight vectorise and carry no bounds; the
-        // entries they add are exact zeros (v is zero above row k + 1, and so are columns
-        // before k below row k + 1), so the sums are those of the loops over k + 1.. alone.
+        // terms they add are exact zeros (v is zero above row k + 1, and so are columns
+        // before k below row k + 1), so the sums are those of loops over k + 1.. alone, and
+        // column k, which the left update passes over too, is set exactly before the right one.
         let mut w = [0.0; N];
         for (row, vi) in a[k + 1..].iter().zip(&v[k + 1..]) {
             for (wj, x) in w.iter_mut().zip(row) {
