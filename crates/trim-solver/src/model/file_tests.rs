@@ -132,11 +132,13 @@ cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
     }
 }
 
-#[test]
-fn mach_axis_interpolates() {
-    let text = r#"
+/// A format-1 model whose only coefficient is one table `t` in C^{f0}_x, over `breakpoints`
+/// (the `[breakpoints]` lines), with `axes` and `values` (TOML).
+fn one_table_model(breakpoints: &str, axes: &str, values: &str) -> String {
+    format!(
+        r#"
 format = 1
-name = "mach"
+name = "one-table"
 [mass]
 mass_kg = 1000
 inertia_kgm2 = [[1, 0, 0], [0, 2, 0], [0, 0, 3]]
@@ -149,11 +151,10 @@ air_density_kgpm3 = 1.2
 gravity_mps2 = 9.81
 speed_of_sound_mps = 300
 [breakpoints]
-alpha_rad = [0, 1]
-mach = [0, 1, 2]
+{breakpoints}
 [tables.t]
-axes = ["mach", "alpha"]
-values = [[0, 1], [10, 11], [20, 21]]
+axes = {axes}
+values = {values}
 [aero]
 cf0 = ["t", 0, 0]
 ct0 = [0, 0, 0]
@@ -161,8 +162,18 @@ cfw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
 ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
 cfh = [[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]]
 cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
-"#;
-    let ac = parse_model(text, "m.toml").unwrap();
+"#
+    )
+}
+
+#[test]
+fn mach_axis_interpolates() {
+    let text = one_table_model(
+        "alpha_rad = [0, 1]\nmach = [0, 1, 2]",
+        r#"["mach", "alpha"]"#,
+        "[[0, 1], [10, 11], [20, 21]]",
+    );
+    let ac = parse_model(&text, "m.toml").unwrap();
     assert!(ac.is_mach_dependent());
     let c = ac.coeffs(0.5, 0.0, 1.5).unwrap();
     assert!((c.cf0.x - 15.5).abs() < 1e-12, "{}", c.cf0.x);
@@ -302,40 +313,15 @@ fn three_axis_tables_reproduce_multilinear_functions() {
             format!("[{}]", rows.join(", "))
         })
         .collect();
-    let text = format!(
-        r#"
-format = 1
-name = "trilinear"
-[mass]
-mass_kg = 1000
-inertia_kgm2 = [[1, 0, 0], [0, 2, 0], [0, 0, 3]]
-[geometry]
-wing_area_m2 = 10
-span_m = 10
-chord_m = 1
-[environment]
-air_density_kgpm3 = 1.2
-gravity_mps2 = 9.81
-speed_of_sound_mps = 300
-[breakpoints]
-alpha_rad = [{}]
-beta_rad = [{}]
-mach = [{}]
-[tables.t]
-axes = ["mach", "alpha", "beta"]
-values = [{}]
-[aero]
-cf0 = ["t", 0, 0]
-ct0 = [0, 0, 0]
-cfw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
-ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
-cfh = [[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]]
-cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
-"#,
-        list(&alpha),
-        list(&beta),
-        list(&mach),
-        values.join(", ")
+    let text = one_table_model(
+        &format!(
+            "alpha_rad = [{}]\nbeta_rad = [{}]\nmach = [{}]",
+            list(&alpha),
+            list(&beta),
+            list(&mach)
+        ),
+        r#"["mach", "alpha", "beta"]"#,
+        &format!("[{}]", values.join(", ")),
     );
     let ac = parse_model(&text, "trilinear.toml").unwrap();
     let mut n = 0;
