@@ -7,10 +7,11 @@ use super::{LinalgError, MAX_EIG_DIM};
 /// every ten (as LAPACK's dlahqr, whose total cap is 30 per row for n ≤ 10).
 const MAX_QR_SWEEPS: usize = 300;
 
-/// The range of |p| + |q| + |r| in which a sweep's reflector is computed without rescaling
-/// (squares of numbers up to 2^501 neither overflow nor, from 2^-500, underflow).
-const SAFE_MIN: f64 = 3.054936363499605e-151; // 2^-500
-const SAFE_MAX: f64 = 3.273390607896142e150; // 2^500
+/// The range of p² + q² + r² in which a bulge's reflector is computed without rescaling
+/// (its square root and the products with it neither overflow nor lose precision to
+/// underflow).
+const SAFE_MIN2: f64 = 3.7330544740128755e-301; // 2^-998
+const SAFE_MAX2: f64 = 2.6787715179656683e300; // 2^998
 
 /// Eigenvalues of an upper-Hessenberg `n × n` matrix (n ≤ [`MAX_EIG_DIM`], row-major
 /// `h[row][col]`, destroyed), by balancing and the Francis double-shift QR iteration
@@ -66,19 +67,22 @@ pub(crate) fn francis_qr(
             // A negligible subdiagonal element splits off the trailing block a[l.., l..].
             let mut l = n_;
             while l >= 1 {
-                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
-                if s == 0.0 {
-                    s = anorm;
-                }
                 // Negligible next to its neighbours, with LAPACK dlahqr's refinement
                 // (Ahues and Tisseur) that keeps small eigenvalues accurate to high
-                // relative precision instead of ε‖A‖.
+                // relative precision instead of ε‖A‖. The common case (not negligible)
+                // takes one test.
                 let sub = a[l][l - 1].abs();
-                if sub <= f64::MIN_POSITIVE {
-                    a[l][l - 1] = 0.0;
-                    break;
-                }
-                if sub <= f64::EPSILON * s {
+                let s = a[l - 1][l - 1].abs() + a[l][l].abs();
+                if sub <= f64::EPSILON * s || s == 0.0 || sub <= f64::MIN_POSITIVE {
+                    let s = if s == 0.0 { anorm } else { s };
+                    if sub <= f64::MIN_POSITIVE {
+                        a[l][l - 1] = 0.0;
+                        break;
+                    }
+                    if sub > f64::EPSILON * s {
+                        l -= 1;
+                        continue;
+                    }
                     let up = a[l - 1][l].abs();
                     let (ab, ba) = (sub.max(up), sub.min(up));
                     let diff = (a[l - 1][l - 1] - a[l][l]).abs();
@@ -155,7 +159,7 @@ pub(crate) fn francis_qr(
             q *= inv;
             r *= inv;
             // The double-shift QR step on rows and columns l..=nn (Householder 3×3).
-            let mut xk = 0.0;
+            let mut xk;
             for k in m..n_ {
                 if k != m {
                     // The bulge the previous reflector left below the subdiagonal, read and
@@ -171,69 +175,87 @@ pub(crate) fn francis_qr(
                     } else {
                         0.0
                     };
-                    xk = p.abs() + q.abs() + r.abs();
-                    // The scaling only guards p² + q² + r² against overflow and underflow:
-                    // the reflector's coefficients below are ratios. Within 2^±500 it is
-                    // skipped (xk = 1), which takes a division off the sweep's critical path.
-                    if xk != 0.0 && !(SAFE_MIN..=SAFE_MAX).contains(&xk) {
+                }
+                // The scaling by xk = |p| + |q| + |r| only guards p² + q² + r² against
+                // overflow and underflow (the reflector is the same for any multiple of
+                // (p, q, r)): it is taken only when the sum of squares leaves 2^±998, which
+                // keeps a division and a test off the sweep's critical path.
+                let mut nrm2 = p * p + (q * q + r * r);
+                xk = 1.0;
+                if k != m && !(SAFE_MIN2..=SAFE_MAX2).contains(&nrm2) {
+                    let x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        xk = x;
                         let inv = 1.0 / xk;
                         p *= inv;
                         q *= inv;
                         r *= inv;
-                    } else {
-                        xk = 1.0;
+                        nrm2 = p * p + q * q + r * r;
                     }
                 }
-                let s = sign((p * p + q * q + r * r).sqrt(), p);
+                let s = sign(nrm2.sqrt(), p);
                 if s != 0.0 {
                     if k != m {
                         a[k][k - 1] = -s * xk;
                     }
-                    p += s;
-                    // 1/s and 1/p as two independent divisions: they overlap in the
-                    // pipeline, while one division of p·s (fewer instructions) put a
-                    // multiplication before and after it on the sweep's critical path
-                    // (4 % slower, interleaved A/B on the stability bench's matrices).
-                    let (inv_s, inv_p) = (1.0 / s, 1.0 / p);
-                    let (hx, hy, hz) = (p * inv_s, q * inv_s, r * inv_s);
-                    q *= inv_p;
-                    r *= inv_p;
-                    // The reflector from the left on rows k..k+3 and from the right on
-                    // columns k..k+3, written on row slices so that the loops carry no
-                    // bounds checks or per-element branches (the QR's inner loops, most of
-                    // its time); the same operations in the same order as EISPACK's.
-                    let (top, bottom) = a.split_at_mut(k + 1);
-                    let r0 = &mut top[k][k..=n_];
+                    // P = I − β v vᵀ with v = (p + s, q, r) and β = 2/‖v‖² = 1/(s (p + s)),
+                    // v unnormalised so that the updates' dot products wait only for p + s
+                    // while β's division runs beside them.
+                    let v0 = p + s;
+                    let beta = 1.0 / (s * v0);
+                    let (w0, w1, w2) = (beta * v0, beta * q, beta * r);
                     if k != n_ - 1 {
-                        let (b1, b2) = bottom.split_at_mut(1);
-                        let (r1, r2) = (&mut b1[0][k..=n_], &mut b2[0][k..=n_]);
-                        for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2) {
-                            let pp = *x0 + q * *x1 + r * *x2;
-                            *x2 -= pp * hz;
-                            *x1 -= pp * hy;
-                            *x0 -= pp * hx;
+                        // First what the next reflector waits for: rows k..k+2 on columns
+                        // k..k+2, then those columns on rows k+1..k+3 (the next bulge and the
+                        // next row update's inputs); then the rest of the rows and columns,
+                        // whose loops' varying lengths no longer hold the chain up.
+                        for j in k..k + 3 {
+                            let pp = v0 * a[k][j] + (q * a[k + 1][j] + r * a[k + 2][j]);
+                            a[k + 2][j] -= pp * w2;
+                            a[k + 1][j] -= pp * w1;
+                            a[k][j] -= pp * w0;
                         }
-                        for row in &mut a[l..=n_.min(k + 3)] {
+                        for row in &mut a[k + 1..=n_.min(k + 3)] {
                             let [x0, x1, x2] = <&mut [f64; 3]>::try_from(&mut row[k..k + 3])
                                 .expect("three columns");
-                            let pp = hx * *x0 + hy * *x1 + hz * *x2;
-                            *x2 -= pp * r;
-                            *x1 -= pp * q;
-                            *x0 -= pp;
+                            let pp = v0 * *x0 + q * *x1 + r * *x2;
+                            *x2 -= pp * w2;
+                            *x1 -= pp * w1;
+                            *x0 -= pp * w0;
+                        }
+                        let (top, bottom) = a.split_at_mut(k + 1);
+                        let r0 = &mut top[k][k + 3..=n_];
+                        let (b1, b2) = bottom.split_at_mut(1);
+                        let (r1, r2) = (&mut b1[0][k + 3..=n_], &mut b2[0][k + 3..=n_]);
+                        for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2) {
+                            let pp = v0 * *x0 + (q * *x1 + r * *x2);
+                            *x2 -= pp * w2;
+                            *x1 -= pp * w1;
+                            *x0 -= pp * w0;
+                        }
+                        for row in &mut a[l..=k] {
+                            let [x0, x1, x2] = <&mut [f64; 3]>::try_from(&mut row[k..k + 3])
+                                .expect("three columns");
+                            let pp = v0 * *x0 + q * *x1 + r * *x2;
+                            *x2 -= pp * w2;
+                            *x1 -= pp * w1;
+                            *x0 -= pp * w0;
                         }
                     } else {
+                        let (top, bottom) = a.split_at_mut(k + 1);
+                        let r0 = &mut top[k][k..=n_];
                         let r1 = &mut bottom[0][k..=n_];
                         for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
-                            let pp = *x0 + q * *x1;
-                            *x1 -= pp * hy;
-                            *x0 -= pp * hx;
+                            let pp = v0 * *x0 + q * *x1;
+                            *x1 -= pp * w1;
+                            *x0 -= pp * w0;
                         }
                         for row in &mut a[l..=n_] {
                             let [x0, x1] =
                                 <&mut [f64; 2]>::try_from(&mut row[k..k + 2]).expect("two columns");
-                            let pp = hx * *x0 + hy * *x1;
-                            *x1 -= pp * q;
-                            *x0 -= pp;
+                            let pp = v0 * *x0 + q * *x1;
+                            *x1 -= pp * w1;
+                            *x0 -= pp * w0;
                         }
                     }
                 }
