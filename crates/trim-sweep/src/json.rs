@@ -68,6 +68,39 @@ impl<'a> Object<'a> {
         self.out.push(b']');
     }
 
+    /// An array of numbers as [`Self::f64s`] writes it, where an element equal to the one
+    /// before it, or its negative, copies that one's digits instead of formatting them again
+    /// (the same bytes: shortest round-trip digits do not depend on the sign). For
+    /// eigenvalues, which come in conjugate pairs: a third of a stability's numbers. Not for
+    /// every array: on arrays without repeats the bookkeeping costs more than it saves.
+    #[inline(always)]
+    pub(crate) fn f64s_paired(&mut self, key: &str, v: &[f64]) {
+        self.key(key);
+        self.out.push(b'[');
+        // The previous element's bits and where its text lies in `out`.
+        let mut prev: Option<(u64, usize, usize)> = None;
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                self.out.push(b',');
+            }
+            let start = self.out.len();
+            match prev {
+                Some((bits, s, e)) if bits == x.to_bits() => self.out.extend_from_within(s..e),
+                Some((bits, s, e)) if bits == (-x).to_bits() && x.is_finite() => {
+                    if self.out[s] == b'-' {
+                        self.out.extend_from_within(s + 1..e);
+                    } else {
+                        self.out.push(b'-');
+                        self.out.extend_from_within(s..e);
+                    }
+                }
+                _ => push_f64(self.out, *x),
+            }
+            prev = Some((x.to_bits(), start, self.out.len()));
+        }
+        self.out.push(b']');
+    }
+
     pub(crate) fn u64s(&mut self, key: &str, v: impl Iterator<Item = u64>) {
         self.key(key);
         self.out.push(b'[');
@@ -172,6 +205,27 @@ impl<const N: usize> Field for [f64; N] {
     }
 }
 
+/// N numbers that come in runs of equal or opposite values (eigenvalues' real and imaginary
+/// parts, conjugate pairs adjacent): in JSON and its schema an array of N numbers, as
+/// `[f64; N]`, written with repeated digits copied ([`Object::f64s_paired`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Paired<const N: usize>(pub [f64; N]);
+
+impl<const N: usize> serde::Serialize for Paired<N> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        self.0.as_slice().serialize(ser)
+    }
+}
+
+impl<const N: usize> Field for Paired<N> {
+    fn write(&self, o: &mut Object<'_>, key: &str) {
+        o.f64s_paired(key, &self.0);
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        <[f64; N] as Field>::schema(d)
+    }
+}
+
 /// No byte that JSON would escape.
 fn plain(s: &str) -> bool {
     s.bytes().all(|b| b >= 0x20 && b != b'"' && b != b'\\')
@@ -211,6 +265,7 @@ mod tests {
             d: &'a str,
             e: [f64; 3],
             f: Vec<u64>,
+            g: [f64; 9],
         }
         for (a, d) in [
             (0.1, "real"),
@@ -227,6 +282,8 @@ mod tests {
                 d,
                 e: [a, 1e21, 5e-324],
                 f: vec![0, 7, 12],
+                // Repeats and negations, as in conjugate pairs (copied digits).
+                g: [a, a, -a, -a, 0.0, -0.0, 1e21, -1e21, a],
             };
             let mut out = Vec::new();
             let mut o = Object::new(&mut out);
@@ -236,6 +293,7 @@ mod tests {
             o.str("d", s.d);
             o.f64s("e", &s.e);
             o.u64s("f", s.f.iter().copied());
+            o.f64s_paired("g", &s.g);
             o.end();
             assert_eq!(
                 String::from_utf8(out).unwrap(),

@@ -35,7 +35,7 @@ mod writer;
 
 pub use branches::{branch_count, branch_topic, EVENTS_TOPIC, NS_PER_POINT, POINTS_TOPIC};
 pub use messages::{
-    write_trim_with_stability, ModeNames, PointMessage, StabilityFields, TrimMessage,
+    write_trim_with_stability, ModeNames, Paired, PointMessage, StabilityFields, TrimMessage,
 };
 pub use metadata::model_hash;
 pub use pipeline::{generate, temp_path, GenerateOptions, GenerateReport, SweepError};

@@ -8,6 +8,7 @@ use serde_json::{json, Value};
 use trim_solver::stability::ModeName;
 use trim_solver::{Root, RootStatus};
 
+pub use crate::json::Paired;
 use crate::json::{self, Field};
 use crate::spec::Mode;
 
@@ -193,9 +194,9 @@ message! {
         /// The largest real part, 1/s.
         max_real_part: f64 = "largest real part of the eigenvalues, 1/s",
         /// Real parts, in decreasing order.
-        eigenvalues_re: [f64; 8] = "real parts of the eight eigenvalues, decreasing, 1/s",
+        eigenvalues_re: Paired<8> = "real parts of the eight eigenvalues, decreasing, 1/s",
         /// Imaginary parts, same order.
-        eigenvalues_im: [f64; 8] = "imaginary parts of the eight eigenvalues (same order), rad/s",
+        eigenvalues_im: Paired<8> = "imaginary parts of the eight eigenvalues (same order), rad/s",
         /// Mode name of each eigenvalue, comma-separated, same order.
         mode_names: ModeNames = "the mode of each eigenvalue, comma-separated in eigenvalue order: short_period, phugoid, dutch_roll, roll, spiral, coupled (none where the stability could not be computed)",
     }
@@ -209,8 +210,8 @@ impl StabilityFields {
                 stable: false,
                 unstable_count: 0,
                 max_real_part: 0.0,
-                eigenvalues_re: [0.0; 8],
-                eigenvalues_im: [0.0; 8],
+                eigenvalues_re: Paired([0.0; 8]),
+                eigenvalues_im: Paired([0.0; 8]),
                 mode_names: ModeNames(None),
             };
         };
@@ -225,8 +226,8 @@ impl StabilityFields {
             stable: s.stable,
             unstable_count: s.unstable_count,
             max_real_part: s.max_real_part,
-            eigenvalues_re: s.eigenvalues.map(|e| e[0]),
-            eigenvalues_im: s.eigenvalues.map(|e| e[1]),
+            eigenvalues_re: Paired(s.eigenvalues.map(|e| e[0])),
+            eigenvalues_im: Paired(s.eigenvalues.map(|e| e[1])),
             mode_names: ModeNames(Some(names)),
         }
     }
