@@ -1,5 +1,7 @@
-//! Forward-mode dual numbers with N tangent directions at once: one evaluation of the reduced
-//! dynamics on `Dual<8>` gives the value and the whole 8×8 Jacobian, exact to rounding.
+//! Forward-mode dual numbers with N tangent directions at once: a value with its partials in
+//! the eight states. The aerodynamic force and torque are built as `Dual<8>` (reduced.rs);
+//! the tests' oracle evaluates the whole reduced dynamics on them, which gives the value and
+//! the 8×8 Jacobian exact to rounding (reduced_oracle.rs).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -17,6 +19,7 @@ impl<const N: usize> Dual<N> {
     }
 
     /// The k-th variable at `re`.
+    #[cfg(test)]
     pub(crate) fn var(re: f64, k: usize) -> Self {
         let mut du = [0.0; N];
         du[k] = 1.0;
@@ -24,6 +27,7 @@ impl<const N: usize> Dual<N> {
     }
 
     /// f(self) given f(re) and f'(re).
+    #[cfg(test)]
     fn chain(self, f: f64, df: f64) -> Self {
         Self {
             re: f,
@@ -31,14 +35,17 @@ impl<const N: usize> Dual<N> {
         }
     }
 
+    #[cfg(test)]
     pub(crate) fn sin(self) -> Self {
         self.chain(self.re.sin(), self.re.cos())
     }
 
+    #[cfg(test)]
     pub(crate) fn cos(self) -> Self {
         self.chain(self.re.cos(), -self.re.sin())
     }
 
+    #[cfg(test)]
     pub(crate) fn sqrt(self) -> Self {
         let s = self.re.sqrt();
         self.chain(s, 0.5 / s)
@@ -123,12 +130,15 @@ impl<const N: usize> Mul<f64> for Dual<N> {
 }
 
 /// A 3-vector of duals.
+#[cfg(test)]
 pub(crate) type V3<const N: usize> = [Dual<N>; 3];
 
+#[cfg(test)]
 pub(crate) fn dot<const N: usize>(a: &V3<N>, b: &V3<N>) -> Dual<N> {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+#[cfg(test)]
 pub(crate) fn cross<const N: usize>(a: &V3<N>, b: &V3<N>) -> V3<N> {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -138,6 +148,7 @@ pub(crate) fn cross<const N: usize>(a: &V3<N>, b: &V3<N>) -> V3<N> {
 }
 
 /// M·v for a constant matrix (row-major 3×3).
+#[cfg(test)]
 pub(crate) fn mat_vec<const N: usize>(m: &nalgebra::Matrix3<f64>, v: &V3<N>) -> V3<N> {
     std::array::from_fn(|i| v[0] * m[(i, 0)] + v[1] * m[(i, 1)] + v[2] * m[(i, 2)])
 }

@@ -1,8 +1,9 @@
 //! The stability of a trim: the exact Jacobian of the reduced dynamics in which the trim is an
 //! equilibrium (`reduced.rs`: eight states, controls held), its eigenvalues, and the modes
-//! named from participation factors (`modes.rs`). Forward-mode duals (`dual.rs`) give the
-//! Jacobian exactly; tests check it against central differences of the independent EOM in
-//! other coordinates.
+//! named from participation factors (`modes.rs`). The Jacobian is exact: the chain rule
+//! written out, checked in tests against the same dynamics on forward-mode dual numbers
+//! (`dual.rs`, `reduced_oracle.rs`) and against central differences of the independent EOM
+//! in other coordinates.
 //!
 //! ```
 //! use trim_solver::{mach::MachSolver, model::Aircraft, stability::StabilityAnalyzer};

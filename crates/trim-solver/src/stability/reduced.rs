@@ -11,16 +11,22 @@
 //!
 //! Controls are held: deflections fixed; for a model with an engine the *throttle* is held,
 //! so thrust follows Mach (altitude frozen) through the engine tables; otherwise the thrust.
-//! Everything is evaluated once on [`Dual<8>`], the coefficients entering with their exact
-//! partials in α, β and M ([`Aircraft::coeffs_with_partials`]).
+//!
+//! The Jacobian is the chain rule written out on the states' structure: the aerodynamic
+//! force and torque with their exact partials (the coefficients' partials in α, β and M from
+//! [`Aircraft::coeffs_with_partials`], [`aero_component`]), then the kinematics, where most
+//! partials vanish (the airflow depends on ‖v‖, α, β only, the attitude on a, b only, the rates
+//! on p, q, r only). The same dynamics evaluated on [`Dual<8>`] numbers throughout, the
+//! Jacobian's first form, is kept as the tests' oracle (reduced_oracle.rs): the two agree to
+//! rounding, and central differences of the independent EOM check both (tests/it/stability.rs).
 
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 
-use super::dual::{cross, dot, mat_vec, Dual, V3};
+use super::dual::Dual;
 use crate::model::{AeroCoeffs, Aircraft, ModelError};
 use crate::trim::Root;
 
-type D = Dual<8>;
+pub(super) type D = Dual<8>;
 
 /// State names, in order.
 pub const STATE_NAMES: [&str; 8] = ["airspeed", "alpha", "beta", "p", "q", "r", "theta", "phi"];
@@ -93,34 +99,33 @@ fn row4(m: &Matrix3x4<f64>, i: usize) -> [f64; 4] {
     [m[(i, 0)], m[(i, 1)], m[(i, 2)], m[(i, 3)]]
 }
 
-/// The 8×8 Jacobian (row i: d ẋ_i / d x_j) and the reduced dynamics at the trim (zero to
-/// rounding for a real trim).
-pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 8]), ModelError> {
+/// What both forms of the Jacobian start from: the trim's state, the chart's tangents, and
+/// the aerodynamic force and torque with their partials in (‖v‖, α, β, p, q, r).
+pub(super) struct Setup {
+    /// ‖v‖ (m/s), α, β (rad).
+    pub(super) v0: f64,
+    pub(super) a0: f64,
+    pub(super) b0: f64,
+    /// Body rates at the trim, ω = ψ̇ e3₀, rad/s.
+    pub(super) omega: [f64; 3],
+    /// The trim's e3 and the chart's tangents t_θ, t_φ.
+    pub(super) e30: Vector3<f64>,
+    pub(super) t1: Vector3<f64>,
+    pub(super) t2: Vector3<f64>,
+    /// Aerodynamic and thrust force, N, and torque, N·m, body axes, with partials.
+    pub(super) force: [D; 3],
+    pub(super) torque: [D; 3],
+}
+
+pub(super) fn setup(ac: &Aircraft, r: &Root) -> Result<Setup, ModelError> {
     let (v0, a0, b0, w) = (r.airspeed_mps, r.alpha_rad, r.beta_rad, r.turn_rate_radps);
     let e30 = Vector3::from(r.e3);
     let (th, ph) = (r.theta_rad, r.phi_rad);
     let t1 = Vector3::new(-th.cos(), -th.sin() * ph.sin(), -th.sin() * ph.cos());
     let t2 = Vector3::new(0.0, ph.cos(), -ph.sin());
-    let x: [D; 8] = [
-        D::var(v0, 0),
-        D::var(a0, 1),
-        D::var(b0, 2),
-        D::var(w * e30.x, 3),
-        D::var(w * e30.y, 4),
-        D::var(w * e30.z, 5),
-        D::var(0.0, 6),
-        D::var(0.0, 7),
-    ];
+    let omega = [w * e30.x, w * e30.y, w * e30.z];
     let p = &ac.mass;
-    let (speed, alpha, beta) = (x[0], x[1], x[2]);
-    let omega: V3<8> = [x[3], x[4], x[5]];
-    // e3 from the chart.
-    let u: V3<8> = std::array::from_fn(|i| x[6] * t1[i] + x[7] * t2[i] + e30[i]);
-    let norm = dot(&u, &u).sqrt();
-    let e3: V3<8> = u.map(|c| c / norm);
-    // Airflow and coefficients (the trim's own control cell: deflections are held).
-    let (sa, ca, sb, cb) = (alpha.sin(), alpha.cos(), beta.sin(), beta.cos());
-    let v: V3<8> = [speed * ca * cb, speed * sb, speed * sa * cb];
+    // Coefficients of the trim's own control cell (deflections are held).
     let a_sound = p.speed_of_sound_mps;
     let c = ac.coeffs_with_partials(a0, b0, v0 / a_sound, r.cell as usize)?;
     let u_ctl = r.controls();
@@ -142,44 +147,204 @@ pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 
         drate_s: 0.5 * half_rho_s,
         thrust: t0,
         dthrust: dt,
-        bw: std::array::from_fn(|i| omega[i].re * b[i]),
+        bw: std::array::from_fn(|i| omega[i] * b[i]),
         b: b.into(),
         defl,
         a_sound,
     };
-    let force: V3<8> = std::array::from_fn(|i| {
+    let force: [D; 3] = std::array::from_fn(|i| {
         aero_component(&c, &fac, |k| (k.cf0[i], row3(&k.cfw, i), row4(&k.cfh, i)))
     });
-    let torque_b: V3<8> = std::array::from_fn(|i| {
-        aero_component(&c, &fac, |k| (k.ct0[i], row3(&k.ctw, i), row4(&k.cth, i)))
+    let torque: [D; 3] = std::array::from_fn(|i| {
+        aero_component(&c, &fac, |k| (k.ct0[i], row3(&k.ctw, i), row4(&k.cth, i))) * b[i]
     });
-    let torque: V3<8> = std::array::from_fn(|i| torque_b[i] * b[i]);
+    Ok(Setup {
+        v0,
+        a0,
+        b0,
+        omega,
+        e30,
+        t1,
+        t2,
+        force,
+        torque,
+    })
+}
+
+type V = [f64; 3];
+
+fn cross(a: &V, b: &V) -> V {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: &V, b: &V) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn mat_vec(m: &Matrix3<f64>, v: &V) -> V {
+    std::array::from_fn(|i| m[(i, 0)] * v[0] + m[(i, 1)] * v[1] + m[(i, 2)] * v[2])
+}
+
+/// Unit vector k.
+fn unit(k: usize) -> V {
+    std::array::from_fn(|i| (i == k) as u8 as f64)
+}
+
+/// The 8×8 Jacobian (row i: d ẋ_i / d x_j) and the reduced dynamics at the trim (zero to
+/// rounding for a real trim). Each row is the derivative of one line of the dynamics, below,
+/// by the chain rule (product and quotient rules as dual numbers would apply them, so the
+/// terms with the trim's tiny residual ẋ stay in).
+pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 8]), ModelError> {
+    let st = setup(ac, r)?;
+    let p = &ac.mass;
+    let (v0, w) = (st.v0, st.omega);
+    // e3 on the chart at (a, b) = (0, 0): e3 = u/‖u‖ with u = e3₀ + a t_θ + b t_φ, so
+    // ∂e3/∂a = (t_θ − e3 ∂‖u‖/∂a)/‖u‖ with ∂‖u‖/∂a = u·t_θ/‖u‖ (zero to rounding).
+    let u: V = st.e30.into();
+    let norm = dot(&u, &u).sqrt();
+    let e3: V = u.map(|c| c / norm);
+    let de3 = [st.t1, st.t2].map(|t| {
+        let t: V = t.into();
+        let dn = dot(&u, &t) / norm;
+        std::array::from_fn::<f64, 3, _>(|i| (t[i] - e3[i] * dn) / norm)
+    });
+    // Airflow v = ‖v‖ (cos α cos β, sin β, sin α cos β) and its partials in (‖v‖, α, β).
+    let (sa, ca) = st.a0.sin_cos();
+    let (sb, cb) = st.b0.sin_cos();
+    let v: V = [v0 * ca * cb, v0 * sb, v0 * sa * cb];
+    let dv: [V; 3] = [
+        [ca * cb, sb, sa * cb],
+        [-v0 * sa * cb, 0.0, v0 * ca * cb],
+        [-v0 * ca * sb, v0 * cb, -v0 * sa * sb],
+    ];
+    // v̇ = −ω × v + g e3 + F/m (eq 1), and its partials: dvdot[i][j] = ∂v̇_i/∂x_j.
     let g = p.gravity_mps2;
-    let wxv = cross(&omega, &v);
-    let vdot: V3<8> = std::array::from_fn(|i| -wxv[i] + e3[i] * g + force[i] * (1.0 / p.mass_kg));
-    let j = &p.inertia_kgm2;
-    let jw = mat_vec(j, &omega);
+    let inv_m = 1.0 / p.mass_kg;
+    let wxv = cross(&w, &v);
+    let vdot: V = std::array::from_fn(|i| -wxv[i] + e3[i] * g + st.force[i].re * inv_m);
+    let mut dvdot = [[0.0; 8]; 3];
+    for (i, row) in dvdot.iter_mut().enumerate() {
+        for (x, d) in row.iter_mut().zip(&st.force[i].du) {
+            *x = d * inv_m;
+        }
+    }
+    for j in 0..3 {
+        // −ω × ∂v/∂x_j for ‖v‖, α, β; −e_k × v for ω_k; g ∂e3/∂a, g ∂e3/∂b.
+        let a = cross(&w, &dv[j]);
+        let b = cross(&unit(j), &v);
+        for i in 0..3 {
+            dvdot[i][j] -= a[i];
+            dvdot[i][3 + j] -= b[i];
+        }
+    }
+    for (k, d) in de3.iter().enumerate() {
+        for i in 0..3 {
+            dvdot[i][6 + k] += d[i] * g;
+        }
+    }
+    // ω̇ = J⁻¹ (T − ω × (Jω + h_eng)) (eq 2); the torque does not depend on the attitude.
+    let jm = &p.inertia_kgm2;
+    let jw = mat_vec(jm, &w);
     let he = ac.engine_momentum_kgm2ps;
-    let h: V3<8> = std::array::from_fn(|i| jw[i] + he[i]);
-    let wxh = cross(&omega, &h);
-    let rhs: V3<8> = std::array::from_fn(|i| torque[i] - wxh[i]);
-    let jinv = j.try_inverse().ok_or_else(|| ModelError::Invalid {
+    let h: V = std::array::from_fn(|i| jw[i] + he[i]);
+    let wxh = cross(&w, &h);
+    let rhs: V = std::array::from_fn(|i| st.torque[i].re - wxh[i]);
+    let jinv = jm.try_inverse().ok_or_else(|| ModelError::Invalid {
         field: "inertia_kgm2".into(),
         expected: "an invertible matrix".into(),
     })?;
     let wdot = mat_vec(&jinv, &rhs);
-    // (‖v‖, α, β) rates.
-    let vt_dot = dot(&v, &vdot) / speed;
-    let alpha_dot = (v[0] * vdot[2] - v[2] * vdot[0]) / (v[0] * v[0] + v[2] * v[2]);
-    let beta_dot = (vdot[1] * speed - v[1] * vt_dot) / (speed * speed * cb);
-    // ė3 = −ω × e3, through the chart: u = e3 / (e3₀·e3), ȧ = t_θ·u̇, ḃ = t_φ·u̇.
-    let e3dot = cross(&e3, &omega);
-    let e30d: V3<8> = [D::cst(e30.x), D::cst(e30.y), D::cst(e30.z)];
-    let s = dot(&e30d, &e3);
-    let sdot = dot(&e30d, &e3dot);
-    let udot: V3<8> = std::array::from_fn(|i| e3dot[i] / s - e3[i] * sdot / (s * s));
-    let t1d: V3<8> = [D::cst(t1.x), D::cst(t1.y), D::cst(t1.z)];
-    let t2d: V3<8> = [D::cst(t2.x), D::cst(t2.y), D::cst(t2.z)];
+    let mut drhs = [[0.0; 8]; 3];
+    for (i, row) in drhs.iter_mut().enumerate() {
+        row.copy_from_slice(&st.torque[i].du);
+    }
+    for k in 0..3 {
+        // ∂(ω × h)/∂ω_k = e_k × h + ω × (J e_k).
+        let ek = unit(k);
+        let a = cross(&ek, &h);
+        let b = cross(&w, &mat_vec(jm, &ek));
+        for i in 0..3 {
+            drhs[i][3 + k] -= a[i] + b[i];
+        }
+    }
+    let dwdot: [[f64; 8]; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            jinv[(i, 0)] * drhs[0][j] + jinv[(i, 1)] * drhs[1][j] + jinv[(i, 2)] * drhs[2][j]
+        })
+    });
+    // ∂v/∂x_j, zero beyond (‖v‖, α, β).
+    let dv_at = |i: usize, j: usize| if j < 3 { dv[j][i] } else { 0.0 };
+    let mut jac = [[0.0; 8]; 8];
+    // ‖v‖˙ = v·v̇/‖v‖.
+    let vt_dot = dot(&v, &vdot) / v0;
+    for j in 0..8 {
+        let dnum: f64 = (0..3)
+            .map(|i| dv_at(i, j) * vdot[i] + v[i] * dvdot[i][j])
+            .sum();
+        let dden = (j == 0) as u8 as f64;
+        jac[0][j] = (dnum - vt_dot * dden) / v0;
+    }
+    // α̇ = (v_x v̇_z − v_z v̇_x)/(v_x² + v_z²).
+    let den = v[0] * v[0] + v[2] * v[2];
+    let alpha_dot = (v[0] * vdot[2] - v[2] * vdot[0]) / den;
+    for j in 0..8 {
+        let dnum = dv_at(0, j) * vdot[2] + v[0] * dvdot[2][j]
+            - (dv_at(2, j) * vdot[0] + v[2] * dvdot[0][j]);
+        let dden = 2.0 * (v[0] * dv_at(0, j) + v[2] * dv_at(2, j));
+        jac[1][j] = (dnum - alpha_dot * dden) / den;
+    }
+    // β̇ = (v̇_y ‖v‖ − v_y ‖v‖˙)/(‖v‖² cos β).
+    let den = v0 * v0 * cb;
+    let beta_dot = (vdot[1] * v0 - v[1] * vt_dot) / den;
+    for j in 0..8 {
+        let ds = (j == 0) as u8 as f64;
+        let dnum = dvdot[1][j] * v0 + vdot[1] * ds - (dv_at(1, j) * vt_dot + v[1] * jac[0][j]);
+        let dden = 2.0 * v0 * ds * cb - v0 * v0 * sb * ((j == 2) as u8 as f64);
+        jac[2][j] = (dnum - beta_dot * dden) / den;
+    }
+    jac[3..6].copy_from_slice(&dwdot);
+    // The chart: ė3 = e3 × ω, u̇ = ė3/s − e3 ṡ/s² with s = e3₀·e3, ȧ = t_θ·u̇, ḃ = t_φ·u̇.
+    let e30: V = st.e30.into();
+    let e3dot = cross(&e3, &w);
+    let s = dot(&e30, &e3);
+    let sdot = dot(&e30, &e3dot);
+    let udot: V = std::array::from_fn(|i| e3dot[i] / s - e3[i] * sdot / (s * s));
+    // Partials of ė3, e3 and s: ė3 in ω_k (e3 × e_k) and in a, b (∂e3 × ω).
+    let mut de3dot = [[0.0; 8]; 3];
+    let mut de3_full = [[0.0; 8]; 3];
+    let mut ds = [0.0; 8];
+    for k in 0..3 {
+        let c = cross(&e3, &unit(k));
+        for i in 0..3 {
+            de3dot[i][3 + k] = c[i];
+        }
+    }
+    for (k, d) in de3.iter().enumerate() {
+        let c = cross(d, &w);
+        for i in 0..3 {
+            de3dot[i][6 + k] = c[i];
+            de3_full[i][6 + k] = d[i];
+        }
+        ds[6 + k] = dot(&e30, d);
+    }
+    let (t1, t2): (V, V) = (st.t1.into(), st.t2.into());
+    let (s2, e3dot_s) = (s * s, e3dot.map(|c| c / s));
+    let term2: V = std::array::from_fn(|i| e3[i] * sdot / s2);
+    for j in 0..8 {
+        let dsdot: f64 = (0..3).map(|i| e30[i] * de3dot[i][j]).sum();
+        let du: V = std::array::from_fn(|i| {
+            let d1 = (de3dot[i][j] - e3dot_s[i] * ds[j]) / s;
+            let dp = de3_full[i][j] * sdot + e3[i] * dsdot;
+            let d2 = (dp - term2[i] * (2.0 * s * ds[j])) / s2;
+            d1 - d2
+        });
+        jac[6][j] = dot(&t1, &du);
+        jac[7][j] = dot(&t2, &du);
+    }
     let f = [
         vt_dot,
         alpha_dot,
@@ -187,12 +352,12 @@ pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 
         wdot[0],
         wdot[1],
         wdot[2],
-        dot(&t1d, &udot),
-        dot(&t2d, &udot),
+        dot(&t1, &udot),
+        dot(&t2, &udot),
     ];
-    let mut jac = [[0.0; 8]; 8];
-    for (row, fi) in jac.iter_mut().zip(&f) {
-        *row = fi.du;
-    }
-    Ok((jac, f.map(|d| d.re)))
+    Ok((jac, f))
 }
+
+#[cfg(test)]
+#[path = "reduced_oracle.rs"]
+mod oracle;
