@@ -207,7 +207,8 @@ impl<const N: usize> Field for [f64; N] {
 
 /// N numbers that come in runs of equal or opposite values (eigenvalues' real and imaginary
 /// parts, conjugate pairs adjacent): in JSON and its schema an array of N numbers, as
-/// `[f64; N]`, written with repeated digits copied ([`Object::f64s_paired`]).
+/// `[f64; N]`, written with a repeated or negated value's digits copied instead of formatted
+/// again.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Paired<const N: usize>(pub [f64; N]);
 

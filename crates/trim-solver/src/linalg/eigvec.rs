@@ -113,7 +113,7 @@ fn vectors<T: Scalar>(
     lu: &mut HessLu<T>,
     hess: &[[f64; N]; N],
     refl: &Reflectors,
-    d: &[f64; N],
+    (d, d_inv): (&[f64; N], &[f64; N]),
     first: usize,
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
@@ -133,9 +133,9 @@ fn vectors<T: Scalar>(
     // r_B = Q r_H, l_B = Q l_H (Q orthogonal), then through the balancing B = D⁻¹ A D:
     // r_A = D r_B, l_A = D⁻¹ l_B (powers of two: exact). l·r is the same in every basis.
     refl.apply2(&mut r, &mut l);
-    for ((x, y), s) in r.iter_mut().zip(l.iter_mut()).zip(d) {
+    for (((x, y), s), s_inv) in r.iter_mut().zip(l.iter_mut()).zip(d).zip(d_inv) {
         *x = x.scale(*s);
-        *y = y.scale(1.0 / s);
+        *y = y.scale(*s_inv);
     }
     // Undo the exchange of states 0 and `first` (eigen_each).
     r.swap(0, first);
@@ -236,6 +236,8 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
     let mut hess: [[f64; N]; N] =
         std::array::from_fn(|i| std::array::from_fn(|j| a[swap(i)][swap(j)]));
     let d = balance(&mut hess, N);
+    // D⁻¹ once (powers of two: exact), not a division per vector component.
+    let d_inv = d.map(|s| 1.0 / s);
     let refl = to_hessenberg(&mut hess);
     let mut h = hess;
     let (mut re, mut im) = ([0.0; N], [0.0; N]);
@@ -258,13 +260,20 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
         // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ
         // (about four times cheaper).
         if im[k] == 0.0 {
-            let (r, l) = vectors(&mut lu_real, &hess, &refl, &d, first, re[k] + 1e-13 * scale)
-                .ok_or(defective)?;
+            let (r, l) = vectors(
+                &mut lu_real,
+                &hess,
+                &refl,
+                (&d, &d_inv),
+                first,
+                re[k] + 1e-13 * scale,
+            )
+            .ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) =
-                vectors(&mut lu_complex, &hess, &refl, &d, first, sigma).ok_or(defective)?;
+            let (r, l) = vectors(&mut lu_complex, &hess, &refl, (&d, &d_inv), first, sigma)
+                .ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
     }

@@ -300,17 +300,19 @@ pub(crate) fn balance(a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) -> [f
             }
             let s = c + r;
             let mut f = 1.0;
-            let g = r / RADIX;
+            // Products by powers of two for EISPACK's quotients (exact: the same f and the
+            // same test, without a division in the loop).
+            let g = r * (1.0 / RADIX);
             while c < g {
                 f *= RADIX;
                 c *= RADIX * RADIX;
             }
             let g = r * RADIX;
             while c > g {
-                f /= RADIX;
-                c /= RADIX * RADIX;
+                f *= 1.0 / RADIX;
+                c *= 1.0 / (RADIX * RADIX);
             }
-            if (c + r) / f < 0.95 * s {
+            if c + r < 0.95 * s * f {
                 done = false;
                 d[i] *= f;
                 let g = 1.0 / f;
