@@ -146,18 +146,15 @@ pub(crate) fn francis_qr(
             let z = a[m][m];
             let r0 = x - z;
             let s0 = y - z;
-            let mut p = (r0 * s0 - w) / a[m + 1][m] + a[m][m + 1];
-            let mut q = a[m + 1][m + 1] - z - r0 - s0;
-            let mut r = a[m + 2][m + 1];
-            // Reciprocals instead of repeated divisions throughout the sweep (a division
-            // costs several multiplications and sits on the sweep's critical path). The
-            // scalings of p, q, r only guard against overflow; in the reflector's
-            // coefficients below, a product for a quotient moves the rounding by an ulp and
-            // leaves the step backward stable.
-            let inv = 1.0 / (p.abs() + q.abs() + r.abs());
-            p *= inv;
-            q *= inv;
-            r *= inv;
+            // The first column of (H − σ₁)(H − σ₂), as EISPACK forms it but times h₂₁ (the
+            // reflector is the same for any multiple of (p, q, r)): no division at the sweep's
+            // start, where EISPACK divides by h₂₁ and then by |p| + |q| + |r| on the path to
+            // every update. The overflow guard below rescales when the sum of squares leaves
+            // its safe range (h₂₁ is not negligible here, or the block would have split).
+            let h21 = a[m + 1][m];
+            let mut p = (r0 * s0 - w) + a[m][m + 1] * h21;
+            let mut q = (a[m + 1][m + 1] - z - r0 - s0) * h21;
+            let mut r = a[m + 2][m + 1] * h21;
             // The double-shift QR step on rows and columns l..=nn (Householder 3×3).
             let mut xk;
             for k in m..n_ {
@@ -182,7 +179,7 @@ pub(crate) fn francis_qr(
                 // keeps a division and a test off the sweep's critical path.
                 let mut nrm2 = p * p + (q * q + r * r);
                 xk = 1.0;
-                if k != m && !(SAFE_MIN2..=SAFE_MAX2).contains(&nrm2) {
+                if !(SAFE_MIN2..=SAFE_MAX2).contains(&nrm2) {
                     let x = p.abs() + q.abs() + r.abs();
                     if x != 0.0 {
                         xk = x;
