@@ -65,11 +65,13 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
         for i in k + 2..N {
             v[i] = a[i][k];
         }
-        let vv: f64 = (k + 1..N).map(|i| v[i] * v[i]).sum();
-        if vv == 0.0 {
+        // ‖v‖² = (a − α)² + ‖x‖² − a² = 2α(α − a) = −2α v_{k+1} in closed form (a = a_{k+1,k},
+        // ‖x‖ = |α|), not a second sum of squares on the reduction's critical path.
+        let alpha_v = alpha * v[k + 1];
+        if alpha_v == 0.0 {
             continue;
         }
-        let tau = 2.0 / vv;
+        let tau = -1.0 / alpha_v;
         refl.tau[k] = tau;
         // A ← P A P with P = I − τ v vᵀ, on whole rows: w = τ vᵀA, A −= v w, then
         // A −= τ (A v) vᵀ. Loops of fixed length eight vectorise and carry no bounds; the
