@@ -117,6 +117,8 @@ pub(super) struct Setup {
     pub(super) torque: [D; 3],
 }
 
+/// The trim's [`Setup`]: its chart, and the force and torque from the coefficients of its own
+/// control cell (deflections held) with their partials.
 pub(super) fn setup(ac: &Aircraft, r: &Root) -> Result<Setup, ModelError> {
     let (v0, a0, b0, w) = (r.airspeed_mps, r.alpha_rad, r.beta_rad, r.turn_rate_radps);
     let e30 = Vector3::from(r.e3);
@@ -212,7 +214,8 @@ pub(crate) fn jacobian(ac: &Aircraft, r: &Root) -> Result<([[f64; 8]; 8], [f64; 
         let dn = dot(&u, &t) / norm;
         std::array::from_fn::<f64, 3, _>(|i| (t[i] - e3[i] * dn) / norm)
     });
-    // Airflow v = ‖v‖ (cos α cos β, sin β, sin α cos β) and its partials in (‖v‖, α, β).
+    // Airflow v = ‖v‖ (cos α cos β, sin β, sin α cos β) and its partials: dv[j] = ∂v/∂x_j for
+    // x_j = ‖v‖, α, β (the other states do not move it).
     let (sa, ca) = st.a0.sin_cos();
     let (sb, cb) = st.b0.sin_cos();
     let v: V = [v0 * ca * cb, v0 * sb, v0 * sa * cb];
