@@ -120,6 +120,50 @@ fn hessenberg_qr_agrees_with_faer_on_random_companions() {
     assert!(worst > 0.0, "the check compared nothing");
 }
 
+/// Scaling a matrix by a power of two scales its eigenvalues exactly; the QR must not lose them
+/// to underflow or overflow in between (its sweeps' first columns and its 2×2 blocks are formed
+/// from products of two entries, so its range is about ‖H‖ ∈ (1e-154, 1e154), EISPACK's):
+/// random Hessenberg matrices at 2^±480 (about 1e±144) against the unscaled ones.
+#[test]
+fn hessenberg_qr_is_scale_safe() {
+    let mut seed = 5u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    for trial in 0..500 {
+        let n = 3 + trial % (MAX_EIG_DIM - 2);
+        let mut h = [[0.0; MAX_EIG_DIM]; MAX_EIG_DIM];
+        for (i, row) in h.iter_mut().enumerate().take(n) {
+            for x in row.iter_mut().take(n).skip(i.saturating_sub(1)) {
+                *x = rnd();
+            }
+        }
+        let eig = |scale: f64| {
+            let mut g = h.map(|row| row.map(|x| x * scale));
+            let (mut re, mut im) = ([0.0; 8], [0.0; 8]);
+            hessenberg_eigenvalues(&mut g, n, &mut re[..n], &mut im[..n])
+                .unwrap_or_else(|e| panic!("trial {trial}, scale {scale:e}: {e}"));
+            let mut v: Vec<(f64, f64)> = (0..n).map(|k| (re[k] / scale, im[k] / scale)).collect();
+            v.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
+            v
+        };
+        let base = eig(1.0);
+        let norm = base.iter().map(|e| e.0.hypot(e.1)).fold(1.0, f64::max);
+        for scale in [2f64.powi(-480), 2f64.powi(480)] {
+            for (x, y) in base.iter().zip(eig(scale)) {
+                let d = (x.0 - y.0).hypot(x.1 - y.1);
+                assert!(
+                    d < 1e-9 * norm,
+                    "trial {trial}, scale {scale:e}: {x:?} vs {y:?} (scaled back)"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn hessenberg_qr_known_roots() {
     // Roots 1..8, a complex pair with a multiple real root, and a zero root.
