@@ -2,16 +2,20 @@
 
 use super::*;
 
-#[test]
-fn kernel_matches_faer_svd() {
-    let mut ws = Workspace::new();
-    let mut seed = 7u64;
-    let mut rnd = || {
+/// A reproducible stream of numbers uniform in [−1, 1) (a 64-bit LCG from `seed`).
+fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    }
+}
+
+#[test]
+fn kernel_matches_faer_svd() {
+    let mut ws = Workspace::new();
+    let mut rnd = uniform(7);
     for _ in 0..1000 {
         let k = [[rnd(), rnd(), rnd(), rnd()], [rnd(), rnd(), rnd(), rnd()]];
         let (a, sig) = kernel_2x4(&k);
@@ -62,13 +66,7 @@ fn sym_eig_reconstructs() {
 #[test]
 fn hessenberg_qr_agrees_with_faer_on_random_companions() {
     let mut ws = Workspace::new();
-    let mut seed = 11u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut rnd = uniform(11);
     let mut worst = 0.0f64;
     for trial in 0..20_000 {
         let n = 1 + trial % MAX_EIG_DIM;
@@ -126,13 +124,7 @@ fn hessenberg_qr_agrees_with_faer_on_random_companions() {
 /// random Hessenberg matrices at 2^±480 (about 1e±144) against the unscaled ones.
 #[test]
 fn hessenberg_qr_is_scale_safe() {
-    let mut seed = 5u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut rnd = uniform(5);
     for trial in 0..500 {
         let n = 3 + trial % (MAX_EIG_DIM - 2);
         let mut h = [[0.0; MAX_EIG_DIM]; MAX_EIG_DIM];
