@@ -5,8 +5,9 @@
 //! and `/trim/points` with the status of every root at every grid point, so that "no trim
 //! exists here" is visible. Sits between `trim-solver` (below) and `trim-cli` (above).
 //!
-//! - Parallel over all cores with rayon, in batches of whole grid lines; the output does not
-//!   depend on the thread count. Memory is bounded by the batch size, not the grid.
+//! - Parallel over all cores with rayon, in tasks of whole grid lines that every thread takes
+//!   as it is free (no batches); the output does not depend on the thread count. Memory is
+//!   bounded by the tasks in flight, not the grid.
 //! - log_time = grid index × 1 ms (the same for every message of a point), in log-time order.
 //! - Written to a temporary file beside the output and renamed once `finish()` succeeded.
 //!
@@ -27,6 +28,7 @@ mod json;
 mod messages;
 mod metadata;
 mod pipeline;
+mod schedule;
 pub mod schema;
 pub mod spec;
 mod syncer;

@@ -1,21 +1,21 @@
-//! The sweep pipeline: the grid split into batches of whole lines, each batch solved and laid
-//! out in chunks on the pool ([`crate::encode`]), its chunks given sequence numbers in grid
-//! order, compressed in parallel and appended to the file in order, with three batches in
-//! flight. Written to a temporary file beside the output and renamed once complete.
+//! The sweep pipeline: the grid split into tasks of whole lines, each solved and laid out in
+//! chunks on the pool ([`crate::encode`]), its chunks given sequence numbers in grid order,
+//! compressed in parallel and appended to the file in order ([`crate::schedule`]). Written
+//! to a temporary file beside the output and renamed once complete.
 
 use std::io::{BufWriter, Seek};
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::Aircraft;
 
 use crate::branches::ChannelIds;
-use crate::encode::{encode_lines, Encoded};
+use crate::encode::encode_lines;
 use crate::metadata::write_file_records;
+use crate::schedule::{self, Plan};
 use crate::spec::{Mode, SweepSpec};
 use crate::syncer::Syncer;
-use crate::writer::{self, ChunkBuilder, McapFile};
+use crate::writer::McapFile;
 
 /// How to run a sweep.
 pub struct GenerateOptions {
@@ -204,7 +204,18 @@ fn write_sweep(
     let stability = opts.stability || spec.stability;
     let channels = ChannelIds::register(&mut w, spec.mode, ac.cell_count(), opts.viz, stability)?;
     let mut sync = Syncer::new(&file)?;
-    let report = write_batches(&mut w, &mut sync, acs, spec.mode, &grid, &channels, opts)?;
+    let plan = Plan {
+        lines: grid.lines.clone(),
+        // About 4 096 points per task: a chunk or two of records each (chunks close at the
+        // end of a task), enough work per task that handing tasks out costs nothing.
+        lines_per_task: (4_096 / grid.points_per_line).max(1),
+        channel_ids: channels.table_len(),
+        zstd_level: opts.zstd_level as i32,
+        progress: opts.progress.as_deref(),
+    };
+    let report = schedule::run(&mut w, &mut sync, &plan, |lines, spare| {
+        encode_lines(acs, spec.mode, &grid.axes, lines, &channels, spare)
+    })?;
     let (inner, written) = w.finish()?;
     debug_assert_eq!(written.stats.message_count, report.messages);
     debug_assert!(written.bytes > 0);
@@ -213,115 +224,4 @@ fn write_sweep(
     file.seek(std::io::SeekFrom::End(0))?;
     file.sync_all()?;
     Ok(report)
-}
-
-/// Solves the shard batch by batch and appends its chunks to `w`.
-///
-/// Batches of whole lines, a few tasks per thread. A task solves its lines and lays out their
-/// Message records in chunks; once a batch's chunks have their sequence numbers (known only in
-/// grid order, so on this thread), they are compressed in parallel. Chunk boundaries depend on
-/// the lines alone, not on the thread count, so the file does not either. Three batches are in
-/// flight: one written, one compressed, one solved; the pool takes both kinds of task at once,
-/// so neither phase's tail leaves a core idle.
-fn write_batches<W: std::io::Write + Send>(
-    w: &mut McapFile<W>,
-    sync: &mut Syncer,
-    acs: &[Aircraft],
-    mode: Mode,
-    grid: &Grid,
-    channels: &ChannelIds,
-    opts: &GenerateOptions,
-) -> std::io::Result<GenerateReport> {
-    let lines = grid.lines.clone();
-    // Per channel id, the messages in the chunks handed out so far (the next sequence number).
-    let mut seq = vec![0u32; channels.table_len()];
-    let level = opts.zstd_level as i32;
-    // Chunk buffers (records, compressed) go round instead of being allocated per chunk.
-    let (spare_in, spare_out) = (writer::Spare::default(), writer::Spare::default());
-    let threads = rayon::current_num_threads().max(1) as u64;
-    let lines_per_task = (4_096 / grid.points_per_line).max(1);
-    let batch_lines = lines_per_task * threads * 4;
-    let encode = |start: u64| -> Vec<Encoded> {
-        let end = (start + batch_lines).min(lines.end);
-        let tasks: Vec<std::ops::Range<u64>> = (start..end)
-            .step_by(lines_per_task as usize)
-            .map(|s| s..(s + lines_per_task).min(end))
-            .collect();
-        tasks
-            .into_par_iter()
-            .map(|r| encode_lines(acs, mode, &grid.axes, r, channels, &spare_in))
-            .collect()
-    };
-    let compress = |jobs: Vec<(ChunkBuilder, Vec<u32>)>| {
-        jobs.into_par_iter()
-            .map(|(chunk, base)| chunk.finish(&base, level, &spare_in, &spare_out))
-            .collect::<std::io::Result<Vec<_>>>()
-    };
-    let mut report = GenerateReport::default();
-    let (mut jobs, mut jobs_report) = sequence_chunks(encode(lines.start), &mut seq);
-    let mut start = (lines.start + batch_lines).min(lines.end);
-    let mut to_write: Vec<writer::FinishedChunk> = Vec::new();
-    let mut to_write_report = GenerateReport::default();
-    loop {
-        if jobs.is_empty() && to_write.is_empty() && start >= lines.end {
-            break;
-        }
-        let (written, (compressed, encoded)) = rayon::join(
-            || -> std::io::Result<()> {
-                for chunk in std::mem::take(&mut to_write) {
-                    spare_out.put(w.write_chunk(chunk)?);
-                }
-                Ok(())
-            },
-            || {
-                rayon::join(
-                    || compress(std::mem::take(&mut jobs)),
-                    || {
-                        if start < lines.end {
-                            encode(start)
-                        } else {
-                            Vec::new()
-                        }
-                    },
-                )
-            },
-        );
-        written?;
-        report.add(&to_write_report);
-        if let Some(p) = &opts.progress {
-            p(report.points);
-        }
-        sync.written(w.position());
-        to_write = compressed?;
-        to_write_report = jobs_report;
-        (jobs, jobs_report) = sequence_chunks(encoded, &mut seq);
-        start = (start + batch_lines).min(lines.end);
-    }
-    Ok(report)
-}
-
-/// Gives each chunk of a batch, in grid order, the per-channel sequence numbers of the
-/// messages before it; returns the chunks with their bases and the batch's counts.
-fn sequence_chunks(
-    encoded: Vec<Encoded>,
-    seq: &mut [u32],
-) -> (Vec<(ChunkBuilder, Vec<u32>)>, GenerateReport) {
-    let mut part = GenerateReport::default();
-    let mut jobs = Vec::new();
-    for enc in encoded {
-        part.messages += enc.messages;
-        part.points += enc.points;
-        part.real_trims += enc.real;
-        part.points_without_trim += enc.without;
-        part.failed_points += enc.failed;
-        part.events += enc.events;
-        for chunk in enc.chunks {
-            let base = seq.to_vec();
-            for (s, c) in seq.iter_mut().zip(chunk.counts()) {
-                *s = s.wrapping_add(c);
-            }
-            jobs.push((chunk, base));
-        }
-    }
-    (jobs, part)
 }
