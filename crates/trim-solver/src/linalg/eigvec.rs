@@ -8,7 +8,7 @@
 use nalgebra::Complex;
 
 use super::hess_lu::{HessLu, Scalar};
-use super::hqr::{balance, francis_qr};
+use super::hqr::{balance, francis_qr, francis_qr_pair};
 use super::{LinalgError, MAX_EIG_DIM};
 
 type C = Complex<f64>;
@@ -216,18 +216,22 @@ trait Visit {
     fn conjugate(&mut self, k: usize, value: C);
 }
 
-/// Every eigenvalue of the real row-major 8×8 `a`, each handed to `visit` with its vectors;
-/// the reduction to Hessenberg form starts from state `first` (Q e₁ = e_first).
-///
-/// The start matters to the QR: the Hessenberg form is fixed by A and Q e₁ (the implicit Q
-/// theorem), its first columns spanning the Krylov space of e_first. Where A nearly decouples
-/// (the stability Jacobian in nearly symmetric flight: longitudinal and lateral states), a
-/// start on one side makes H nearly split after that side's rows, and the QR deflates sooner.
-fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result<(), LinalgError> {
-    // Balanced first, then reduced, then the QR (LAPACK dgeev's order): the balancing acts on
-    // the Jacobian's own rows and columns, whose sizes follow the states' units, and converges
-    // in a few passes; on the Hessenberg form, where the reduction has mixed them, it took
-    // several times as long (a quarter of the QR's instructions).
+/// A matrix ready for its QR: balanced, its states 0 and `first` exchanged, reduced to
+/// Hessenberg form; what the vectors are mapped back through.
+struct Reduced {
+    hess: [[f64; N]; N],
+    refl: Reflectors,
+    d: [f64; N],
+    d_inv: [f64; N],
+    first: usize,
+}
+
+/// Balanced first, then reduced (LAPACK dgeev's order): the balancing acts on the Jacobian's
+/// own rows and columns, whose sizes follow the states' units, and converges in a few
+/// passes; on the Hessenberg form, where the reduction has mixed them, it took several times
+/// as long (a quarter of the QR's instructions). The reduction starts from state `first`
+/// (Q e₁ = e_first; [`eigen_each`] says why).
+fn reduce(a: &[[f64; N]; N], first: usize) -> Reduced {
     assert!(first < N, "eigen_each: no state {first}");
     // P A Pᵀ with P exchanging states 0 and `first` (exact; the vectors are exchanged back).
     let swap = |i: usize| match i {
@@ -241,9 +245,45 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
     // D⁻¹ once (powers of two: exact), not a division per vector component.
     let d_inv = d.map(|s| 1.0 / s);
     let refl = to_hessenberg(&mut hess);
-    let mut h = hess;
+    Reduced {
+        hess,
+        refl,
+        d,
+        d_inv,
+        first,
+    }
+}
+
+/// Every eigenvalue of the real row-major 8×8 `a`, each handed to `visit` with its vectors;
+/// the reduction to Hessenberg form starts from state `first` (Q e₁ = e_first).
+///
+/// The start matters to the QR: the Hessenberg form is fixed by A and Q e₁ (the implicit Q
+/// theorem), its first columns spanning the Krylov space of e_first. Where A nearly decouples
+/// (the stability Jacobian in nearly symmetric flight: longitudinal and lateral states), a
+/// start on one side makes H nearly split after that side's rows, and the QR deflates sooner.
+fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result<(), LinalgError> {
+    let red = reduce(a, first);
+    let mut h = red.hess;
     let (mut re, mut im) = ([0.0; N], [0.0; N]);
     francis_qr(&mut h, N, &mut re, &mut im)?;
+    vectors_each(&red, &re, &im, visit)
+}
+
+/// The vectors of every eigenvalue (re, im from the QR of `red`), handed to `visit`.
+fn vectors_each(
+    red: &Reduced,
+    re: &[f64; N],
+    im: &[f64; N],
+    visit: &mut impl Visit,
+) -> Result<(), LinalgError> {
+    let Reduced {
+        hess,
+        refl,
+        d,
+        d_inv,
+        first,
+    } = red;
+    let first = *first;
     let scale = (0..N)
         .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
         .fold(1.0, f64::max);
@@ -264,9 +304,9 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
         if im[k] == 0.0 {
             let (r, l) = vectors(
                 &mut lu_real,
-                &hess,
-                &refl,
-                (&d, &d_inv),
+                hess,
+                refl,
+                (d, d_inv),
                 first,
                 re[k] + 1e-13 * scale,
             )
@@ -274,12 +314,63 @@ fn eigen_each(a: &[[f64; N]; N], first: usize, visit: &mut impl Visit) -> Result
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) = vectors(&mut lu_complex, &hess, &refl, (&d, &d_inv), first, sigma)
-                .ok_or(defective)?;
+            let (r, l) =
+                vectors(&mut lu_complex, hess, refl, (d, d_inv), first, sigma).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
     }
     Ok(())
+}
+
+/// [`eigen_each`] on two matrices, their QRs run together ([`francis_qr_pair`]: the same
+/// eigenvalues, a fifth faster per matrix); each result as [`eigen_each`]'s.
+fn eigen_each_pair<V: Visit>(
+    [a, b]: [&[[f64; N]; N]; 2],
+    first: usize,
+    [va, vb]: [&mut V; 2],
+) -> [Result<(), LinalgError>; 2] {
+    let (ra, rb) = (reduce(a, first), reduce(b, first));
+    let (mut ha, mut hb) = (ra.hess, rb.hess);
+    let (mut re_a, mut im_a, mut re_b, mut im_b) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    let [qa, qb] = francis_qr_pair(
+        [&mut ha, &mut hb],
+        N,
+        [
+            (&mut re_a[..], &mut im_a[..]),
+            (&mut re_b[..], &mut im_b[..]),
+        ],
+    );
+    [
+        qa.and_then(|_| vectors_each(&ra, &re_a, &im_a, va)),
+        qb.and_then(|_| vectors_each(&rb, &re_b, &im_b, vb)),
+    ]
+}
+
+/// What [`eigen_participations`] collects: each eigenvalue with its states' participations.
+struct Shares([EigenParticipation; N]);
+
+impl Shares {
+    fn new() -> Self {
+        Shares(
+            [EigenParticipation {
+                value: C::new(0.0, 0.0),
+                participation: [0.0; N],
+            }; N],
+        )
+    }
+}
+
+impl Visit for Shares {
+    fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]) {
+        self.0[k] = EigenParticipation::of(value, right, left);
+    }
+    fn conjugate(&mut self, k: usize, value: C) {
+        // |conj z| = |z|: the pair's participations are the same.
+        self.0[k] = EigenParticipation {
+            value,
+            ..self.0[k - 1]
+        };
+    }
 }
 
 /// Every eigenvalue of the real row-major 8×8 `a` with the participation of each state in it,
@@ -288,27 +379,20 @@ pub(crate) fn eigen_participations(
     a: &[[f64; N]; N],
     first: usize,
 ) -> Result<[EigenParticipation; N], LinalgError> {
-    struct Shares([EigenParticipation; N]);
-    impl Visit for Shares {
-        fn vectors<T: Scalar>(&mut self, k: usize, value: C, right: &[T; N], left: &[T; N]) {
-            self.0[k] = EigenParticipation::of(value, right, left);
-        }
-        fn conjugate(&mut self, k: usize, value: C) {
-            // |conj z| = |z|: the pair's participations are the same.
-            self.0[k] = EigenParticipation {
-                value,
-                ..self.0[k - 1]
-            };
-        }
-    }
-    let mut out = Shares(
-        [EigenParticipation {
-            value: C::new(0.0, 0.0),
-            participation: [0.0; N],
-        }; N],
-    );
+    let mut out = Shares::new();
     eigen_each(a, first, &mut out)?;
     Ok(out.0)
+}
+
+/// [`eigen_participations`] of two matrices at once, their QRs run together: the same
+/// results, faster per matrix (a sweep of trims evaluates them two by two).
+pub(crate) fn eigen_participations_pair(
+    [a, b]: [&[[f64; N]; N]; 2],
+    first: usize,
+) -> [Result<[EigenParticipation; N], LinalgError>; 2] {
+    let (mut sa, mut sb) = (Shares::new(), Shares::new());
+    let [ra, rb] = eigen_each_pair([a, b], first, [&mut sa, &mut sb]);
+    [ra.map(|_| sa.0), rb.map(|_| sb.0)]
 }
 
 /// Every eigenvalue of the real row-major 8×8 `a` with its vectors (the same computation as

@@ -42,28 +42,129 @@ pub(crate) fn francis_qr(
     re: &mut [f64],
     im: &mut [f64],
 ) -> Result<(), LinalgError> {
-    assert!(n <= MAX_EIG_DIM, "francis_qr: matrix too large");
-    if n == 0 {
-        return Ok(());
+    let mut qr = Francis::new(h, n)?;
+    while let Some(sweep) = qr.next_sweep(h, re, im)? {
+        sweep.run(h);
     }
-    let a = h;
-    let mut anorm = 0.0;
-    for (i, row) in a.iter().enumerate().take(n) {
-        for x in &row[i.saturating_sub(1)..n] {
-            anorm += x.abs();
+    finite(&re[..n], &im[..n])
+}
+
+/// The QR of two independent matrices at once (each n × n, as [`francis_qr`]): their sweeps'
+/// reflectors interleaved, one of each in turn, so that the processor runs one matrix's
+/// updates while the other's reflector waits for its square root and division (the sweep's
+/// chain of dependent operations, not the arithmetic, sets its pace). Each matrix sees the
+/// same operations as alone: the eigenvalues are the same bits as [`francis_qr`]'s, about a
+/// fifth faster per matrix (docs/performance.md, "Session 10").
+pub(crate) fn francis_qr_pair(
+    [a, b]: [&mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM]; 2],
+    n: usize,
+    [(re_a, im_a), (re_b, im_b)]: [(&mut [f64], &mut [f64]); 2],
+) -> [Result<(), LinalgError>; 2] {
+    // Each side's next sweep, or its end: Ok(None) done, Err failed.
+    let start = |h: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], re: &mut [f64], im: &mut [f64]| {
+        Francis::new(h, n).and_then(|mut qr| qr.next_sweep(h, re, im).map(|s| (qr, s)))
+    };
+    let (mut qa, mut sa) = match start(a, re_a, im_a) {
+        Ok((q, s)) => (Some(q), Ok(s)),
+        Err(e) => (None, Err(e)),
+    };
+    let (mut qb, mut sb) = match start(b, re_b, im_b) {
+        Ok((q, s)) => (Some(q), Ok(s)),
+        Err(e) => (None, Err(e)),
+    };
+    loop {
+        match (&sa, &sb) {
+            (Ok(Some(x)), Ok(Some(y))) => {
+                let (x, y) = (*x, *y);
+                for i in 0..x.reflectors().max(y.reflectors()) {
+                    if i < x.reflectors() {
+                        x.reflect(a, i);
+                    }
+                    if i < y.reflectors() {
+                        y.reflect(b, i);
+                    }
+                }
+            }
+            (Ok(Some(x)), _) => x.run(a),
+            (_, Ok(Some(y))) => y.run(b),
+            _ => break,
+        }
+        if let (Ok(Some(_)), Some(q)) = (&sa, &mut qa) {
+            sa = q.next_sweep(a, re_a, im_a);
+        }
+        if let (Ok(Some(_)), Some(q)) = (&sb, &mut qb) {
+            sb = q.next_sweep(b, re_b, im_b);
         }
     }
-    if !anorm.is_finite() {
-        return Err(LinalgError::NoConvergence(
-            "Hessenberg QR (non-finite entries)",
-        ));
+    [
+        sa.and_then(|_| finite(&re_a[..n], &im_a[..n])),
+        sb.and_then(|_| finite(&re_b[..n], &im_b[..n])),
+    ]
+}
+
+/// Every eigenvalue finite, or the error that says the QR produced something else.
+fn finite(re: &[f64], im: &[f64]) -> Result<(), LinalgError> {
+    if re.iter().chain(im).all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(LinalgError::NoConvergence(
+            "Hessenberg QR (non-finite result)",
+        ))
     }
-    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
-    let mut nn = n as isize - 1;
-    while nn >= 0 {
-        let mut its = 0;
-        loop {
-            let n_ = nn as usize;
+}
+
+/// The state of one QR between sweeps: the trailing row not yet deflated and the sweeps
+/// spent on it.
+struct Francis {
+    /// Rows below `nn` have their eigenvalues (−1 when all have).
+    nn: isize,
+    its: usize,
+    /// The 1-norm of the Hessenberg part, for the deflation test's fallback scale.
+    anorm: f64,
+}
+
+/// One double-shift sweep to run: on rows and columns l..=n_, from the first column
+/// (p, q, r) of (H − σ₁)(H − σ₂) times h₂₁.
+#[derive(Debug, Clone, Copy)]
+struct Sweep {
+    l: usize,
+    n_: usize,
+    pqr: [f64; 3],
+}
+
+impl Francis {
+    fn new(a: &[[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize) -> Result<Self, LinalgError> {
+        assert!(n <= MAX_EIG_DIM, "francis_qr: matrix too large");
+        let mut anorm = 0.0;
+        for (i, row) in a.iter().enumerate().take(n) {
+            for x in &row[i.saturating_sub(1)..n] {
+                anorm += x.abs();
+            }
+        }
+        if !anorm.is_finite() {
+            return Err(LinalgError::NoConvergence(
+                "Hessenberg QR (non-finite entries)",
+            ));
+        }
+        Ok(Self {
+            nn: n as isize - 1,
+            its: 0,
+            anorm,
+        })
+    }
+
+    /// Deflates what has converged (eigenvalues into `re`, `im`) and returns the next sweep,
+    /// or `None` once every eigenvalue is found.
+    fn next_sweep(
+        &mut self,
+        a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM],
+        re: &mut [f64],
+        im: &mut [f64],
+    ) -> Result<Option<Sweep>, LinalgError> {
+        let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
+        let anorm = self.anorm;
+        while self.nn >= 0 {
+            let n_ = self.nn as usize;
             // A negligible subdiagonal element splits off the trailing block a[l.., l..].
             let mut l = n_;
             while l >= 1 {
@@ -100,8 +201,9 @@ pub(crate) fn francis_qr(
                 // One real eigenvalue.
                 re[n_] = x;
                 im[n_] = 0.0;
-                nn -= 1;
-                break;
+                self.nn -= 1;
+                self.its = 0;
+                continue;
             }
             let mut y = a[n_ - 1][n_ - 1];
             let mut w = a[n_][n_ - 1] * a[n_ - 1][n_];
@@ -122,13 +224,14 @@ pub(crate) fn francis_qr(
                     im[n_ - 1] = -z;
                     im[n_] = z;
                 }
-                nn -= 2;
-                break;
+                self.nn -= 2;
+                self.its = 0;
+                continue;
             }
-            if its == MAX_QR_SWEEPS {
+            if self.its == MAX_QR_SWEEPS {
                 return Err(LinalgError::NoConvergence("Hessenberg QR"));
             }
-            if its > 0 && its % 10 == 0 {
+            if self.its > 0 && self.its % 10 == 0 {
                 // Exceptional shift, against cycling. Unlike EISPACK we do not subtract it
                 // from the diagonal (LAPACK dlahqr neither): that would cost small eigenvalues
                 // their relative accuracy when it is added back.
@@ -137,7 +240,7 @@ pub(crate) fn francis_qr(
                 y = x;
                 w = -0.4375 * s * s;
             }
-            its += 1;
+            self.its += 1;
             // The bulge starts at the top of the active block. EISPACK and LAPACK first look
             // for two consecutive small subdiagonal elements to start it lower; on blocks of
             // at most 8 rows that search (two divisions per row tried) cost more than the
@@ -149,122 +252,141 @@ pub(crate) fn francis_qr(
             // The first column of (H − σ₁)(H − σ₂), as EISPACK forms it but times h₂₁ (the
             // reflector is the same for any multiple of (p, q, r)): no division at the sweep's
             // start, where EISPACK divides by h₂₁ and then by |p| + |q| + |r| on the path to
-            // every update. The overflow guard below rescales when the sum of squares leaves
-            // its safe range (h₂₁ is not negligible here, or the block would have split).
+            // every update. The overflow guard in `reflect` rescales when the sum of squares
+            // leaves its safe range (h₂₁ is not negligible here, or the block would have
+            // split).
             let h21 = a[m + 1][m];
-            let mut p = (r0 * s0 - w) + a[m][m + 1] * h21;
-            let mut q = (a[m + 1][m + 1] - z - r0 - s0) * h21;
-            let mut r = a[m + 2][m + 1] * h21;
-            // The double-shift QR step on rows and columns l..=nn (Householder 3×3).
-            let mut xk;
-            for k in m..n_ {
-                if k != m {
-                    // The bulge the previous reflector left below the subdiagonal, read and
-                    // cleared (this reflector annihilates it; nothing after reads column
-                    // k − 1), so every sweep starts on an exact Hessenberg matrix.
-                    p = a[k][k - 1];
-                    q = a[k + 1][k - 1];
-                    a[k + 1][k - 1] = 0.0;
-                    r = if k != n_ - 1 {
-                        let r = a[k + 2][k - 1];
-                        a[k + 2][k - 1] = 0.0;
-                        r
-                    } else {
-                        0.0
-                    };
+            let p = (r0 * s0 - w) + a[m][m + 1] * h21;
+            let q = (a[m + 1][m + 1] - z - r0 - s0) * h21;
+            let r = a[m + 2][m + 1] * h21;
+            return Ok(Some(Sweep {
+                l,
+                n_,
+                pqr: [p, q, r],
+            }));
+        }
+        Ok(None)
+    }
+}
+
+impl Sweep {
+    /// Reflectors in the sweep (n_ − l: the bulge chased from row l to the bottom).
+    fn reflectors(&self) -> usize {
+        self.n_ - self.l
+    }
+
+    fn run(&self, a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM]) {
+        for i in 0..self.reflectors() {
+            self.reflect(a, i);
+        }
+    }
+
+    /// Reflector `i` of the sweep (row k = l + i): the double-shift QR step's Householder 3×3
+    /// (2×2 for the last) on rows and columns l..=n_.
+    #[inline(always)]
+    fn reflect(&self, a: &mut [[f64; MAX_EIG_DIM]; MAX_EIG_DIM], i: usize) {
+        let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
+        let Sweep { l, n_, pqr } = *self;
+        let (m, k) = (l, l + i);
+        let [mut p, mut q, mut r] = pqr;
+        if k != m {
+            // The bulge the previous reflector left below the subdiagonal, read and
+            // cleared (this reflector annihilates it; nothing after reads column
+            // k − 1), so every sweep starts on an exact Hessenberg matrix.
+            p = a[k][k - 1];
+            q = a[k + 1][k - 1];
+            a[k + 1][k - 1] = 0.0;
+            r = if k != n_ - 1 {
+                let r = a[k + 2][k - 1];
+                a[k + 2][k - 1] = 0.0;
+                r
+            } else {
+                0.0
+            };
+        }
+        // The scaling by xk = |p| + |q| + |r| only guards p² + q² + r² against
+        // overflow and underflow (the reflector is the same for any multiple of
+        // (p, q, r)): it is taken only when the sum of squares leaves 2^±998, which
+        // keeps a division and a test off the sweep's critical path.
+        let mut nrm2 = p * p + (q * q + r * r);
+        let mut xk = 1.0;
+        if !(SAFE_MIN2..=SAFE_MAX2).contains(&nrm2) {
+            let x = p.abs() + q.abs() + r.abs();
+            if x != 0.0 {
+                xk = x;
+                let inv = 1.0 / xk;
+                p *= inv;
+                q *= inv;
+                r *= inv;
+                nrm2 = p * p + q * q + r * r;
+            }
+        }
+        let s = sign(nrm2.sqrt(), p);
+        if s != 0.0 {
+            if k != m {
+                a[k][k - 1] = -s * xk;
+            }
+            // P = I − β v vᵀ with v = (p + s, q, r) and β = 2/‖v‖² = 1/(s (p + s)),
+            // v unnormalised so that the updates' dot products wait only for p + s
+            // while β's division runs beside them.
+            let v0 = p + s;
+            let beta = 1.0 / (s * v0);
+            let (w0, w1, w2) = (beta * v0, beta * q, beta * r);
+            if k != n_ - 1 {
+                // First what the next reflector waits for: rows k..k+2 on columns
+                // k..k+2, then those columns on rows k+1..k+3 (the next bulge and the
+                // next row update's inputs); then the rest of the rows and columns,
+                // whose loops' varying lengths no longer hold the chain up.
+                for j in k..k + 3 {
+                    let pp = v0 * a[k][j] + (q * a[k + 1][j] + r * a[k + 2][j]);
+                    a[k + 2][j] -= pp * w2;
+                    a[k + 1][j] -= pp * w1;
+                    a[k][j] -= pp * w0;
                 }
-                // The scaling by xk = |p| + |q| + |r| only guards p² + q² + r² against
-                // overflow and underflow (the reflector is the same for any multiple of
-                // (p, q, r)): it is taken only when the sum of squares leaves 2^±998, which
-                // keeps a division and a test off the sweep's critical path.
-                let mut nrm2 = p * p + (q * q + r * r);
-                xk = 1.0;
-                if !(SAFE_MIN2..=SAFE_MAX2).contains(&nrm2) {
-                    let x = p.abs() + q.abs() + r.abs();
-                    if x != 0.0 {
-                        xk = x;
-                        let inv = 1.0 / xk;
-                        p *= inv;
-                        q *= inv;
-                        r *= inv;
-                        nrm2 = p * p + q * q + r * r;
-                    }
+                for row in &mut a[k + 1..=n_.min(k + 3)] {
+                    let [x0, x1, x2] =
+                        <&mut [f64; 3]>::try_from(&mut row[k..k + 3]).expect("three columns");
+                    let pp = v0 * *x0 + q * *x1 + r * *x2;
+                    *x2 -= pp * w2;
+                    *x1 -= pp * w1;
+                    *x0 -= pp * w0;
                 }
-                let s = sign(nrm2.sqrt(), p);
-                if s != 0.0 {
-                    if k != m {
-                        a[k][k - 1] = -s * xk;
-                    }
-                    // P = I − β v vᵀ with v = (p + s, q, r) and β = 2/‖v‖² = 1/(s (p + s)),
-                    // v unnormalised so that the updates' dot products wait only for p + s
-                    // while β's division runs beside them.
-                    let v0 = p + s;
-                    let beta = 1.0 / (s * v0);
-                    let (w0, w1, w2) = (beta * v0, beta * q, beta * r);
-                    if k != n_ - 1 {
-                        // First what the next reflector waits for: rows k..k+2 on columns
-                        // k..k+2, then those columns on rows k+1..k+3 (the next bulge and the
-                        // next row update's inputs); then the rest of the rows and columns,
-                        // whose loops' varying lengths no longer hold the chain up.
-                        for j in k..k + 3 {
-                            let pp = v0 * a[k][j] + (q * a[k + 1][j] + r * a[k + 2][j]);
-                            a[k + 2][j] -= pp * w2;
-                            a[k + 1][j] -= pp * w1;
-                            a[k][j] -= pp * w0;
-                        }
-                        for row in &mut a[k + 1..=n_.min(k + 3)] {
-                            let [x0, x1, x2] = <&mut [f64; 3]>::try_from(&mut row[k..k + 3])
-                                .expect("three columns");
-                            let pp = v0 * *x0 + q * *x1 + r * *x2;
-                            *x2 -= pp * w2;
-                            *x1 -= pp * w1;
-                            *x0 -= pp * w0;
-                        }
-                        let (top, bottom) = a.split_at_mut(k + 1);
-                        let r0 = &mut top[k][k + 3..=n_];
-                        let (b1, b2) = bottom.split_at_mut(1);
-                        let (r1, r2) = (&mut b1[0][k + 3..=n_], &mut b2[0][k + 3..=n_]);
-                        for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2) {
-                            let pp = v0 * *x0 + (q * *x1 + r * *x2);
-                            *x2 -= pp * w2;
-                            *x1 -= pp * w1;
-                            *x0 -= pp * w0;
-                        }
-                        for row in &mut a[l..=k] {
-                            let [x0, x1, x2] = <&mut [f64; 3]>::try_from(&mut row[k..k + 3])
-                                .expect("three columns");
-                            let pp = v0 * *x0 + q * *x1 + r * *x2;
-                            *x2 -= pp * w2;
-                            *x1 -= pp * w1;
-                            *x0 -= pp * w0;
-                        }
-                    } else {
-                        let (top, bottom) = a.split_at_mut(k + 1);
-                        let r0 = &mut top[k][k..=n_];
-                        let r1 = &mut bottom[0][k..=n_];
-                        for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
-                            let pp = v0 * *x0 + q * *x1;
-                            *x1 -= pp * w1;
-                            *x0 -= pp * w0;
-                        }
-                        for row in &mut a[l..=n_] {
-                            let [x0, x1] =
-                                <&mut [f64; 2]>::try_from(&mut row[k..k + 2]).expect("two columns");
-                            let pp = v0 * *x0 + q * *x1;
-                            *x1 -= pp * w1;
-                            *x0 -= pp * w0;
-                        }
-                    }
+                let (top, bottom) = a.split_at_mut(k + 1);
+                let r0 = &mut top[k][k + 3..=n_];
+                let (b1, b2) = bottom.split_at_mut(1);
+                let (r1, r2) = (&mut b1[0][k + 3..=n_], &mut b2[0][k + 3..=n_]);
+                for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2) {
+                    let pp = v0 * *x0 + (q * *x1 + r * *x2);
+                    *x2 -= pp * w2;
+                    *x1 -= pp * w1;
+                    *x0 -= pp * w0;
+                }
+                for row in &mut a[l..=k] {
+                    let [x0, x1, x2] =
+                        <&mut [f64; 3]>::try_from(&mut row[k..k + 3]).expect("three columns");
+                    let pp = v0 * *x0 + q * *x1 + r * *x2;
+                    *x2 -= pp * w2;
+                    *x1 -= pp * w1;
+                    *x0 -= pp * w0;
+                }
+            } else {
+                let (top, bottom) = a.split_at_mut(k + 1);
+                let r0 = &mut top[k][k..=n_];
+                let r1 = &mut bottom[0][k..=n_];
+                for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
+                    let pp = v0 * *x0 + q * *x1;
+                    *x1 -= pp * w1;
+                    *x0 -= pp * w0;
+                }
+                for row in &mut a[l..=n_] {
+                    let [x0, x1] =
+                        <&mut [f64; 2]>::try_from(&mut row[k..k + 2]).expect("two columns");
+                    let pp = v0 * *x0 + q * *x1;
+                    *x1 -= pp * w1;
+                    *x0 -= pp * w0;
                 }
             }
         }
-    }
-    if re[..n].iter().chain(&im[..n]).all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(LinalgError::NoConvergence(
-            "Hessenberg QR (non-finite result)",
-        ))
     }
 }
 

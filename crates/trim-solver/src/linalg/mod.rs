@@ -20,7 +20,9 @@ mod workspace;
 // Named by the tests; the solvers only call `Workspace::companion_eigenvalues`.
 #[cfg(test)]
 pub(crate) use companion::EigenMethod;
-pub(crate) use eigvec::{eigen_participations, EigenParticipation, EigenTriple};
+pub(crate) use eigvec::{
+    eigen_participations, eigen_participations_pair, EigenParticipation, EigenTriple,
+};
 #[cfg(test)]
 pub(crate) use hqr::hessenberg_eigenvalues;
 pub(crate) use small::{kernel_2x4, sym_eig_2x2};

@@ -156,6 +156,63 @@ fn hessenberg_qr_is_scale_safe() {
     }
 }
 
+/// Two QRs run together give each matrix the bits it gets alone, whatever the sizes, scales
+/// and sweep counts of the two (random Hessenberg matrices of 3 to 8 rows, some nearly split),
+/// and one that fails leaves the other's result alone.
+#[test]
+fn paired_qr_is_the_single_one_bit_for_bit() {
+    let mut rnd = uniform(17);
+    let mut random = |n: usize| {
+        let mut h = [[0.0; MAX_EIG_DIM]; MAX_EIG_DIM];
+        let scale = 10f64.powf(3.0 * rnd());
+        for (i, row) in h.iter_mut().enumerate().take(n) {
+            for (j, x) in row.iter_mut().enumerate().take(n) {
+                if i <= j + 1 {
+                    *x = rnd() * if (i + j) % 3 == 0 { scale } else { 1.0 };
+                }
+            }
+        }
+        if rnd() > 0.7 {
+            h[n / 2][n / 2 - 1] *= 1e-17;
+        }
+        h
+    };
+    let alone = |h: &[[f64; MAX_EIG_DIM]; MAX_EIG_DIM], n: usize| {
+        let (mut g, mut re, mut im) = (*h, [0.0; MAX_EIG_DIM], [0.0; MAX_EIG_DIM]);
+        let ok = hqr::francis_qr(&mut g, n, &mut re, &mut im).is_ok();
+        (ok, re.map(f64::to_bits), im.map(f64::to_bits))
+    };
+    let mut distinct = 0;
+    for trial in 0..3000 {
+        let n = 3 + trial % 6;
+        let (mut a, mut b) = (random(n), random(n));
+        if trial % 100 == 0 {
+            b[1][0] = f64::NAN;
+        }
+        let (want_a, want_b) = (alone(&a, n), alone(&b, n));
+        let (mut ra, mut ia, mut rb, mut ib) = ([0.0; 8], [0.0; 8], [0.0; 8], [0.0; 8]);
+        let [got_a, got_b] = hqr::francis_qr_pair(
+            [&mut a, &mut b],
+            n,
+            [(&mut ra[..], &mut ia[..]), (&mut rb[..], &mut ib[..])],
+        );
+        assert_eq!(want_b.0, got_b.is_ok(), "trial {trial}");
+        assert!(want_a.0 && got_a.is_ok(), "trial {trial}");
+        assert_eq!(
+            (ra.map(f64::to_bits), ia.map(f64::to_bits)),
+            (want_a.1, want_a.2)
+        );
+        if got_b.is_ok() {
+            assert_eq!(
+                (rb.map(f64::to_bits), ib.map(f64::to_bits)),
+                (want_b.1, want_b.2)
+            );
+        }
+        distinct += (want_a.1 != want_b.1) as usize;
+    }
+    assert!(distinct > 2900, "{distinct}");
+}
+
 #[test]
 fn hessenberg_qr_known_roots() {
     // Roots 1..8, a complex pair with a multiple real root, and a zero root.

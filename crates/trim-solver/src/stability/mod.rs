@@ -92,26 +92,69 @@ impl<'a> StabilityAnalyzer<'a> {
     /// one [`Stability`] per thread allocates nothing per trim. On an error `out` is left
     /// unspecified.
     pub fn analyze_into(&mut self, root: &Root, out: &mut Stability) -> Result<(), StabilityError> {
+        let (jacobian, f) = self.jacobian(root)?;
+        let eigenvalues = modes::modes(&jacobian, &mut self.ws, &mut out.modes)?;
+        out.fill(eigenvalues, jacobian, &f);
+        Ok(())
+    }
+
+    /// [`Self::analyze_into`] for two trims at once: the same results, bit for bit, in
+    /// about 10 % less time per trim (their eigenvalue QRs run interleaved, each filling the
+    /// other's waits on its square roots and divisions; `cargo bench -p trim-solver --bench
+    /// stability`). A sweep hands its trims over two by two.
+    pub fn analyze_pair_into(
+        &mut self,
+        [a, b]: [&Root; 2],
+        [out_a, out_b]: [&mut Stability; 2],
+    ) -> [Result<(), StabilityError>; 2] {
+        let (ja, jb) = match (self.jacobian(a), self.jacobian(b)) {
+            (Ok(ja), Ok(jb)) => (ja, jb),
+            // One of them has no Jacobian: the other alone.
+            (Ok(_), Err(e)) => return [self.analyze_into(a, out_a), Err(e)],
+            (Err(e), Ok(_)) => return [Err(e), self.analyze_into(b, out_b)],
+            (Err(e), Err(g)) => return [Err(e), Err(g)],
+        };
+        let [ea, eb] = modes::modes_pair(
+            [&ja.0, &jb.0],
+            &mut self.ws,
+            [&mut out_a.modes, &mut out_b.modes],
+        );
+        let fill = |e: Result<_, LinalgError>,
+                    (jacobian, f): ([[f64; 8]; 8], [f64; 8]),
+                    out: &mut Stability| {
+            out.fill(e?, jacobian, &f);
+            Ok(())
+        };
+        [fill(ea, ja, out_a), fill(eb, jb, out_b)]
+    }
+
+    /// The Jacobian of the reduced dynamics at a real trim, and their value there.
+    fn jacobian(&self, root: &Root) -> Result<([[f64; 8]; 8], [f64; 8]), StabilityError> {
         if !root.is_real() {
             return Err(StabilityError::NotATrim(root.status));
         }
         if !(root.airspeed_mps > 0.0) {
             return Err(StabilityError::Hover);
         }
-        let (jacobian, f) = reduced::jacobian(self.ac, root)?;
-        let eigenvalues = modes::modes(&jacobian, &mut self.ws, &mut out.modes)?;
+        Ok(reduced::jacobian(self.ac, root)?)
+    }
+}
+
+impl Stability {
+    /// Everything but the modes (already in place) from the eigenvalues, in decreasing real
+    /// part, the Jacobian and the reduced dynamics' value at the trim.
+    fn fill(&mut self, eigenvalues: [[f64; 2]; 8], jacobian: [[f64; 8]; 8], f: &[f64; 8]) {
         let scale = eigenvalues
             .iter()
             .map(|e| (e[0] * e[0] + e[1] * e[1]).sqrt())
             .fold(1.0, f64::max);
         let tol = 1e-10 * scale;
-        out.eigenvalues = eigenvalues;
-        out.stable = eigenvalues.iter().all(|e| e[0] < -tol);
-        out.unstable_count = eigenvalues.iter().filter(|e| e[0] > tol).count() as u32;
-        out.max_real_part = eigenvalues[0][0];
-        out.jacobian = jacobian;
-        out.equilibrium_residual = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        Ok(())
+        self.eigenvalues = eigenvalues;
+        self.stable = eigenvalues.iter().all(|e| e[0] < -tol);
+        self.unstable_count = eigenvalues.iter().filter(|e| e[0] > tol).count() as u32;
+        self.max_real_part = eigenvalues[0][0];
+        self.jacobian = jacobian;
+        self.equilibrium_residual = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     }
 }
 

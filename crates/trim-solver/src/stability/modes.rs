@@ -19,7 +19,8 @@ use nalgebra::SMatrix;
 
 use super::reduced::STATE_NAMES;
 use crate::linalg::{
-    eigen_participations, EigenParticipation, EigenTriple, LinalgError, Workspace,
+    eigen_participations, eigen_participations_pair, EigenParticipation, EigenTriple, LinalgError,
+    Workspace,
 };
 
 /// The name of a mode.
@@ -97,6 +98,24 @@ pub(crate) fn modes(
         Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
     };
     modes_of(&t, out)
+}
+
+/// [`modes`] of two Jacobians, their eigen steps run together (the same results; a sweep
+/// evaluates its trims two by two).
+pub(crate) fn modes_pair(
+    [a, b]: [&[[f64; 8]; 8]; 2],
+    ws: &mut Workspace,
+    [out_a, out_b]: [&mut Vec<Mode>; 2],
+) -> [Result<[[f64; 2]; 8], LinalgError>; 2] {
+    let [ta, tb] = eigen_participations_pair([a, b], REDUCTION_START);
+    let mut finish = |t: Result<_, LinalgError>, jac, out| {
+        let t = match t {
+            Ok(t) => t,
+            Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
+        };
+        modes_of(&t, out)
+    };
+    [finish(ta, a, out_a), finish(tb, b, out_b)]
 }
 
 /// Eigenvalues (in decreasing real part) and modes from the eigenvalues' participations.

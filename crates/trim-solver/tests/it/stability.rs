@@ -133,6 +133,102 @@ fn paper_fighter_eigenvalues_match_central_differences() {
     }
 }
 
+/// Two trims analysed together give each the bits it gets alone (their QRs interleave, their
+/// results must not mix): the paper fighter's trims at random angles and the F-16's over its
+/// four control cells, paired in order, with a root that is no trim in some pairs.
+#[test]
+fn paired_analysis_is_the_single_one_bit_for_bit() {
+    let bits = |s: &Stability| {
+        let mut v: Vec<u64> = s
+            .eigenvalues
+            .iter()
+            .flatten()
+            .map(|x| x.to_bits())
+            .collect();
+        for m in &s.modes {
+            v.extend([m.eigenvalue[0].to_bits(), m.eigenvalue[1].to_bits()]);
+            v.extend(m.participation.iter().map(|x| x.to_bits()));
+            v.push(m.name as u64);
+        }
+        v.extend([
+            s.stable as u64,
+            s.unstable_count as u64,
+            s.max_real_part.to_bits(),
+        ]);
+        v
+    };
+    let paper = Aircraft::paper_fighter();
+    let mut s = SubsonicSolver::new(&paper).unwrap();
+    let mut rng = Rng::new(11);
+    // The real roots, with one that is no trim after every fifth: pairs of two trims and
+    // pairs of a trim with a root without a stability.
+    let mix = |all: Vec<Root>| {
+        let (real, other): (Vec<Root>, Vec<Root>) = all.into_iter().partition(Root::is_real);
+        let mut out = Vec::new();
+        for (i, r) in real.into_iter().enumerate() {
+            out.push(r);
+            if i % 5 == 4 {
+                out.extend(other.get(i / 5).copied());
+            }
+        }
+        out
+    };
+    let mut all = Vec::new();
+    while all.iter().filter(|r: &&Root| r.is_real()).count() < 300 {
+        let a = random_angles(&mut rng);
+        all.extend(s.solve(a[0], a[1], a[2], a[3]).roots);
+    }
+    let paper_roots = mix(all);
+    let f16 = Aircraft::stevens_lewis_f16();
+    let mut m = MachSolver::new(&f16);
+    let mut all = Vec::new();
+    for iv in 0..8 {
+        for ia in 0..8 {
+            for w in [-0.2, 0.05, 0.3] {
+                let (v, a) = (
+                    60.0 + 25.0 * iv as f64,
+                    f64::to_radians(-4.0 + 4.5 * ia as f64),
+                );
+                for cell in m.solve_cells(v, a, 0.01, w).to_vec() {
+                    all.extend(cell.roots);
+                }
+            }
+        }
+    }
+    let f16_roots = mix(all);
+    for (ac, roots) in [(&paper, &paper_roots), (&f16, &f16_roots)] {
+        let mut st = StabilityAnalyzer::new(ac);
+        let (mut real_pairs, mut mixed) = (0, 0);
+        for w in roots.chunks(2).filter(|w| w.len() == 2) {
+            let (mut a, mut b) = (Stability::default(), Stability::default());
+            let [ra, rb] = st.analyze_pair_into([&w[0], &w[1]], [&mut a, &mut b]);
+            for (root, paired, got) in [(&w[0], &a, ra), (&w[1], &b, rb)] {
+                match st.analyze(root) {
+                    Ok(alone) => {
+                        assert!(
+                            got.is_ok(),
+                            "{}: paired failed where alone did not",
+                            ac.name
+                        );
+                        assert_eq!(bits(paired), bits(&alone), "{}", ac.name);
+                    }
+                    Err(e) => assert_eq!(got.unwrap_err(), e, "{}", ac.name),
+                }
+            }
+            match (w[0].is_real(), w[1].is_real()) {
+                (true, true) => real_pairs += 1,
+                (true, false) | (false, true) => mixed += 1,
+                _ => {}
+            }
+        }
+        assert!(
+            real_pairs >= 10 && mixed >= 3,
+            "{}: {real_pairs} {mixed}",
+            ac.name
+        );
+    }
+}
+
 #[test]
 fn f16_eigenvalues_match_central_differences() {
     // Held throttle: the thrust follows Mach through the engine tables in both computations.
