@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 use trim_solver::mach::MachSolver;
-use trim_solver::stability::StabilityAnalyzer;
+use trim_solver::stability::{Stability, StabilityAnalyzer};
 use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::{Aircraft, Root, RootStatus};
 
@@ -94,6 +94,51 @@ pub(crate) fn is_failure(s: RootStatus) -> bool {
     )
 }
 
+/// The stabilities of one line's real trims, in grid and branch order, evaluated two by two
+/// ([`StabilityAnalyzer::analyze_pair_into`]: the same results as one by one, faster).
+#[derive(Default)]
+struct LineStabilities {
+    /// One per real trim of the line (grown to the longest line's count, then reused: their
+    /// mode lists allocate once).
+    slots: Vec<Stability>,
+    /// Whether slot j holds a stability (its trim's evaluation succeeded).
+    ok: Vec<bool>,
+}
+
+impl LineStabilities {
+    /// Evaluates every real trim among `roots`.
+    fn analyze(&mut self, st: &mut StabilityAnalyzer, roots: &[Root]) {
+        self.ok.clear();
+        let mut trims = roots.iter().filter(|r| r.is_real());
+        let mut j = 0;
+        while let Some(a) = trims.next() {
+            let b = trims.next();
+            let need = j + 1 + b.is_some() as usize;
+            if self.slots.len() < need {
+                self.slots.resize_with(need, Stability::default);
+            }
+            let (sa, rest) = self.slots[j..].split_first_mut().expect("a slot");
+            match b {
+                Some(b) => {
+                    let [ra, rb] = st.analyze_pair_into([a, b], [sa, &mut rest[0]]);
+                    self.ok.extend([ra.is_ok(), rb.is_ok()]);
+                }
+                None => self.ok.push(st.analyze_into(a, sa).is_ok()),
+            }
+            j = need;
+        }
+    }
+
+    /// The stability of the line's j-th real trim, if its evaluation succeeded.
+    fn get(&self, j: usize) -> Option<&Stability> {
+        self.ok
+            .get(j)
+            .copied()
+            .unwrap_or(false)
+            .then(|| &self.slots[j])
+    }
+}
+
 /// Solves `lines` of the grid and lays out their messages in chunks of about
 /// [`writer::CHUNK_BYTES`]; chunk boundaries depend on the lines alone.
 pub(crate) fn encode_lines(
@@ -144,8 +189,11 @@ pub(crate) fn encode_lines(
     let mut sub: Option<SubsonicSolver> = None;
     let mut mach: Option<MachSolver> = None;
     let mut stab: Option<StabilityAnalyzer> = None;
-    // Filled per trim (its mode list reused: no allocation per trim).
-    let mut stab_buf = trim_solver::stability::Stability::default();
+    // A line's roots (n per point) and Mach numbers, and its trims' stabilities: buffers
+    // reused from line to line (no allocation per trim).
+    let mut line_roots: Vec<Root> = Vec::new();
+    let mut line_mach: Vec<f64> = Vec::new();
+    let mut stabilities = LineStabilities::default();
     let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
     let mut prev: Vec<[Root; 8]> = Vec::with_capacity(cells);
     // Per branch, its last point on this line with a stability: (grid index, axis value, facts).
@@ -172,17 +220,20 @@ pub(crate) fn encode_lines(
         let i0 = local / (dims[2] * dims[1]);
         prev.clear();
         prev_branch.iter_mut().for_each(|b| *b = None);
-        let mut prev_point: Option<(u64, f64, u32)> = None;
-        for i3 in 0..n_last {
-            let gi = line * n_last + i3;
-            let t = gi * NS_PER_POINT;
-            let p = [
+        let point = |i3: u64| {
+            [
                 axes[0][i0 as usize],
                 axes[1][i1 as usize],
                 axes[2][i2 as usize],
                 axes[3][i3 as usize],
-            ];
-            let mach_number;
+            ]
+        };
+        // The line solved first (its n roots per point into `line_roots`), then the stability
+        // of its trims two by two, then its messages laid out point by point.
+        line_roots.clear();
+        line_mach.clear();
+        for i3 in 0..n_last {
+            let p = point(i3);
             match mode {
                 Mode::Subsonic => {
                     let s = sub.as_mut().expect("subsonic solver");
@@ -192,7 +243,7 @@ pub(crate) fn encode_lines(
                     let af = &airflow.as_ref().expect("just set").1;
                     let sol = s.solve_at(af, p[2], p[3]);
                     roots[..2].copy_from_slice(&sol.roots);
-                    mach_number = f64::NAN;
+                    line_mach.push(f64::NAN);
                 }
                 Mode::Mach => {
                     let s = mach.as_mut().expect("mach solver");
@@ -210,9 +261,22 @@ pub(crate) fn encode_lines(
                             prev.push(tracked);
                         }
                     }
-                    mach_number = ac.mach(p[0]);
+                    line_mach.push(ac.mach(p[0]));
                 }
             }
+            line_roots.extend_from_slice(&roots[..n]);
+        }
+        if let Some(st) = stab.as_mut() {
+            stabilities.analyze(st, &line_roots);
+        }
+        let mut next_trim = 0;
+        let mut prev_point: Option<(u64, f64, u32)> = None;
+        for i3 in 0..n_last {
+            let gi = line * n_last + i3;
+            let t = gi * NS_PER_POINT;
+            let p = point(i3);
+            let mach_number = line_mach[i3 as usize];
+            let roots = &line_roots[i3 as usize * n..(i3 as usize + 1) * n];
             let real = roots[..n].iter().filter(|r| r.is_real()).count() as u32;
             // Branches without a real trim here break their line of eigenvalue events.
             for (k, r) in roots[..n].iter().enumerate() {
@@ -236,9 +300,10 @@ pub(crate) fn encode_lines(
                         ac.mach(r.airspeed_mps)
                     };
                     let msg = TrimMessage::new(gi, k as u32, mode, r, m);
-                    match stab.as_mut() {
-                        Some(st) => {
-                            let s = st.analyze_into(r, &mut stab_buf).ok().map(|_| &stab_buf);
+                    match stab {
+                        Some(_) => {
+                            let s = stabilities.get(next_trim);
+                            next_trim += 1;
                             let fields = StabilityFields::new(s);
                             push(&mut chunk, channels.branches[k], t, &|out| {
                                 write_trim_with_stability(&msg, &fields, out)
