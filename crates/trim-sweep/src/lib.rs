@@ -28,6 +28,7 @@ mod json;
 mod messages;
 mod metadata;
 mod pipeline;
+mod report;
 mod schedule;
 pub mod schema;
 pub mod spec;
@@ -40,4 +41,5 @@ pub use messages::{
     write_trim_with_stability, ModeNames, Paired, PointMessage, StabilityFields, TrimMessage,
 };
 pub use metadata::model_hash;
-pub use pipeline::{generate, temp_path, GenerateOptions, GenerateReport, SweepError};
+pub use pipeline::{generate, temp_path, GenerateOptions, SweepError};
+pub use report::GenerateReport;

@@ -12,6 +12,7 @@ use trim_solver::Aircraft;
 use crate::branches::ChannelIds;
 use crate::encode::encode_lines;
 use crate::metadata::write_file_records;
+use crate::report::GenerateReport;
 use crate::schedule::{self, Plan};
 use crate::spec::{Mode, SweepSpec};
 use crate::syncer::Syncer;
@@ -41,37 +42,6 @@ impl Default for GenerateOptions {
             viz: false,
             stability: false,
         }
-    }
-}
-
-/// What a sweep produced.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct GenerateReport {
-    /// Grid points solved (in this shard).
-    pub points: u64,
-    /// Real trims written to branch channels.
-    pub real_trims: u64,
-    /// Points with no real trim.
-    pub points_without_trim: u64,
-    /// Points where some root failed (residual too large, no convergence, model out of range).
-    pub failed_points: u64,
-    /// Messages written.
-    pub messages: u64,
-    /// Size of the file in bytes.
-    pub bytes: u64,
-    /// Messages on `/trim/events` (with stability).
-    pub events: u64,
-}
-
-impl GenerateReport {
-    pub(crate) fn add(&mut self, o: &GenerateReport) {
-        self.points += o.points;
-        self.real_trims += o.real_trims;
-        self.points_without_trim += o.points_without_trim;
-        self.failed_points += o.failed_points;
-        self.messages += o.messages;
-        self.bytes += o.bytes;
-        self.events += o.events;
     }
 }
 

@@ -27,7 +27,7 @@ use std::ops::Range;
 use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
 
 use crate::encode::Encoded;
-use crate::pipeline::GenerateReport;
+use crate::report::GenerateReport;
 use crate::syncer::Syncer;
 use crate::writer::{ChunkBuilder, FinishedChunk, McapFile, Spare};
 
