@@ -356,23 +356,33 @@ mod tests {
         }
     }
 
-    /// The file's bytes and the report, on a pool of `threads`.
-    fn file_of(threads: usize, plan: &Plan<'_>) -> (Vec<u8>, GenerateReport) {
+    /// [`run`] on a pool of `threads`, into a file on `writer` with the stand-in's channels.
+    fn run_on<W: Write + Send>(
+        threads: usize,
+        writer: W,
+        plan: &Plan<'_>,
+        encode: impl Fn(Range<u64>, &Spare) -> Encoded + Sync,
+    ) -> (std::io::Result<GenerateReport>, McapFile<W>) {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .expect("a pool");
         let tmp = tempfile::tempfile().expect("a temporary file");
         let mut sync = Syncer::new(&tmp).expect("a syncer");
-        let mut w = McapFile::new(Vec::new(), "", "test").expect("a header");
+        let mut w = McapFile::new(writer, "", "test").expect("a header");
         for topic in ["/a", "/b", "/c"] {
             w.add_channel(0, topic, "json", Default::default())
                 .expect("a channel");
         }
-        let report = pool
-            .install(|| run(&mut w, &mut sync, plan, synthetic))
-            .expect("the run");
+        let report = pool.install(|| run(&mut w, &mut sync, plan, &encode));
         sync.finish().expect("the syncer");
+        (report, w)
+    }
+
+    /// The file's bytes and the report, on a pool of `threads`.
+    fn file_of(threads: usize, plan: &Plan<'_>) -> (Vec<u8>, GenerateReport) {
+        let (report, w) = run_on(threads, Vec::new(), plan, synthetic);
+        let report = report.expect("the run");
         (w.finish().expect("the summary").0, report)
     }
 
@@ -429,38 +439,21 @@ mod tests {
 
     #[test]
     fn a_write_error_stops_every_thread_and_is_returned() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(3)
-            .build()
-            .expect("a pool");
-        let tmp = tempfile::tempfile().expect("a temporary file");
-        let mut sync = Syncer::new(&tmp).expect("a syncer");
-        let mut w = McapFile::new(Failing { left: 2_000 }, "", "test").expect("a header");
-        let p = plan(0..3_000, 3);
-        let err = pool
-            .install(|| run(&mut w, &mut sync, &p, synthetic))
-            .expect_err("the write fails");
-        assert_eq!(err.to_string(), "disk full");
+        let (result, _) = run_on(3, Failing { left: 2_000 }, &plan(0..3_000, 3), synthetic);
+        assert_eq!(
+            result.expect_err("the write fails").to_string(),
+            "disk full"
+        );
     }
 
     #[test]
     fn a_panicking_task_is_raised_not_waited_for() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(3)
-            .build()
-            .expect("a pool");
-        let tmp = tempfile::tempfile().expect("a temporary file");
-        let mut sync = Syncer::new(&tmp).expect("a syncer");
-        let mut w = McapFile::new(Vec::new(), "", "test").expect("a header");
-        let p = plan(0..300, 3);
-        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            pool.install(|| {
-                run(&mut w, &mut sync, &p, |lines, spare| {
-                    assert!(lines.start != 150, "task at line 150");
-                    synthetic(lines, spare)
-                })
+        let caught = std::panic::catch_unwind(|| {
+            run_on(3, Vec::new(), &plan(0..300, 3), |lines, spare| {
+                assert!(lines.start != 150, "task at line 150");
+                synthetic(lines, spare)
             })
-        }));
+        });
         assert!(caught.is_err());
     }
 }
