@@ -15,8 +15,9 @@
 //!
 //! Why not batches (what this replaced): a batch of tasks solved in parallel, then compressed
 //! while the next was solved, with a join between rounds. Each join waited for the round's
-//! slowest task while the other core idled: 10–20 % of two cores on the default sweep (CPU
-//! use 171–183 %, measured with `/usr/bin/time` on `trim-mcap generate`).
+//! slowest task while the other core idled: 8–17 % of two cores on the default sweep (CPU
+//! use 166–183 %, measured with `/usr/bin/time` on `trim-mcap generate`; 172–193 % now, the
+//! rest being the process's start and the file's summary).
 //!
 //! The file does not depend on the thread count or on timing: tasks and their chunks depend
 //! on the lines alone, sequence numbers on grid order, and chunks are appended in order.
