@@ -65,6 +65,7 @@ pub(crate) fn run<W: Write + Send>(
     let per = plan.lines_per_task.max(1);
     let shared = Shared {
         plan,
+        per,
         tasks: span.div_ceil(per),
         in_flight: TASKS_IN_FLIGHT_PER_THREAD * threads,
         encode: &encode,
@@ -133,6 +134,8 @@ struct State {
 
 struct Shared<'a, 'p, W: Write, F> {
     plan: &'a Plan<'p>,
+    /// Lines per task (at least one).
+    per: u64,
     tasks: u64,
     in_flight: u64,
     encode: &'a F,
@@ -208,9 +211,8 @@ impl<W: Write + Send, F: Fn(Range<u64>, &Spare) -> Encoded + Sync> Shared<'_, '_
 
     /// Task `k`'s lines.
     fn lines_of(&self, k: u64) -> Range<u64> {
-        let per = self.plan.lines_per_task.max(1);
-        let start = self.plan.lines.start + k * per;
-        start..(start + per).min(self.plan.lines.end)
+        let start = self.plan.lines.start + k * self.per;
+        start..(start + self.per).min(self.plan.lines.end)
     }
 
     /// Gives the chunks of every finished task whose turn it is, in grid order, the

@@ -107,25 +107,32 @@ impl<'a> StabilityAnalyzer<'a> {
         [a, b]: [&Root; 2],
         [out_a, out_b]: [&mut Stability; 2],
     ) -> [Result<(), StabilityError>; 2] {
-        let (ja, jb) = match (self.jacobian(a), self.jacobian(b)) {
-            (Ok(ja), Ok(jb)) => (ja, jb),
-            // One of them has no Jacobian: the other alone.
-            (Ok(_), Err(e)) => return [self.analyze_into(a, out_a), Err(e)],
-            (Err(e), Ok(_)) => return [Err(e), self.analyze_into(b, out_b)],
-            (Err(e), Err(g)) => return [Err(e), Err(g)],
-        };
-        let [ea, eb] = modes::modes_pair(
-            [&ja.0, &jb.0],
-            &mut self.ws,
-            [&mut out_a.modes, &mut out_b.modes],
-        );
         let fill = |e: Result<_, LinalgError>,
                     (jacobian, f): ([[f64; 8]; 8], [f64; 8]),
                     out: &mut Stability| {
             out.fill(e?, jacobian, &f);
             Ok(())
         };
-        [fill(ea, ja, out_a), fill(eb, jb, out_b)]
+        match (self.jacobian(a), self.jacobian(b)) {
+            (Ok(ja), Ok(jb)) => {
+                let [ea, eb] = modes::modes_pair(
+                    [&ja.0, &jb.0],
+                    &mut self.ws,
+                    [&mut out_a.modes, &mut out_b.modes],
+                );
+                [fill(ea, ja, out_a), fill(eb, jb, out_b)]
+            }
+            // One of them has no Jacobian: the other alone.
+            (Ok(ja), Err(e)) => {
+                let ea = modes::modes(&ja.0, &mut self.ws, &mut out_a.modes);
+                [fill(ea, ja, out_a), Err(e)]
+            }
+            (Err(e), Ok(jb)) => {
+                let eb = modes::modes(&jb.0, &mut self.ws, &mut out_b.modes);
+                [Err(e), fill(eb, jb, out_b)]
+            }
+            (Err(e), Err(g)) => [Err(e), Err(g)],
+        }
     }
 
     /// The Jacobian of the reduced dynamics at a real trim, and their value there.

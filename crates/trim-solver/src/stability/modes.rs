@@ -91,13 +91,7 @@ pub(crate) fn modes(
     ws: &mut Workspace,
     out: &mut Vec<Mode>,
 ) -> Result<[[f64; 2]; 8], LinalgError> {
-    // Right and left vectors by the hand-written Hessenberg QR and inverse
-    // iteration; faer's decomposition as the fallback.
-    let t = match eigen_participations(jac, REDUCTION_START) {
-        Ok(t) => t,
-        Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
-    };
-    modes_of(&t, out)
+    finish(eigen_participations(jac, REDUCTION_START), jac, ws, out)
 }
 
 /// [`modes`] of two Jacobians, their eigen steps run together (the same results; a sweep
@@ -108,14 +102,22 @@ pub(crate) fn modes_pair(
     [out_a, out_b]: [&mut Vec<Mode>; 2],
 ) -> [Result<[[f64; 2]; 8], LinalgError>; 2] {
     let [ta, tb] = eigen_participations_pair([a, b], REDUCTION_START);
-    let mut finish = |t: Result<_, LinalgError>, jac, out| {
-        let t = match t {
-            Ok(t) => t,
-            Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
-        };
-        modes_of(&t, out)
+    [finish(ta, a, ws, out_a), finish(tb, b, ws, out_b)]
+}
+
+/// The modes from the hand-written eigen step's result (right and left vectors by the
+/// Hessenberg QR and inverse iteration), or from faer's decomposition where it failed.
+fn finish(
+    fast: Result<[EigenParticipation; 8], LinalgError>,
+    jac: &[[f64; 8]; 8],
+    ws: &mut Workspace,
+    out: &mut Vec<Mode>,
+) -> Result<[[f64; 2]; 8], LinalgError> {
+    let t = match fast {
+        Ok(t) => t,
+        Err(_) => with_faer(jac, ws)?.each_ref().map(EigenParticipation::from),
     };
-    [finish(ta, a, out_a), finish(tb, b, out_b)]
+    modes_of(&t, out)
 }
 
 /// Eigenvalues (in decreasing real part) and modes from the eigenvalues' participations.
