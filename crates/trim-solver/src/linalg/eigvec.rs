@@ -1,14 +1,17 @@
 //! Eigenvalues with right and left eigenvectors of a small real matrix, fast: balancing,
 //! Householder reduction to Hessenberg form, the crate's Francis QR for the eigenvalues, then
-//! one LU of (H − λI) per eigenvalue (hess_lu.rs; shifted off λ by a rounding-level amount)
-//! whose null vectors, read off the factors or by one step of inverse iteration, are the right
-//! vector and, through its transpose, the left one. For the 8×8 stability Jacobian this is
-//! about five times faster than faer's complex eigen-decomposition, which stays the fallback.
+//! per eigenvalue the vectors of H by Hyman's recurrences (hyman.rs), accepted on their
+//! backward error, or else one LU of (H − λI) (hess_lu.rs; shifted off λ by a rounding-level
+//! amount) whose null vectors, read off the factors or by one step of inverse iteration, are
+//! the right vector and, through its transpose, the left one. For the 8×8 stability Jacobian
+//! this is about five times faster than faer's complex eigen-decomposition, which stays the
+//! fallback.
 
 use nalgebra::Complex;
 
 use super::hess_lu::{HessLu, Scalar};
 use super::hqr::{balance, francis_qr, francis_qr_pair};
+use super::hyman::Recurrences;
 use super::{LinalgError, MAX_EIG_DIM};
 
 type C = Complex<f64>;
@@ -111,27 +114,23 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
 /// The right and left vectors of H for the eigenvalue next to σ (the LU's null vectors, or one
 /// step of inverse iteration from a flat start), mapped back to A, in any scale (`None` when
 /// l·r vanishes: a defective eigenvalue).
+#[allow(clippy::too_many_arguments)]
 fn vectors<T: Scalar>(
     lu: &mut HessLu<T>,
     hess: &[[f64; N]; N],
+    fast: Option<&Recurrences<'_>>,
     refl: &Reflectors,
     (d, d_inv): (&[f64; N], &[f64; N]),
     first: usize,
+    (lambda, scale): (T, f64),
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
-    lu.factor(hess, sigma);
-    let (mut r, mut l) = ([T::of(1.0); N], [T::of(1.0); N]);
-    if lu.last_pivot_alone() {
-        // H − σI = Pᵀ L U with u_nn the only tiny pivot: r = U⁻¹ e_n and l = (Pᵀ L)⁻ᵀ e_n
-        // have residuals |u_nn| (‖(H − σI) r‖ = ‖Pᵀ L e_n‖ = 1 against ‖r‖ ≥ 1/|u_nn|, and
-        // lᵀ(H − σI) = e_nᵀ U = u_nn e_nᵀ): the vectors one inverse-iteration step from a flat
-        // start gives, to the same order, without its forward solves (half the work).
-        lu.null_right(&mut r);
-        lu.null_left(&mut l);
-    } else {
-        lu.solve(&mut r);
-        lu.solve_t(&mut l);
-    }
+    // Hyman's recurrences where they pass their residual test (most eigenvalues; a fraction
+    // of the LU's cost), else inverse iteration.
+    let (mut r, mut l) = match fast.and_then(|f| f.vectors(lambda, scale)) {
+        Some(v) => v,
+        None => inverse_iteration(lu, hess, sigma),
+    };
     // r_B = Q r_H, l_B = Q l_H (Q orthogonal), then through the balancing B = D⁻¹ A D:
     // r_A = D r_B, l_A = D⁻¹ l_B (powers of two: exact). l·r is the same in every basis.
     refl.apply2(&mut r, &mut l);
@@ -153,6 +152,29 @@ fn vectors<T: Scalar>(
         return None;
     }
     Some((r, l))
+}
+
+/// The right and left vectors of H for the eigenvalue next to σ by one step of inverse
+/// iteration from a flat start (the LU's null vectors where its last pivot alone is tiny).
+fn inverse_iteration<T: Scalar>(
+    lu: &mut HessLu<T>,
+    hess: &[[f64; N]; N],
+    sigma: T,
+) -> ([T; N], [T; N]) {
+    lu.factor(hess, sigma);
+    let (mut r, mut l) = ([T::of(1.0); N], [T::of(1.0); N]);
+    if lu.last_pivot_alone() {
+        // H − σI = Pᵀ L U with u_nn the only tiny pivot: r = U⁻¹ e_n and l = (Pᵀ L)⁻ᵀ e_n
+        // have residuals |u_nn| (‖(H − σI) r‖ = ‖Pᵀ L e_n‖ = 1 against ‖r‖ ≥ 1/|u_nn|, and
+        // lᵀ(H − σI) = e_nᵀ U = u_nn e_nᵀ): the vectors one inverse-iteration step from a flat
+        // start gives, to the same order, without its forward solves (half the work).
+        lu.null_right(&mut r);
+        lu.null_left(&mut l);
+    } else {
+        lu.solve(&mut r);
+        lu.solve_t(&mut l);
+    }
+    (r, l)
 }
 
 /// (r, l) scaled to ‖r‖ = 1 and l·r = 1.
@@ -276,6 +298,18 @@ fn vectors_each(
     im: &[f64; N],
     visit: &mut impl Visit,
 ) -> Result<(), LinalgError> {
+    vectors_each_by(red, re, im, visit, true)
+}
+
+/// [`vectors_each`], Hyman's recurrences tried first or (`recurrences` false, for the tests)
+/// inverse iteration alone.
+fn vectors_each_by(
+    red: &Reduced,
+    re: &[f64; N],
+    im: &[f64; N],
+    visit: &mut impl Visit,
+    recurrences: bool,
+) -> Result<(), LinalgError> {
     let Reduced {
         hess,
         refl,
@@ -288,6 +322,7 @@ fn vectors_each(
         .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
         .fold(1.0, f64::max);
     let defective = LinalgError::NoConvergence("eigenvectors (defective matrix)");
+    let fast = recurrences.then(|| Recurrences::new(hess)).flatten();
     let (mut lu_real, mut lu_complex) = (HessLu::<f64>::empty(), HessLu::<C>::empty());
     for k in 0..N {
         let value = C::new(re[k], im[k]);
@@ -305,17 +340,28 @@ fn vectors_each(
             let (r, l) = vectors(
                 &mut lu_real,
                 hess,
+                fast.as_ref(),
                 refl,
                 (d, d_inv),
                 first,
+                (re[k], scale),
                 re[k] + 1e-13 * scale,
             )
             .ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) =
-                vectors(&mut lu_complex, hess, refl, (d, d_inv), first, sigma).ok_or(defective)?;
+            let (r, l) = vectors(
+                &mut lu_complex,
+                hess,
+                fast.as_ref(),
+                refl,
+                (d, d_inv),
+                first,
+                (value, scale),
+                sigma,
+            )
+            .ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
     }
@@ -536,5 +582,47 @@ mod tests {
             complex += check(&a, &b, 1e-13, trial % N, &mut ws);
         }
         assert!(complex > 4000, "the test wants complex pairs ({complex})");
+    }
+
+    /// Hyman's recurrences (hyman.rs) and inverse iteration alone give the same participations
+    /// on stiff, badly scaled matrices like the stability Jacobian's: two independent ways to
+    /// the vectors.
+    #[test]
+    fn recurrences_and_inverse_iteration_agree() {
+        let mut s = 3u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut worst = 0.0f64;
+        for trial in 0..2000 {
+            let scale: [f64; N] = std::array::from_fn(|_| 10f64.powf(3.0 * rnd()));
+            let stiff: [f64; N] = std::array::from_fn(|_| 10f64.powf(3.0 * rnd()));
+            let a: [[f64; N]; N] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    let d = if i == j { stiff[i] } else { 1.0 };
+                    rnd() * d * scale[i] / scale[j]
+                })
+            });
+            let red = reduce(&a, trial % N);
+            let mut h = red.hess;
+            let (mut re, mut im) = ([0.0; N], [0.0; N]);
+            francis_qr(&mut h, N, &mut re, &mut im).unwrap();
+            let (mut fast, mut slow) = (Shares::new(), Shares::new());
+            vectors_each_by(&red, &re, &im, &mut fast, true).unwrap();
+            vectors_each_by(&red, &re, &im, &mut slow, false).unwrap();
+            for (f, g) in fast.0.iter().zip(&slow.0) {
+                assert_eq!(f.value, g.value);
+                for (x, y) in f.participation.iter().zip(&g.participation) {
+                    worst = worst.max((x - y).abs());
+                }
+            }
+        }
+        // Participations are shares in [0, 1]; the mode names compare sums of them with 0.75
+        // and with each other. Worst here 9.8e-9, where two eigenvalues lie close (either
+        // way's backward error, up to 1e-8 for inverse iteration, times their condition).
+        assert!(worst < 1e-7, "participations differ by {worst:e}");
     }
 }

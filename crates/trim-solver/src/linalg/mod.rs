@@ -5,13 +5,14 @@
 //! allocates nothing per point ([`workspace`]). Steps where faer's call costs far more than the
 //! arithmetic are written out by hand, each saying so: the Hessenberg QR of the companion
 //! matrix ([`hqr`], [`companion`]), the 2×4 right kernel and the 2×2 symmetric eigenproblem
-//! ([`small`]), and the stability's eigenvectors ([`eigvec`], with the shifted Hessenberg LU
-//! of [`hess_lu`]).
+//! ([`small`]), and the stability's eigenvectors ([`eigvec`], with Hyman's recurrences of
+//! [`hyman`] and the shifted Hessenberg LU of [`hess_lu`]).
 
 mod companion;
 mod eigvec;
 mod hess_lu;
 mod hqr;
+mod hyman;
 mod small;
 #[cfg(test)]
 mod tests;
