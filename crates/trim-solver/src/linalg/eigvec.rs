@@ -125,11 +125,14 @@ fn vectors<T: Scalar>(
     (lambda, scale): (T, f64),
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
-    // Hyman's recurrences where they pass their residual test (most eigenvalues; a fraction
-    // of the LU's cost), else inverse iteration.
-    let (mut r, mut l) = match fast.and_then(|f| f.vectors(lambda, scale)) {
-        Some(v) => v,
-        None => inverse_iteration(lu, hess, sigma),
+    // Hyman's recurrences where they pass their residual test (every right vector but one in
+    // a thousand, three left ones in four; a fraction of the LU's cost), else inverse
+    // iteration for the side that failed.
+    let right = fast.and_then(|f| f.right_vector(lambda, scale));
+    let left = fast.and_then(|f| f.left_vector(lambda, scale));
+    let (mut r, mut l) = match (right, left) {
+        (Some(r), Some(l)) => (r, l),
+        (right, left) => inverse_iteration(lu, hess, sigma, right, left),
     };
     // r_B = Q r_H, l_B = Q l_H (Q orthogonal), then through the balancing B = D⁻¹ A D:
     // r_A = D r_B, l_A = D⁻¹ l_B (powers of two: exact). l·r is the same in every basis.
@@ -155,25 +158,39 @@ fn vectors<T: Scalar>(
 }
 
 /// The right and left vectors of H for the eigenvalue next to σ by one step of inverse
-/// iteration from a flat start (the LU's null vectors where its last pivot alone is tiny).
+/// iteration from a flat start (the LU's null vectors where its last pivot alone is tiny),
+/// each side only where it is not given already.
 fn inverse_iteration<T: Scalar>(
     lu: &mut HessLu<T>,
     hess: &[[f64; N]; N],
     sigma: T,
+    right: Option<[T; N]>,
+    left: Option<[T; N]>,
 ) -> ([T; N], [T; N]) {
     lu.factor(hess, sigma);
-    let (mut r, mut l) = ([T::of(1.0); N], [T::of(1.0); N]);
-    if lu.last_pivot_alone() {
-        // H − σI = Pᵀ L U with u_nn the only tiny pivot: r = U⁻¹ e_n and l = (Pᵀ L)⁻ᵀ e_n
-        // have residuals |u_nn| (‖(H − σI) r‖ = ‖Pᵀ L e_n‖ = 1 against ‖r‖ ≥ 1/|u_nn|, and
-        // lᵀ(H − σI) = e_nᵀ U = u_nn e_nᵀ): the vectors one inverse-iteration step from a flat
-        // start gives, to the same order, without its forward solves (half the work).
-        lu.null_right(&mut r);
-        lu.null_left(&mut l);
-    } else {
-        lu.solve(&mut r);
-        lu.solve_t(&mut l);
-    }
+    // H − σI = Pᵀ L U with u_nn the only tiny pivot: r = U⁻¹ e_n and l = (Pᵀ L)⁻ᵀ e_n have
+    // residuals |u_nn| (‖(H − σI) r‖ = ‖Pᵀ L e_n‖ = 1 against ‖r‖ ≥ 1/|u_nn|, and
+    // lᵀ(H − σI) = e_nᵀ U = u_nn e_nᵀ): the vectors one inverse-iteration step from a flat
+    // start gives, to the same order, without its forward solves (half the work).
+    let alone = lu.last_pivot_alone();
+    let r = right.unwrap_or_else(|| {
+        let mut r = [T::of(1.0); N];
+        if alone {
+            lu.null_right(&mut r);
+        } else {
+            lu.solve(&mut r);
+        }
+        r
+    });
+    let l = left.unwrap_or_else(|| {
+        let mut l = [T::of(1.0); N];
+        if alone {
+            lu.null_left(&mut l);
+        } else {
+            lu.solve_t(&mut l);
+        }
+        l
+    });
     (r, l)
 }
 

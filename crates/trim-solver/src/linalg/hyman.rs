@@ -31,6 +31,9 @@ const N: usize = MAX_EIG_DIM;
 /// than what the fallback delivers.
 pub(super) const MAX_BACKWARD_ERROR: f64 = 1e-12;
 
+/// The largest backward error at the QR's λ for which the Newton step is tried (docs above).
+const NEWTON_WORTH_TRYING: f64 = 1e-10;
+
 /// Furthest the Newton step may move λ, relative to the spectrum's scale: a step further than
 /// this went to another root (or the derivative vanished), and the LU decides. The steps
 /// taken are a few ulps of λ.
@@ -41,8 +44,9 @@ pub(super) struct Recurrences<'a> {
     h: &'a [[f64; N]; N],
     /// 1 / h_{i+1,i}: the recurrences' only divisions, shared by every eigenvalue.
     sub_inv: [f64; N - 1],
-    /// ‖H‖₁ (largest column sum).
-    norm: f64,
+    /// (tol ‖H‖₁)² for the acceptance test and for trying the Newton step.
+    accept2: f64,
+    newton2: f64,
 }
 
 impl<'a> Recurrences<'a> {
@@ -59,27 +63,34 @@ impl<'a> Recurrences<'a> {
         let norm = (0..N)
             .map(|j| (0..=(j + 1).min(N - 1)).map(|i| h[i][j].abs()).sum::<f64>())
             .fold(0.0, f64::max);
-        Some(Self { h, sub_inv, norm })
+        Some(Self {
+            h,
+            sub_inv,
+            accept2: (MAX_BACKWARD_ERROR * norm).powi(2),
+            newton2: (NEWTON_WORTH_TRYING * norm).powi(2),
+        })
     }
 
-    /// The right and left vectors of H for the eigenvalue `lambda` (any scale), each checked
-    /// on its backward error; `None` when either fails. `scale` is the spectrum's size (the
-    /// largest |λ|, at least 1).
-    pub(super) fn vectors<T: Scalar>(&self, lambda: T, scale: f64) -> Option<([T; N], [T; N])> {
-        // The left vector first: it is the one that fails, and then the right one is not needed.
-        let left = self.accept(
-            lambda,
-            scale,
-            |l| self.left::<false, T>(l),
-            |l| self.left::<true, T>(l),
-        )?;
-        let right = self.accept(
+    /// The right vector of H for the eigenvalue `lambda` (any scale), if it passes its
+    /// backward-error test. `scale` is the spectrum's size (the largest |λ|, at least 1).
+    pub(super) fn right_vector<T: Scalar>(&self, lambda: T, scale: f64) -> Option<[T; N]> {
+        self.accept(
             lambda,
             scale,
             |l| self.right::<false, T>(l),
             |l| self.right::<true, T>(l),
-        )?;
-        Some((right, left))
+        )
+    }
+
+    /// The left vector, as [`Self::right_vector`]. This is the one that fails (a quarter of
+    /// the stability bench's eigenvalues, against one in a thousand right vectors).
+    pub(super) fn left_vector<T: Scalar>(&self, lambda: T, scale: f64) -> Option<[T; N]> {
+        self.accept(
+            lambda,
+            scale,
+            |l| self.left::<false, T>(l),
+            |l| self.left::<true, T>(l),
+        )
     }
 
     /// Runs `recur` at λ, and if its residual is too large `recur_d` (the same with the
@@ -93,8 +104,14 @@ impl<'a> Recurrences<'a> {
         recur_d: impl Fn(T) -> Step<T>,
     ) -> Option<[T; N]> {
         let s = recur(lambda);
-        if self.passes(&s) {
+        let size2 = self.size2(&s);
+        if s.residual.abs2() <= self.accept2 * size2 {
             return Some(s.v);
+        }
+        // Beyond this the Newton step did not rescue one vector in a thousand on the
+        // stability bench's Jacobians: the LU, without the two runs it would cost.
+        if !(s.residual.abs2() <= self.newton2 * size2) {
+            return None;
         }
         let s = recur_d(lambda);
         let step = s.residual / s.d_residual;
@@ -102,13 +119,22 @@ impl<'a> Recurrences<'a> {
             return None;
         }
         let s = recur(lambda - step);
-        self.passes(&s).then_some(s.v)
+        (s.residual.abs2() <= self.accept2 * self.size2(&s)).then_some(s.v)
     }
 
-    fn passes<T: Scalar>(&self, s: &Step<T>) -> bool {
-        let big = s.v.iter().map(|z| z.abs2()).fold(0.0, f64::max);
-        // |r|² ≤ (tol ‖H‖)² max|v|², false for NaN and for an overflowed vector.
-        s.residual.abs2() <= (MAX_BACKWARD_ERROR * self.norm).powi(2) * big && big.is_finite()
+    /// max|vᵢ|², or NaN when the vector overflowed, so that no test passes. The tests compare
+    /// squares, |r|² ≤ (tol ‖H‖)² max|vᵢ|², without the square root and divisions of the
+    /// ratio: they sat on the path to every branch here (a twentieth of the stability step).
+    fn size2<T: Scalar>(&self, s: &Step<T>) -> f64 {
+        let big =
+            s.v.iter()
+                .map(|z| z.abs2())
+                .fold(0.0, |m, x| if x > m { x } else { m });
+        if big.is_finite() {
+            big
+        } else {
+            f64::NAN
+        }
     }
 
     /// x with x₇ = 1 from rows 7 … 1 and row 0's residual; with `D`, their λ-derivatives
@@ -265,20 +291,26 @@ mod tests {
             let rec = Recurrences::new(&h).expect("unreduced");
             for k in 0..N {
                 let lambda = C::new(re[k], im[k]);
-                let got = if im[k] == 0.0 {
-                    rec.vectors(re[k], size)
-                        .map(|(r, l)| (r.map(|x| C::new(x, 0.0)), l.map(|x| C::new(x, 0.0))))
+                let (r, l) = if im[k] == 0.0 {
+                    let real = |v: [f64; N]| v.map(|x| C::new(x, 0.0));
+                    (
+                        rec.right_vector(re[k], size).map(real),
+                        rec.left_vector(re[k], size).map(real),
+                    )
                 } else {
-                    rec.vectors(lambda, size)
+                    (
+                        rec.right_vector(lambda, size),
+                        rec.left_vector(lambda, size),
+                    )
                 };
-                match got {
-                    Some((r, l)) => {
-                        accepted += 1;
-                        worst = worst
-                            .max(backward_error(&h, lambda, &r, false))
-                            .max(backward_error(&h, lambda, &l, true));
+                for (v, left) in [(r, false), (l, true)] {
+                    match v {
+                        Some(v) => {
+                            accepted += 1;
+                            worst = worst.max(backward_error(&h, lambda, &v, left));
+                        }
+                        None => refused += 1,
                     }
-                    None => refused += 1,
                 }
             }
         }
