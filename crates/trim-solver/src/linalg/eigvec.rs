@@ -128,8 +128,7 @@ fn vectors<T: Scalar>(
     // Hyman's recurrences where they pass their residual test (every right vector but one in
     // a thousand, three left ones in four; a fraction of the LU's cost), else inverse
     // iteration for the side that failed.
-    let right = fast.and_then(|f| f.right_vector(lambda, scale));
-    let left = fast.and_then(|f| f.left_vector(lambda, scale));
+    let (right, left) = fast.map_or((None, None), |f| f.vectors(lambda, scale));
     let (mut r, mut l) = match (right, left) {
         (Some(r), Some(l)) => (r, l),
         (right, left) => inverse_iteration(lu, hess, sigma, right, left),

@@ -71,39 +71,83 @@ impl<'a> Recurrences<'a> {
         })
     }
 
-    /// The right vector of H for the eigenvalue `lambda` (any scale), if it passes its
-    /// backward-error test. `scale` is the spectrum's size (the largest |λ|, at least 1).
-    pub(super) fn right_vector<T: Scalar>(&self, lambda: T, scale: f64) -> Option<[T; N]> {
-        self.accept(
-            lambda,
-            scale,
-            |l| self.right::<false, T>(l),
-            |l| self.right::<true, T>(l),
+    /// The right and left vectors of H for the eigenvalue `lambda` (any scale), each if it
+    /// passes its backward-error test. `scale` is the spectrum's size (the largest |λ|, at
+    /// least 1). Nearly every right vector passes; about a quarter of the left ones on the
+    /// stability bench's Jacobians do not.
+    pub(super) fn vectors<T: Scalar>(
+        &self,
+        lambda: T,
+        scale: f64,
+    ) -> (Option<[T; N]>, Option<[T; N]>) {
+        let (right, left) = self.both(lambda);
+        (
+            self.accept(
+                right,
+                lambda,
+                scale,
+                |l| self.right::<false, T>(l),
+                |l| self.right::<true, T>(l),
+            ),
+            self.accept(
+                left,
+                lambda,
+                scale,
+                |l| self.left::<false, T>(l),
+                |l| self.left::<true, T>(l),
+            ),
         )
     }
 
-    /// The left vector, as [`Self::right_vector`]. This is the one that fails (a quarter of
-    /// the stability bench's eigenvalues, against one in a thousand right vectors).
-    pub(super) fn left_vector<T: Scalar>(&self, lambda: T, scale: f64) -> Option<[T; N]> {
-        self.accept(
-            lambda,
-            scale,
-            |l| self.left::<false, T>(l),
-            |l| self.left::<true, T>(l),
-        )
+    /// [`Self::right`] and [`Self::left`] at λ without derivatives, step by step together:
+    /// each step of either waits on the one before it (a multiply and an add), so two
+    /// independent chains run in about the time of one.
+    fn both<T: Scalar>(&self, lambda: T) -> (Step<T>, Step<T>) {
+        let h = self.h;
+        let zero = T::of(0.0);
+        let (mut x, mut y) = ([zero; N], [zero; N]);
+        x[N - 1] = T::of(1.0);
+        y[0] = T::of(1.0);
+        for k in 1..N {
+            // Right: row i = N − k fixes x_{i−1}. Left: column j = k − 1 fixes y_{j+1}.
+            let (i, j) = (N - k, k - 1);
+            let mut s = x[i] * (T::of(h[i][i]) - lambda);
+            for jj in i + 1..N {
+                s = s + x[jj].scale(h[i][jj]);
+            }
+            let mut t = y[j] * (T::of(h[j][j]) - lambda);
+            for ii in 0..j {
+                t = t + y[ii].scale(h[ii][j]);
+            }
+            x[i - 1] = zero - s.scale(self.sub_inv[i - 1]);
+            y[j + 1] = zero - t.scale(self.sub_inv[j]);
+        }
+        let mut r = x[0] * (T::of(h[0][0]) - lambda);
+        for jj in 1..N {
+            r = r + x[jj].scale(h[0][jj]);
+        }
+        let mut c = y[N - 1] * (T::of(h[N - 1][N - 1]) - lambda);
+        for ii in 0..N - 1 {
+            c = c + y[ii].scale(h[ii][N - 1]);
+        }
+        let step = |v, residual| Step {
+            v,
+            residual,
+            d_residual: zero,
+        };
+        (step(x, r), step(y, c))
     }
 
-    /// Runs `recur` at λ, and if its residual is too large `recur_d` (the same with the
-    /// λ-derivative) and `recur` again after the Newton step; the vector if its residual
-    /// passes.
+    /// `s`, the recurrence run at λ, if its residual passes; else, where a Newton step can
+    /// help, `recur_d` (the same with the λ-derivative) and `recur` again after the step.
     fn accept<T: Scalar>(
         &self,
+        s: Step<T>,
         lambda: T,
         scale: f64,
         recur: impl Fn(T) -> Step<T>,
         recur_d: impl Fn(T) -> Step<T>,
     ) -> Option<[T; N]> {
-        let s = recur(lambda);
         let size2 = self.size2(&s);
         if s.residual.abs2() <= self.accept2 * size2 {
             return Some(s.v);
@@ -293,15 +337,10 @@ mod tests {
                 let lambda = C::new(re[k], im[k]);
                 let (r, l) = if im[k] == 0.0 {
                     let real = |v: [f64; N]| v.map(|x| C::new(x, 0.0));
-                    (
-                        rec.right_vector(re[k], size).map(real),
-                        rec.left_vector(re[k], size).map(real),
-                    )
+                    let (r, l) = rec.vectors(re[k], size);
+                    (r.map(real), l.map(real))
                 } else {
-                    (
-                        rec.right_vector(lambda, size),
-                        rec.left_vector(lambda, size),
-                    )
+                    rec.vectors(lambda, size)
                 };
                 for (v, left) in [(r, false), (l, true)] {
                     match v {
