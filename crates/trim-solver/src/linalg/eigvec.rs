@@ -326,27 +326,56 @@ fn vectors_each_by(
     visit: &mut impl Visit,
     recurrences: bool,
 ) -> Result<(), LinalgError> {
-    let Reduced {
-        hess,
-        refl,
-        d,
-        d_inv,
-        first,
-    } = red;
-    let first = *first;
-    let scale = (0..N)
-        .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
-        .fold(1.0, f64::max);
-    let defective = LinalgError::NoConvergence("eigenvectors (defective matrix)");
-    let fast = recurrences.then(|| Recurrences::new(hess)).flatten();
-    let (mut lu_real, mut lu_complex) = (HessLu::<f64>::empty(), HessLu::<C>::empty());
-    for k in 0..N {
+    let mut steps = VectorSteps::new(red, re, im, recurrences);
+    (0..N).try_for_each(|k| steps.step(k, visit))
+}
+
+/// The vectors of one matrix's eigenvalues, one eigenvalue per [`Self::step`], so that two
+/// matrices' steps can alternate ([`eigen_each_pair`]).
+struct VectorSteps<'a> {
+    red: &'a Reduced,
+    re: &'a [f64; N],
+    im: &'a [f64; N],
+    /// The spectrum's size, max(1, max |λ|).
+    scale: f64,
+    fast: Option<Recurrences<'a>>,
+    lu_real: HessLu<f64>,
+    lu_complex: HessLu<C>,
+}
+
+impl<'a> VectorSteps<'a> {
+    fn new(red: &'a Reduced, re: &'a [f64; N], im: &'a [f64; N], recurrences: bool) -> Self {
+        let scale = (0..N)
+            .map(|i| (re[i] * re[i] + im[i] * im[i]).sqrt())
+            .fold(1.0, f64::max);
+        Self {
+            red,
+            re,
+            im,
+            scale,
+            fast: recurrences.then(|| Recurrences::new(&red.hess)).flatten(),
+            lu_real: HessLu::empty(),
+            lu_complex: HessLu::empty(),
+        }
+    }
+
+    /// Eigenvalue k's vectors, handed to `visit`.
+    fn step(&mut self, k: usize, visit: &mut impl Visit) -> Result<(), LinalgError> {
+        let (re, im, scale) = (self.re, self.im, self.scale);
+        let Reduced {
+            hess,
+            refl,
+            d,
+            d_inv,
+            first,
+        } = self.red;
+        let defective = LinalgError::NoConvergence("eigenvectors (defective matrix)");
         let value = C::new(re[k], im[k]);
         // The second of a complex pair (the QR gives the pair adjacent): its vectors are the
         // conjugates of the first's.
         if k > 0 && im[k] != 0.0 && re[k] == re[k - 1] && im[k] == -im[k - 1] {
             visit.conjugate(k, value);
-            continue;
+            return Ok(());
         }
         // Inverse iteration on H, just off λ so that the system is nearly (not exactly)
         // singular; one step from a flat start (the shift is 1e-13 off, so one step amplifies
@@ -354,12 +383,12 @@ fn vectors_each_by(
         // (about four times cheaper).
         if im[k] == 0.0 {
             let (r, l) = vectors(
-                &mut lu_real,
+                &mut self.lu_real,
                 hess,
-                fast.as_ref(),
+                self.fast.as_ref(),
                 refl,
                 (d, d_inv),
-                first,
+                *first,
                 (re[k], scale),
                 re[k] + 1e-13 * scale,
             )
@@ -368,20 +397,20 @@ fn vectors_each_by(
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
             let (r, l) = vectors(
-                &mut lu_complex,
+                &mut self.lu_complex,
                 hess,
-                fast.as_ref(),
+                self.fast.as_ref(),
                 refl,
                 (d, d_inv),
-                first,
+                *first,
                 (value, scale),
                 sigma,
             )
             .ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
+        Ok(())
     }
-    Ok(())
 }
 
 /// [`eigen_each`] on two matrices, their QRs run together ([`francis_qr_pair`]: the same
@@ -402,10 +431,23 @@ fn eigen_each_pair<V: Visit>(
             (&mut re_b[..], &mut im_b[..]),
         ],
     );
-    [
-        qa.and_then(|_| vectors_each(&ra, &re_a, &im_a, va)),
-        qb.and_then(|_| vectors_each(&rb, &re_b, &im_b, vb)),
-    ]
+    // The two matrices' vectors eigenvalue by eigenvalue in turn: like their QRs, each step's
+    // chains of dependent operations leave room for the other matrix's.
+    let mut sa = qa.map(|_| VectorSteps::new(&ra, &re_a, &im_a, true));
+    let mut sb = qb.map(|_| VectorSteps::new(&rb, &re_b, &im_b, true));
+    for k in 0..N {
+        if let Ok(s) = &mut sa {
+            if let Err(e) = s.step(k, va) {
+                sa = Err(e);
+            }
+        }
+        if let Ok(s) = &mut sb {
+            if let Err(e) = s.step(k, vb) {
+                sb = Err(e);
+            }
+        }
+    }
+    [sa.map(|_| ()), sb.map(|_| ())]
 }
 
 /// What [`eigen_participations`] collects: each eigenvalue with its states' participations.
