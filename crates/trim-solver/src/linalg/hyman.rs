@@ -13,9 +13,10 @@
 //! H + E with ‖E‖ ≤ 10⁻¹² ‖H‖.
 //!
 //! The leftover residual is ∝ det(H − λI), so an eigenvalue a rounding away from exact leaves
-//! it large where the recurrence grows fast. One Newton step on it (its λ-derivative carried
-//! through the same recurrence) moves λ to the recurrence's own root, a few ulps away, before
-//! the test; the vector belongs to that λ, the reported eigenvalue stays the QR's. Where the
+//! it large where the recurrence grows fast. Where the test fails by less than a hundredfold,
+//! one Newton step on it (its λ-derivative carried through the same recurrence) moves λ to the
+//! recurrence's own root, a few ulps away, and the test is made again; the vector belongs to
+//! that λ, the reported eigenvalue stays the QR's. Where the
 //! recurrence grows faster than an ulp of λ can be resolved (a left vector concentrated at the
 //! bottom rows of H, for a stiff eigenvalue) the test fails and the LU takes over: about a
 //! quarter of the eigenvalues of the stability bench's Jacobians (docs/performance.md,
@@ -31,7 +32,8 @@ const N: usize = MAX_EIG_DIM;
 /// than what the fallback delivers.
 pub(super) const MAX_BACKWARD_ERROR: f64 = 1e-12;
 
-/// The largest backward error at the QR's λ for which the Newton step is tried (docs above).
+/// The largest backward error at the QR's λ for which the Newton step is tried: above it the
+/// step rescued no vector on the stability bench's Jacobians (docs/performance.md).
 const NEWTON_WORTH_TRYING: f64 = 1e-10;
 
 /// Furthest the Newton step may move λ, relative to the spectrum's scale: a step further than
