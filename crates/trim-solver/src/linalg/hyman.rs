@@ -301,13 +301,9 @@ mod tests {
     /// the recurrences are not always refused).
     #[test]
     fn accepted_vectors_are_eigenvectors() {
-        let mut s = 7u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        // Uniform in [−½, ½).
+        let mut uniform = crate::linalg::tests::uniform(7);
+        let mut rnd = || 0.5 * uniform();
         let (mut accepted, mut refused, mut worst) = (0, 0, 0.0f64);
         for trial in 0..2000 {
             let scale: [f64; N] = std::array::from_fn(|_| 10f64.powf(3.0 * rnd()));

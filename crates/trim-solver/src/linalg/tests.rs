@@ -3,7 +3,7 @@
 use super::*;
 
 /// A reproducible stream of numbers uniform in [−1, 1) (a 64-bit LCG from `seed`).
-fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+pub(super) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
     move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
