@@ -111,20 +111,24 @@ fn to_hessenberg(a: &mut [[f64; N]; N]) -> Reflectors {
     refl
 }
 
-/// The right and left vectors of H for the eigenvalue next to σ (the LU's null vectors, or one
-/// step of inverse iteration from a flat start), mapped back to A, in any scale (`None` when
-/// l·r vanishes: a defective eigenvalue).
-#[allow(clippy::too_many_arguments)]
+/// The right and left vectors of `red`'s matrix for the eigenvalue λ (of the spectrum of size
+/// `scale`), mapped back to A, in any scale: Hyman's recurrences on H (`fast`) where they pass,
+/// the LU of H − σI otherwise (σ next to λ). `None` when l·r vanishes: a defective eigenvalue.
 fn vectors<T: Scalar>(
-    lu: &mut HessLu<T>,
-    hess: &[[f64; N]; N],
+    red: &Reduced,
     fast: Option<&Recurrences<'_>>,
-    refl: &Reflectors,
-    (d, d_inv): (&[f64; N], &[f64; N]),
-    first: usize,
+    lu: &mut HessLu<T>,
     (lambda, scale): (T, f64),
     sigma: T,
 ) -> Option<([T; N], [T; N])> {
+    let Reduced {
+        hess,
+        refl,
+        d,
+        d_inv,
+        first,
+    } = red;
+    let first = *first;
     // Hyman's recurrences where they pass their residual test (every right vector but one in
     // a thousand, three left ones in four; a fraction of the LU's cost), else inverse
     // iteration for the side that failed.
@@ -361,14 +365,16 @@ impl<'a> VectorSteps<'a> {
 
     /// Eigenvalue k's vectors, handed to `visit`.
     fn step(&mut self, k: usize, visit: &mut impl Visit) -> Result<(), LinalgError> {
-        let (re, im, scale) = (self.re, self.im, self.scale);
-        let Reduced {
-            hess,
-            refl,
-            d,
-            d_inv,
-            first,
-        } = self.red;
+        let Self {
+            red,
+            re,
+            im,
+            scale,
+            fast,
+            lu_real,
+            lu_complex,
+        } = self;
+        let (scale, fast) = (*scale, fast.as_ref());
         let defective = LinalgError::NoConvergence("eigenvectors (defective matrix)");
         let value = C::new(re[k], im[k]);
         // The second of a complex pair (the QR gives the pair adjacent): its vectors are the
@@ -377,36 +383,17 @@ impl<'a> VectorSteps<'a> {
             visit.conjugate(k, value);
             return Ok(());
         }
-        // Inverse iteration on H, just off λ so that the system is nearly (not exactly)
-        // singular; one step from a flat start (the shift is 1e-13 off, so one step amplifies
-        // the eigenvector's component by ~1e13 over the others'). Real arithmetic for a real λ
-        // (about four times cheaper).
+        // Where the recurrences refuse, inverse iteration on H just off λ, so that the system
+        // is nearly (not exactly) singular; one step from a flat start (the shift is 1e-13 off,
+        // so one step amplifies the eigenvector's component by ~1e13 over the others'). Real
+        // arithmetic for a real λ (about four times cheaper).
         if im[k] == 0.0 {
-            let (r, l) = vectors(
-                &mut self.lu_real,
-                hess,
-                self.fast.as_ref(),
-                refl,
-                (d, d_inv),
-                *first,
-                (re[k], scale),
-                re[k] + 1e-13 * scale,
-            )
-            .ok_or(defective)?;
+            let sigma = re[k] + 1e-13 * scale;
+            let (r, l) = vectors(red, fast, lu_real, (re[k], scale), sigma).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         } else {
             let sigma = value + C::new(1e-13 * scale, 1e-13 * scale);
-            let (r, l) = vectors(
-                &mut self.lu_complex,
-                hess,
-                self.fast.as_ref(),
-                refl,
-                (d, d_inv),
-                *first,
-                (value, scale),
-                sigma,
-            )
-            .ok_or(defective)?;
+            let (r, l) = vectors(red, fast, lu_complex, (value, scale), sigma).ok_or(defective)?;
             visit.vectors(k, value, &r, &l);
         }
         Ok(())
