@@ -4,13 +4,15 @@
 # every test of the workspace in the release profile (the same artifacts as `cargo build
 # --release` and the benches, so polars is compiled once). Cross-reader tests are required:
 # a missing reader fails them instead of skipping them.
+#
+# Build outputs go where cargo puts them for every other command: $CARGO_TARGET_DIR when it is
+# set (CI sets it to a cache folder outside the clone), ./target otherwise, so the README's
+# `cargo run --release -p trim-cli -- generate` and this script share one build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cache="${TRIM_MCAP_CACHE:-$HOME/.cache/trim-mcap}"
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$cache/target}"
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
-mkdir -p "$CARGO_TARGET_DIR"
 
 echo "== third-party MCAP readers (pinned; in $cache/readers)"
 bash scripts/install-readers.sh "$cache/readers"
