@@ -62,6 +62,10 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
             header = (h.profile, h.library);
         }
     }
+    // The crate sizes allocations by the length fields inside records: checked first.
+    if let Err((at, e)) = trim_analytics::lengths::check_file(buf) {
+        return Err(bad(format!("record at byte {at}: {e}")));
+    }
     let summary = mcap::Summary::read(buf).map_err(|e| bad(format!("{e}; truncated?")))?;
     let summary = summary.ok_or_else(|| bad("no summary section".into()))?;
     let stats = summary.stats.clone();

@@ -190,6 +190,15 @@ impl<'a> Iterator for Records<'a> {
             }));
         }
         let offset = (self.pos - 9 - len as usize) as u64;
+        // The crate sizes allocations by the length fields inside a record: each is checked
+        // against the record's bytes first.
+        if let Err(e) = crate::lengths::check_record(op, body) {
+            return Some(Err(RecordError::Body {
+                offset,
+                opcode: op,
+                message: e.to_string(),
+            }));
+        }
         Some(mcap::parse_record(op, body).map_err(|e| RecordError::Body {
             offset,
             opcode: op,

@@ -314,6 +314,11 @@ fn take_group(
                     at: at as u64,
                     error: e,
                 });
+                // The messages of this chunk queued before the bad one point into its
+                // buffer: it stays with them (they are read whole, up to the loss).
+                if pending.rows != rows_before {
+                    pending.bufs.push(data);
+                }
                 return false;
             }
         }

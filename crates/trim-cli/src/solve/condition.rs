@@ -26,12 +26,14 @@ pub(super) struct ConditionArgs {
     /// Sideslip β.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     beta: f64,
-    /// Read the angles (climb angle, β, --alpha-step) in degrees.
+    /// Read the angles (climb angle, β, --alpha-piece) in degrees.
     #[arg(long)]
     deg: bool,
-    /// Spacing of the α samples (rad, or deg with --deg); default 1°.
-    #[arg(long)]
-    alpha_step: Option<f64>,
+    /// Widest α piece one Chebyshev series of the condition function covers (rad, or deg
+    /// with --deg); default 0.1 rad. It changes the cost, never which trims are found
+    /// (`--alpha-step` is the old name).
+    #[arg(long, alias = "alpha-step")]
+    alpha_piece: Option<f64>,
     #[command(flatten)]
     model: ModelArgs,
     /// Print one JSON object instead of a table.
@@ -71,15 +73,15 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
     )?;
     let ac = a.model.resolve()?;
     let mut params = ConditionParams::for_model(&ac);
-    if let Some(s) = a.alpha_step {
-        let s = finite("alpha-step", s)? * k;
-        // Below 1e-4 rad the search would take millions of closed-form solves.
-        if !(1e-4..=0.2).contains(&s) {
+    if let Some(s) = a.alpha_piece {
+        let s = finite("alpha-piece", s)? * k;
+        // Below 1e-3 rad the search would take millions of closed-form evaluations.
+        if !(trim_solver::condition::MIN_PIECE_RAD..=0.5).contains(&s) {
             return Err(CliError::usage(anyhow!(
-                "--alpha-step: expected a step in [1e-4, 0.2] rad, got {s}"
+                "--alpha-piece: expected a width in [1e-3, 0.5] rad, got {s}"
             )));
         }
-        params.step_rad = s;
+        params.piece_rad = s;
     }
     let c = Condition {
         airspeed_mps: airspeed,
@@ -109,7 +111,8 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         .collect();
     let search = json!({
         "alpha_min_rad": params.alpha_range_rad.0, "alpha_max_rad": params.alpha_range_rad.1,
-        "alpha_step_rad": params.step_rad, "closed_form_solves": sol.solves,
+        "alpha_piece_rad": params.piece_rad, "closed_form_solves": sol.solves,
+        "unresolved_rad": sol.unresolved_rad, "unmatched_zeros": sol.unmatched_zeros,
     });
     let mut out = std::io::stdout().lock();
     if a.json {
@@ -143,13 +146,20 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
     )?;
     writeln!(
         out,
-        "alpha searched over [{:.4}, {:.4}] rad every {:.4} rad ({} closed-form solves)",
-        params.alpha_range_rad.0, params.alpha_range_rad.1, params.step_rad, sol.solves
+        "alpha searched over [{:.4}, {:.4}] rad in pieces of at most {:.4} rad ({} closed-form evaluations)",
+        params.alpha_range_rad.0, params.alpha_range_rad.1, params.piece_rad, sol.solves
     )?;
+    if sol.unresolved_rad > 0.0 || sol.unmatched_zeros > 0 {
+        writeln!(
+            out,
+            "warning: {:.2e} rad of alpha searched by sign changes only (not smooth there); {} zeros of the condition function without a matching root",
+            sol.unresolved_rad, sol.unmatched_zeros
+        )?;
+    }
     for f in &sol.folds {
         writeln!(
             out,
-            "fold: cell {} at alpha {:.6} rad (climb angle {:.6} rad){}",
+            "tangency (two trims merged): cell {} at alpha {:.6} rad (climb angle {:.6} rad){}",
             f.cell,
             f.alpha_rad,
             f.climb_angle_rad,

@@ -5,6 +5,7 @@ mod f16;
 mod fuzz_toml;
 mod generate;
 mod hostile;
+mod hostile_records;
 mod info;
 mod solve;
 

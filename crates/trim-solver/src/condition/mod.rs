@@ -1,29 +1,28 @@
 //! Every trim at a flight condition an engineer names: airspeed, altitude (in the aircraft's
 //! air), climb angle γ, turn rate ψ̇ and sideslip β.
 //!
-//! At fixed (‖v‖, β, ψ̇) the Mach closed form ([`crate::mach`]) gives, for each α, every e3 of
-//! each control cell; the climb angle of a root is γ = asin(−v̂(α, β)·e3) (e3 points down, so
-//! the vertical speed is −v·e3). The trims at the condition are the zeros of γ(α) − G along
-//! every branch of real roots. We sample α on a grid over the model's range, pair the real
-//! roots of neighbouring samples by nearest e3, bracket each change of sign of γ − G on a
-//! branch, and polish it by safeguarded regula falsi on α (each evaluation a closed-form
-//! solve), then check the trim on the full equations of motion.
-//!
-//! Where the number of real roots changes between two samples, two roots meet (a fold of this
-//! one-parameter family): the change is located by bisection and reported, and the two roots
-//! that meet are kept apart up to it, so a zero of γ − G between the last sample and the fold
-//! is still bracketed. What guarantees completeness, and what does not, is in
-//! docs/paper-notes.md ("solve condition"): every zero is found whose branch has a sign change
-//! between two samples on which the branch exists; two zeros closer than one grid step on the
-//! same branch (an even number of sign changes) can be missed, and so can a branch that is
-//! born and dies between two samples.
+//! At fixed (‖v‖, β, ψ̇, α) the Mach closed form's equations are two quadratics on the unit
+//! sphere of e3 ([`crate::mach`]); the climb angle G cuts the sphere in a circle, and the two
+//! quadratics have a common root on that circle exactly where a resultant vanishes. So the
+//! trims of a control cell at the condition are the zeros of one scalar function R(α)
+//! (`resultant.rs`), smooth between the model's α breakpoints: no branches to follow, no
+//! folds of a one-parameter family to find. On each smooth piece R is resolved by a Chebyshev
+//! series (its coefficients decay to the noise floor, or the piece is split); every point
+//! where the series is not proven to stay away from zero by more than its error bound is
+//! examined on R itself (`cheb.rs`): sign changes are refined to the last bits of α, and
+//! where R keeps its sign but comes within the bound of zero its least |R| is located (a
+//! tangency: two trims merging). Each zero is matched to the closed form's root at that α
+//! (climb angle G within 1e-9 rad), which is checked on its cell and the full equations of
+//! motion. What this guarantees is in docs/paper-notes.md ("solve condition").
 
 use nalgebra::Vector3;
 
+mod cheb;
+mod resultant;
 mod scan;
 
 use crate::mach::MachSolver;
-use crate::model::{airflow_direction, Aircraft};
+use crate::model::{airflow_direction, AeroCoeffs, Aircraft};
 use crate::trim::{Root, RootStatus};
 
 /// The condition.
@@ -39,13 +38,15 @@ pub struct Condition {
     pub beta_rad: f64,
 }
 
-/// How α is sampled.
+/// Where α is searched.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConditionParams {
     /// α range searched, rad.
     pub alpha_range_rad: (f64, f64),
-    /// Sample spacing, rad.
-    pub step_rad: f64,
+    /// Widest piece of α one Chebyshev series covers, rad (the model's α breakpoints split
+    /// the range too). Smaller pieces cost more evaluations, never completeness: a piece the
+    /// series does not resolve is split anyway.
+    pub piece_rad: f64,
 }
 
 /// Degrees beyond a tabular model's end breakpoints that the search goes (the book's 130 ft/s
@@ -55,7 +56,7 @@ pub const EXTRAPOLATION_MARGIN_DEG: f64 = 5.0;
 impl ConditionParams {
     /// The model's α range: its α breakpoints (widened by [`EXTRAPOLATION_MARGIN_DEG`] when
     /// its tables extrapolate), or [−0.6, 1.6] rad for the paper's analytic fighters (their
-    /// tabulated range). Samples every 1°.
+    /// tabulated range). Pieces of at most 0.1 rad.
     pub fn for_model(ac: &Aircraft) -> Self {
         let margin = EXTRAPOLATION_MARGIN_DEG.to_radians();
         let range = match ac
@@ -68,7 +69,7 @@ impl ConditionParams {
         };
         Self {
             alpha_range_rad: range,
-            step_rad: 1f64.to_radians(),
+            piece_rad: 0.1,
         }
     }
 }
@@ -83,19 +84,19 @@ pub struct ConditionRoot {
     pub climb_angle_rad: f64,
 }
 
-/// Where two real roots of one cell meet as α varies (a fold of the family at this
-/// condition): real on one side, a complex pair on the other.
+/// Where two trims of one cell at this condition merge: a tangency of the climb angle, γ − G
+/// touching zero without crossing (a fold of the trim set as the condition varies).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fold {
     /// Control cell.
     pub cell: u8,
-    /// α of the fold (midpoint of the final bracket), rad.
+    /// α of the tangency, rad.
     pub alpha_rad: f64,
-    /// Width of the final bracket, rad.
+    /// Width of the final golden-section bracket, rad.
     pub alpha_bracket_rad: f64,
-    /// Climb angle of the merging roots there, rad.
+    /// Climb angle of the merged root there, rad.
     pub climb_angle_rad: f64,
-    /// Whether the merging roots' deflection lies in their cell (a fold of the model itself).
+    /// Whether the merged root's deflection lies in its cell (a fold of the model itself).
     pub in_cell: bool,
 }
 
@@ -106,12 +107,21 @@ pub struct ConditionSolution {
     pub trims: Vec<ConditionRoot>,
     /// Roots with γ = G that are no trims, each with its status.
     pub rejected: Vec<ConditionRoot>,
-    /// Folds met along α.
+    /// Tangencies met along α.
     pub folds: Vec<Fold>,
     /// The α range searched.
     pub params: ConditionParams,
-    /// Closed-form solves spent.
+    /// Closed-form evaluations spent (of the condition function and of the Mach solve).
     pub solves: usize,
+    /// Total width of α (rad) where no Chebyshev series resolved the condition function
+    /// (pieces of 1e-3 rad on which the model is not smooth, or not defined in places): there
+    /// only its sign changes on a grid of 64 samples were searched. Zero for the built-in
+    /// models on every condition the tests try.
+    pub unresolved_rad: f64,
+    /// Zeros of the condition function at which the closed form has no root with the climb
+    /// angle (a common root of the quadratics off the circle, or a root the closed form did
+    /// not converge on).
+    pub unmatched_zeros: usize,
 }
 
 impl ConditionSolution {
@@ -123,6 +133,8 @@ impl ConditionSolution {
             folds: Vec::new(),
             params: *params,
             solves: 0,
+            unresolved_rad: 0.0,
+            unmatched_zeros: 0,
         }
     }
 
@@ -138,13 +150,6 @@ impl ConditionSolution {
             target.push(r);
         }
     }
-}
-
-/// A real root of a cell's affine model (in the cell or not) with its climb angle.
-#[derive(Debug, Clone, Copy)]
-struct Sample {
-    root: Root,
-    gamma: f64,
 }
 
 fn is_affine_root(r: &Root) -> bool {
@@ -167,6 +172,9 @@ fn dist(a: &Root, b: &Root) -> f64 {
 pub struct ConditionSolver<'a> {
     mach: MachSolver<'a>,
     solves: usize,
+    /// The current piece [a, b] and the coefficients at its ends, when they are affine in α
+    /// there.
+    affine: Option<(f64, f64, AeroCoeffs, AeroCoeffs)>,
 }
 
 impl<'a> ConditionSolver<'a> {
@@ -175,20 +183,7 @@ impl<'a> ConditionSolver<'a> {
         Self {
             mach: MachSolver::new(ac),
             solves: 0,
-        }
-    }
-
-    fn samples(&mut self, c: &Condition, alpha: f64, cell: usize, out: &mut Vec<Sample>) {
-        self.solves += 1;
-        let sol = self
-            .mach
-            .solve_cell(c.airspeed_mps, alpha, c.beta_rad, c.turn_rate_radps, cell);
-        out.clear();
-        for r in sol.roots.iter().filter(|r| is_affine_root(r)) {
-            out.push(Sample {
-                root: *r,
-                gamma: climb_angle(r),
-            });
+            affine: None,
         }
     }
 
@@ -196,7 +191,10 @@ impl<'a> ConditionSolver<'a> {
     pub fn solve(&mut self, c: &Condition, p: &ConditionParams) -> ConditionSolution {
         self.solves = 0;
         let mut sol = ConditionSolution::empty(p);
+        // α is an angle: a range wider than a turn (a model whose breakpoints run to ±1e6)
+        // is searched over one turn.
         let (lo, hi) = p.alpha_range_rad;
+        let (lo, hi) = (lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI));
         let valid = [
             c.airspeed_mps,
             c.climb_angle_rad,
@@ -204,33 +202,25 @@ impl<'a> ConditionSolver<'a> {
             c.beta_rad,
             lo,
             hi,
-            p.step_rad,
+            p.piece_rad,
         ]
         .iter()
         .all(|x| x.is_finite())
             && c.airspeed_mps > 0.0
             && hi > lo
-            && p.step_rad > 0.0;
+            && p.piece_rad >= MIN_PIECE_RAD;
         if !valid {
             return sol;
         }
-        // The cells are independent: each on its own thread when there are several (each
-        // thread with its own closed-form solver), merged in cell order.
+        // The cells are independent, and so are the pieces: each (cell, piece) a task, taken
+        // by the threads in turn (each thread with its own closed-form solver), merged in
+        // task order.
         let ac = self.mach.aircraft();
         let cells = ac.cell_count();
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        // Tasks: each cell's α range in `pieces` parts that overlap by one sample (so a dip at
-        // a joint is seen; what two tasks both find is kept once below).
-        let (lo, hi) = p.alpha_range_rad;
-        let n = ((hi - lo) / p.step_rad).ceil().max(1.0) as usize;
-        let pieces = if threads > 1 { (2 * threads).min(n) } else { 1 };
-        let tasks: Vec<(usize, usize, usize)> = (0..cells)
-            .flat_map(|cell| {
-                (0..pieces).map(move |k| {
-                    let (a, b) = (k * n / pieces, (k + 1) * n / pieces);
-                    (cell, a.saturating_sub(1), b)
-                })
-            })
+        let pieces = pieces(ac, (lo, hi), p.piece_rad);
+        let tasks: Vec<(usize, (f64, f64))> = (0..cells)
+            .flat_map(|cell| pieces.iter().map(move |&piece| (cell, piece)))
             .collect();
         let parts: Vec<ConditionSolution> = if tasks.len() > 1 && threads > 1 {
             let next = std::sync::atomic::AtomicUsize::new(0);
@@ -243,10 +233,10 @@ impl<'a> ConditionSolver<'a> {
                             let mut done = Vec::new();
                             loop {
                                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                                let Some(&(cell, a, b)) = tasks.get(i) else {
+                                let Some(&(cell, piece)) = tasks.get(i) else {
                                     break;
                                 };
-                                done.push((i, solver.solve_cell(c, p, cell, a..=b, n)));
+                                done.push((i, solver.solve_piece(c, p, cell, piece)));
                             }
                             done
                         })
@@ -262,7 +252,7 @@ impl<'a> ConditionSolver<'a> {
         } else {
             tasks
                 .iter()
-                .map(|&(cell, a, b)| self.solve_cell(c, p, cell, a..=b, n))
+                .map(|&(cell, piece)| self.solve_piece(c, p, cell, piece))
                 .collect()
         };
         let mut solves = 0;
@@ -287,6 +277,8 @@ impl<'a> ConditionSolver<'a> {
                 }
             }
             solves += part.solves;
+            sol.unresolved_rad += part.unresolved_rad;
+            sol.unmatched_zeros += part.unmatched_zeros;
         }
         self.solves = solves;
         sol.trims
@@ -294,6 +286,34 @@ impl<'a> ConditionSolver<'a> {
         sol.solves = self.solves;
         sol
     }
+}
+
+/// Narrowest piece a caller may ask for, rad.
+pub const MIN_PIECE_RAD: f64 = 1e-3;
+
+/// [lo, hi] cut at the model's α breakpoints (where its tables have corners), each part in
+/// equal pieces of at most `piece_rad`.
+fn pieces(ac: &Aircraft, (lo, hi): (f64, f64), piece_rad: f64) -> Vec<(f64, f64)> {
+    let mut cuts = vec![lo];
+    if let Some(bp) = ac.tabular().and_then(|t| t.alpha_breakpoints()) {
+        cuts.extend(bp.iter().copied().filter(|&x| x > lo && x < hi));
+    }
+    cuts.push(hi);
+    let mut out = Vec::new();
+    for w in cuts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let k = ((b - a) / piece_rad).ceil().max(1.0) as usize;
+        for i in 0..k {
+            let x0 = a + (b - a) * i as f64 / k as f64;
+            let x1 = if i + 1 == k {
+                b
+            } else {
+                a + (b - a) * (i + 1) as f64 / k as f64
+            };
+            out.push((x0, x1));
+        }
+    }
+    out
 }
 
 /// One root found twice (by neighbouring intervals or overlapping tasks).

@@ -1,365 +1,359 @@
-//! The search along α on one control cell: samples paired by nearest e3, sign changes of
-//! γ − G polished, dips of |γ − G| searched, folds located (docs/paper-notes.md).
+//! The search on one control cell over one smooth piece of α: the condition function R(α)
+//! (`resultant.rs`) resolved by a Chebyshev series, every zero of the series isolated with a
+//! margin (`cheb.rs`), each suspect examined on R itself, and each zero of R matched to the
+//! closed form's root there (docs/paper-notes.md, "solve condition").
 
-use super::{
-    dist, Condition, ConditionParams, ConditionRoot, ConditionSolution, ConditionSolver, Fold,
-    Sample,
-};
-use crate::trim::{Root, RootStatus};
+use super::cheb::{coefficients, lobatto, Cheb, MAX_DEGREE};
+use super::resultant::condition_function;
+use super::{climb_angle, is_affine_root, Condition, ConditionRoot, ConditionSolution, Fold};
+use super::{ConditionParams, ConditionSolver};
+use crate::model::AeroCoeffs;
+use crate::trim::RootStatus;
 
-/// Polishing stops once |γ − G| is this small, rad.
-const POLISHED_RAD: f64 = 1e-12;
-/// A zero is kept when |γ − G| is at most this after polishing, rad (the trim's EOM check
-/// follows).
+/// A zero of R is a trim when the closed form's root there has |γ − G| at most this, rad.
 const ACCEPTED_RAD: f64 = 1e-9;
+/// Relative size of the last quarter of the Chebyshev coefficients at which R is resolved.
+const RESOLVED_REL: f64 = 1e-11;
+/// Noise floor of R's evaluation, relative to its largest coefficient on the piece.
+const NOISE_REL: f64 = 1e-12;
+/// A piece that R cannot be resolved on is split down to this width, rad.
+const MIN_SPLIT_RAD: f64 = 1e-3;
+/// Suspect intervals are refined down to this width, rad.
+const MIN_SUSPECT_RAD: f64 = 1e-8;
+/// Samples of R on a piece that no series resolves (the fallback: sign changes only).
+const FALLBACK_SAMPLES: usize = 64;
 
 impl ConditionSolver<'_> {
-    /// The search on one control cell over samples `range` of the `n` steps of α.
-    pub(super) fn solve_cell(
+    fn r(&mut self, c: &Condition, alpha: f64, cell: usize) -> Option<f64> {
+        self.solves += 1;
+        let coeffs = match &self.affine {
+            // Between breakpoints a table model's coefficients are affine in α: interpolated
+            // from the piece's ends (checked at its middle when the piece was opened).
+            Some((a, b, ca, cb)) if alpha >= *a && alpha <= *b => {
+                ca.lerp(cb, (alpha - a) / (b - a))
+            }
+            _ => self.coeffs(c, alpha, cell)?,
+        };
+        condition_function(&self.mach, c, alpha, &coeffs)
+    }
+
+    fn coeffs(&self, c: &Condition, alpha: f64, cell: usize) -> Option<AeroCoeffs> {
+        let ac = self.mach.aircraft();
+        ac.coeffs_in_cell(alpha, c.beta_rad, ac.mach(c.airspeed_mps), cell)
+            .ok()
+    }
+
+    /// Whether the model's coefficients are affine in α on [a, b] (a tabular model between
+    /// breakpoints): the middle's coefficients are the mean of the ends' to 1e-13.
+    fn open_piece(&mut self, c: &Condition, cell: usize, (a, b): (f64, f64)) {
+        self.affine = None;
+        if self.mach.aircraft().tabular().is_none() {
+            return;
+        }
+        let (Some(ca), Some(cm), Some(cb)) = (
+            self.coeffs(c, a, cell),
+            self.coeffs(c, 0.5 * (a + b), cell),
+            self.coeffs(c, b, cell),
+        ) else {
+            return;
+        };
+        let (d, m) = cm.max_difference(&ca.lerp(&cb, 0.5));
+        if d <= 1e-13 * m.max(1e-300) {
+            self.affine = Some((a, b, ca, cb));
+        }
+    }
+
+    /// Every trim (and rejected root) of `cell` at `c` with α in [a, b].
+    pub(super) fn solve_piece(
         &mut self,
         c: &Condition,
         p: &ConditionParams,
         cell: usize,
-        range: std::ops::RangeInclusive<usize>,
-        n: usize,
+        (a, b): (f64, f64),
     ) -> ConditionSolution {
         self.solves = 0;
+        self.open_piece(c, cell, (a, b));
         let mut sol = ConditionSolution::empty(p);
-        let (lo, hi) = p.alpha_range_rad;
-        let alpha_at = |i: usize| lo + (hi - lo) * i as f64 / n as f64;
-        let (mut prev, mut cur) = (Vec::new(), Vec::new());
-        let (first, last) = (*range.start(), *range.end());
-        self.samples(c, alpha_at(first), cell, &mut prev);
-        // Per sample of `prev`, its branch's sample one step before (for dips).
-        let mut before: Vec<Option<(f64, Sample)>> = vec![None; prev.len()];
-        for i in first + 1..=last {
-            let (a0, a1) = (alpha_at(i - 1), alpha_at(i));
-            self.samples(c, a1, cell, &mut cur);
-            let mut next_before = vec![None; cur.len()];
-            if cur.len() == prev.len() {
-                for (p, q) in self.scan(c, cell, (a0, &prev), (a1, &cur), &mut sol) {
-                    if let Some(b) = before[p] {
-                        self.dip(c, cell, b, (a0, prev[p]), (a1, cur[q]), &mut sol);
-                    }
-                    next_before[q] = Some((a0, prev[p]));
-                }
-            } else {
-                self.split_at_fold(c, cell, (a0, &prev), (a1, &cur), &mut sol);
-            }
-            std::mem::swap(&mut prev, &mut cur);
-            before = next_before;
+        let mut zeros: Vec<(f64, f64)> = Vec::new(); // (α, bracket width)
+        let mut tangencies: Vec<(f64, f64)> = Vec::new();
+        self.piece(c, cell, (a, b), &mut zeros, &mut tangencies, &mut sol);
+        for &(alpha, width) in &zeros {
+            self.match_roots(c, cell, alpha, width, false, &mut sol);
+        }
+        for &(alpha, width) in &tangencies {
+            self.match_roots(c, cell, alpha, width, true, &mut sol);
         }
         sol.solves = self.solves;
         sol
     }
 
-    /// Pairs the samples at both ends of an interval (same count) and polishes every sign
-    /// change of γ − G; returns the pairing.
-    fn scan(
+    /// Resolves R on [a, b] (splitting where a series of degree [`MAX_DEGREE`] does not) and
+    /// collects its zeros.
+    fn piece(
         &mut self,
         c: &Condition,
         cell: usize,
-        (a0, s0): (f64, &[Sample]),
-        (a1, s1): (f64, &[Sample]),
-        sol: &mut ConditionSolution,
-    ) -> Vec<(usize, usize)> {
-        let pairs = pair(s0, s1);
-        for &(i, j) in &pairs {
-            self.bracket(c, cell, (a0, s0[i]), (a1, s1[j]), sol);
-        }
-        pairs
-    }
-
-    /// Polishes the zero of γ − G between two samples of one branch, if their signs differ.
-    fn bracket(
-        &mut self,
-        c: &Condition,
-        cell: usize,
-        (a0, s0): (f64, Sample),
-        (a1, s1): (f64, Sample),
+        (a, b): (f64, f64),
+        zeros: &mut Vec<(f64, f64)>,
+        tangencies: &mut Vec<(f64, f64)>,
         sol: &mut ConditionSolution,
     ) {
-        let (g0, g1) = (s0.gamma - c.climb_angle_rad, s1.gamma - c.climb_angle_rad);
-        if !(g0 == 0.0 || (g0 < 0.0) != (g1 < 0.0) && g1 != 0.0) {
+        let mut n = 8;
+        let mut values: Vec<f64> = Vec::with_capacity(MAX_DEGREE + 1);
+        let mut defined = true;
+        for j in 0..=n {
+            match self.r(c, lobatto(a, b, n, j), cell) {
+                Some(v) => values.push(v),
+                None => defined = false,
+            }
+        }
+        let mut coeffs = if defined {
+            coefficients(&values)
+        } else {
+            Vec::new()
+        };
+        while defined && !Cheb::resolved(&coeffs, RESOLVED_REL) && n < MAX_DEGREE {
+            // Degree 2n: the old points are its even points.
+            let mut next = vec![0.0; 2 * n + 1];
+            for j in 0..=2 * n {
+                if j % 2 == 0 {
+                    next[j] = values[j / 2];
+                } else {
+                    match self.r(c, lobatto(a, b, 2 * n, j), cell) {
+                        Some(v) => next[j] = v,
+                        None => defined = false,
+                    }
+                }
+            }
+            n *= 2;
+            values = next;
+            if defined {
+                coeffs = coefficients(&values);
+            }
+        }
+        let resolved = defined && Cheb::resolved(&coeffs, RESOLVED_REL);
+        if !resolved && b - a > MIN_SPLIT_RAD {
+            let m = 0.5 * (a + b);
+            self.piece(c, cell, (a, m), zeros, tangencies, sol);
+            self.piece(c, cell, (m, b), zeros, tangencies, sol);
             return;
         }
-        if let Some(r) = self.polish(c, cell, (a0, s0, g0), (a1, s1, g1)) {
-            sol.keep(r);
+        if !resolved {
+            // Not smooth on a millirad (or undefined in places): its sign changes only.
+            sol.unresolved_rad += b - a;
+            self.fallback(c, cell, (a, b), zeros);
+            return;
+        }
+        let series = Cheb::new(a, b, coeffs, NOISE_REL);
+        for (s, t) in series.suspects(MIN_SUSPECT_RAD) {
+            self.examine(c, cell, (s, t), series.error, zeros, tangencies);
         }
     }
 
-    /// The branch's root at `a`: the one nearest `near` in e3.
-    fn follow(&mut self, c: &Condition, cell: usize, a: f64, near: &Root) -> Option<Sample> {
-        let mut buf = Vec::new();
-        self.samples(c, a, cell, &mut buf);
-        buf.into_iter()
-            .min_by(|x, y| dist(&x.root, near).total_cmp(&dist(&y.root, near)))
-    }
-
-    /// Three samples of one branch with γ − G of one sign, the middle one nearest zero: the
-    /// branch may touch or cross G between the outer two (two zeros within a step, or a
-    /// tangency, as the book's 130 ft/s F-16 trim). Golden-section search for the extremum of
-    /// γ − G on [a_l, a_r]; if it crosses zero, polish both zeros.
-    fn dip(
+    /// Sign changes of R on a grid of [a, b].
+    fn fallback(
         &mut self,
         c: &Condition,
         cell: usize,
-        (al, sl): (f64, Sample),
-        (am, sm): (f64, Sample),
-        (ar, sr): (f64, Sample),
-        sol: &mut ConditionSolution,
+        (a, b): (f64, f64),
+        zeros: &mut Vec<(f64, f64)>,
     ) {
-        let g = |s: &Sample| s.gamma - c.climb_angle_rad;
-        let (gl, gm, gr) = (g(&sl), g(&sm), g(&sr));
-        let same = (gl < 0.0) == (gm < 0.0) && (gm < 0.0) == (gr < 0.0) && gm != 0.0;
-        if !(same && gm.abs() < gl.abs() && gm.abs() < gr.abs()) {
+        let mut prev: Option<(f64, f64)> = None;
+        for k in 0..=FALLBACK_SAMPLES {
+            let x = a + (b - a) * k as f64 / FALLBACK_SAMPLES as f64;
+            let Some(v) = self.r(c, x, cell) else {
+                prev = None;
+                continue;
+            };
+            if let Some((x0, v0)) = prev {
+                if (v0 < 0.0) != (v < 0.0) || v == 0.0 {
+                    if let Some(z) = self.bisect(c, cell, (x0, v0), (x, v)) {
+                        zeros.push(z);
+                    }
+                }
+            }
+            prev = Some((x, v));
+        }
+    }
+
+    /// A suspect interval of the series: R's sign changes on it are bracketed and refined;
+    /// where R keeps its sign but comes within `error` of zero, the least |R| is located (two
+    /// trims about to merge, or merged: a tangency).
+    fn examine(
+        &mut self,
+        c: &Condition,
+        cell: usize,
+        (s, t): (f64, f64),
+        error: f64,
+        zeros: &mut Vec<(f64, f64)>,
+        tangencies: &mut Vec<(f64, f64)>,
+    ) {
+        const K: usize = 6;
+        let mut pts: Vec<(f64, f64)> = Vec::with_capacity(K + 1);
+        for k in 0..=K {
+            let x = s + (t - s) * k as f64 / K as f64;
+            if let Some(v) = self.r(c, x, cell) {
+                pts.push((x, v));
+            }
+        }
+        let mut crossed = false;
+        for w in pts.windows(2) {
+            let ((x0, v0), (x1, v1)) = (w[0], w[1]);
+            if v0 == 0.0 || (v0 < 0.0) != (v1 < 0.0) {
+                crossed = true;
+                if let Some(z) = self.bisect(c, cell, (x0, v0), (x1, v1)) {
+                    zeros.push(z);
+                }
+            }
+        }
+        if crossed || pts.len() < 3 {
             return;
         }
-        // Minimise |γ − G| (the branch keeps one sign until it crosses).
+        // One sign throughout: golden-section search for the least |R|.
+        let sign = pts[0].1.signum();
+        let (mut lo, mut hi) = (s, t);
         const INV_PHI: f64 = 0.618_033_988_749_894_8;
-        let (mut lo, mut hi) = (al, ar);
-        let mut best = (am, sm);
         let mut x1 = hi - INV_PHI * (hi - lo);
         let mut x2 = lo + INV_PHI * (hi - lo);
-        let (Some(mut f1), Some(mut f2)) = (
-            self.follow(c, cell, x1, &sm.root),
-            self.follow(c, cell, x2, &sm.root),
-        ) else {
+        let (Some(mut f1), Some(mut f2)) = (self.r(c, x1, cell), self.r(c, x2, cell)) else {
             return;
         };
-        for _ in 0..25 {
+        for _ in 0..60 {
             for (x, f) in [(x1, f1), (x2, f2)] {
-                if (g(&f) < 0.0) != (gm < 0.0) {
-                    // Crossed: a zero on each side of x.
-                    self.bracket(c, cell, (al, sl), (x, f), sol);
-                    self.bracket(c, cell, (x, f), (ar, sr), sol);
+                if f.signum() != sign {
+                    // It crosses after all: a zero on each side of x.
+                    let (l, r) = (pts[0], *pts.last().unwrap_or(&pts[0]));
+                    for (u, v) in [(l, (x, f)), ((x, f), r)] {
+                        if let Some(z) = self.bisect(c, cell, u, v) {
+                            zeros.push(z);
+                        }
+                    }
                     return;
                 }
-                if g(&f).abs() < g(&best.1).abs() {
-                    best = (x, f);
-                }
             }
-            if hi - lo < 1e-7 {
+            if hi - lo < 1e-13 {
                 break;
             }
-            if g(&f1).abs() < g(&f2).abs() {
+            if f1.abs() < f2.abs() {
                 hi = x2;
                 (x2, f2) = (x1, f1);
                 x1 = hi - INV_PHI * (hi - lo);
-                let Some(f) = self.follow(c, cell, x1, &f2.root) else {
-                    return;
-                };
+                let Some(f) = self.r(c, x1, cell) else { return };
                 f1 = f;
             } else {
                 lo = x1;
                 (x1, f1) = (x2, f2);
                 x2 = lo + INV_PHI * (hi - lo);
-                let Some(f) = self.follow(c, cell, x2, &f1.root) else {
-                    return;
-                };
+                let Some(f) = self.r(c, x2, cell) else { return };
                 f2 = f;
             }
         }
-        let _ = best;
-    }
-
-    /// The count of real roots changes in (a0, a1): bisect to the change, scan the part on
-    /// the side of `s0` with its own pairing, report the fold, and scan on.
-    fn split_at_fold(
-        &mut self,
-        c: &Condition,
-        cell: usize,
-        (a0, s0): (f64, &[Sample]),
-        (a1, s1): (f64, &[Sample]),
-        sol: &mut ConditionSolution,
-    ) {
-        let (mut l, mut r) = (a0, a1);
-        let (mut sl, mut sr) = (s0.to_vec(), s1.to_vec());
-        let mut mid = Vec::new();
-        for _ in 0..40 {
-            if r - l < 1e-6 {
-                break;
-            }
-            let m = 0.5 * (l + r);
-            self.samples(c, m, cell, &mut mid);
-            if mid.len() == sl.len() {
-                l = m;
-                std::mem::swap(&mut sl, &mut mid);
-            } else if mid.len() == sr.len() {
-                r = m;
-                std::mem::swap(&mut sr, &mut mid);
-            } else {
-                // A third count: two events in the interval; keep the left one.
-                r = m;
-                std::mem::swap(&mut sr, &mut mid);
-            }
-        }
-        let _ = self.scan(c, cell, (a0, s0), (l, &sl), sol);
-        let _ = self.scan(c, cell, (r, &sr), (a1, s1), sol);
-        // The merging pair: the roots of the richer side nearest each other.
-        let left_rich = sl.len() > sr.len();
-        let rich = if left_rich { &sl } else { &sr };
-        let Some((i, j)) = closest_pair(rich) else {
-            return;
-        };
-        let (ri, rj) = (rich[i], rich[j]);
-        let in_cell = ri.root.status != RootStatus::OutsideCell;
-        sol.folds.push(Fold {
-            cell: cell as u8,
-            alpha_rad: 0.5 * (l + r),
-            alpha_bracket_rad: r - l,
-            climb_angle_rad: 0.5 * (ri.gamma + rj.gamma),
-            in_cell,
-        });
-        // γ − G of opposite signs on the merging pair next to the fold: one of the two
-        // crosses G between there and the fold, where α is a poor parameter (the roots
-        // separate like the square root of the distance to the fold). Straight and level
-        // flight at small α sits there: θ = α ≈ 0 is where the pair ±θ meets.
-        let g = |x: &Sample| x.gamma - c.climb_angle_rad;
-        if (g(&ri) < 0.0) == (g(&rj) < 0.0) {
-            return;
-        }
-        let lower = g(&ri) < g(&rj);
-        let fold_sign = (g(&ri) + g(&rj)) < 0.0;
-        // The member of the pair whose sign differs from the fold's crosses; bisect on α
-        // between the real side (that member) and the fold (the fold's sign), taking the
-        // member by its rank in γ within the merging pair.
-        let crosses_lower = (g(if lower { &ri } else { &rj }) < 0.0) != fold_sign;
-        let (mut near, mut far) = if left_rich { (l, r) } else { (r, l) };
-        let mut found: Option<Sample> = None;
-        let mut buf = Vec::new();
-        for _ in 0..80 {
-            let m = 0.5 * (near + far);
-            if m == near || m == far {
-                break;
-            }
-            self.samples(c, m, cell, &mut buf);
-            let pair = (buf.len() == rich.len())
-                .then(|| closest_pair(&buf))
-                .flatten();
-            let Some((p, q)) = pair else {
-                far = m; // complex side: the fold's sign
-                continue;
-            };
-            let (lo, hi) = if buf[p].gamma < buf[q].gamma {
-                (p, q)
-            } else {
-                (q, p)
-            };
-            let s = buf[if crosses_lower { lo } else { hi }];
-            if (g(&s) < 0.0) == fold_sign {
-                far = m;
-            } else {
-                near = m;
-            }
-            found = Some(s);
-            if g(&s).abs() <= c.climb_angle_rad.abs().max(1.0) * 1e-13 {
-                break;
-            }
-        }
-        if let Some(s) = found.filter(|s| g(s).abs() <= ACCEPTED_RAD) {
-            sol.keep(ConditionRoot {
-                root: s.root,
-                climb_angle_rad: s.gamma,
-            });
-        }
-    }
-
-    /// Safeguarded regula falsi (Illinois) on α between two samples of one branch; each
-    /// evaluation takes the root nearest the branch's last known e3.
-    fn polish(
-        &mut self,
-        c: &Condition,
-        cell: usize,
-        (mut a0, mut s0, mut g0): (f64, Sample, f64),
-        (mut a1, mut s1, mut g1): (f64, Sample, f64),
-    ) -> Option<ConditionRoot> {
-        let mut buf = Vec::new();
-        let mut side = 0i32;
-        let mut best = if g0.abs() < g1.abs() {
-            (a0, s0, g0)
+        let (x, f) = if f1.abs() < f2.abs() {
+            (x1, f1)
         } else {
-            (a1, s1, g1)
+            (x2, f2)
         };
-        for it in 0..100 {
-            if best.2.abs() <= POLISHED_RAD || (a1 - a0).abs() < 1e-14 {
-                break;
-            }
-            let mut a = if it % 4 == 3 {
+        if f.abs() <= error {
+            tangencies.push((x, hi - lo));
+        }
+    }
+
+    /// The zero of R between two samples of opposite signs (Illinois regula falsi with a
+    /// bisection every fourth step) to the last bits of α.
+    fn bisect(
+        &mut self,
+        c: &Condition,
+        cell: usize,
+        (mut a0, mut v0): (f64, f64),
+        (mut a1, mut v1): (f64, f64),
+    ) -> Option<(f64, f64)> {
+        if v0 == 0.0 {
+            return Some((a0, 0.0));
+        }
+        if v1 == 0.0 {
+            return Some((a1, 0.0));
+        }
+        let mut side = 0;
+        for it in 0..200 {
+            let mut m = if it % 4 == 3 {
                 0.5 * (a0 + a1)
             } else {
-                a1 - g1 * (a1 - a0) / (g1 - g0)
+                a1 - v1 * (a1 - a0) / (v1 - v0)
             };
-            if !(a > a0.min(a1) && a < a0.max(a1)) {
-                a = 0.5 * (a0 + a1);
+            if !(m > a0.min(a1) && m < a0.max(a1)) {
+                m = 0.5 * (a0 + a1);
             }
-            self.samples(c, a, cell, &mut buf);
-            // The branch's root at `a`: nearest to the interpolated e3 of the bracket.
-            let t = (a - a0) / (a1 - a0);
-            let guess: [f64; 3] =
-                std::array::from_fn(|k| s0.root.e3[k] * (1.0 - t) + s1.root.e3[k] * t);
-            let s = *buf.iter().min_by(|x, y| {
-                let dx: f64 = (0..3).map(|k| (x.root.e3[k] - guess[k]).powi(2)).sum();
-                let dy: f64 = (0..3).map(|k| (y.root.e3[k] - guess[k]).powi(2)).sum();
-                dx.total_cmp(&dy)
-            })?;
-            let g = s.gamma - c.climb_angle_rad;
-            if g.abs() < best.2.abs() {
-                best = (a, s, g);
+            if m == a0 || m == a1 {
+                break;
             }
-            if (g < 0.0) == (g1 < 0.0) {
-                (a1, s1, g1) = (a, s, g);
+            let v = self.r(c, m, cell)?;
+            if v == 0.0 {
+                return Some((m, 0.0));
+            }
+            if (v < 0.0) == (v1 < 0.0) {
+                (a1, v1) = (m, v);
                 if side == 1 {
-                    g0 *= 0.5;
+                    v0 *= 0.5;
                 }
                 side = 1;
             } else {
-                (a0, s0, g0) = (a, s, g);
+                (a0, v0) = (m, v);
                 if side == -1 {
-                    g1 *= 0.5;
+                    v1 *= 0.5;
                 }
                 side = -1;
             }
-        }
-        let (_, s, g) = best;
-        (g.abs() <= ACCEPTED_RAD).then_some(ConditionRoot {
-            root: s.root,
-            climb_angle_rad: s.gamma,
-        })
-    }
-}
-
-/// The two samples nearest each other in e3.
-fn closest_pair(s: &[Sample]) -> Option<(usize, usize)> {
-    let mut best = (f64::INFINITY, 0, 0);
-    for i in 0..s.len() {
-        for j in 0..i {
-            let d = dist(&s[i].root, &s[j].root);
-            if d < best.0 {
-                best = (d, i, j);
+            if (a1 - a0).abs() <= 4.0 * f64::EPSILON * a0.abs().max(1e-3) {
+                break;
             }
         }
+        let (a, v, b) = if v0.abs() < v1.abs() {
+            (a0, v0, a1)
+        } else {
+            (a1, v1, a0)
+        };
+        let _ = v;
+        Some((a, (b - a).abs()))
     }
-    best.0.is_finite().then_some((best.1, best.2))
-}
 
-/// Pairs the samples of two neighbouring α by nearest e3 (greedy on sorted distances).
-fn pair(s0: &[Sample], s1: &[Sample]) -> Vec<(usize, usize)> {
-    let mut d: Vec<(f64, usize, usize)> = Vec::with_capacity(s0.len() * s1.len());
-    for (i, a) in s0.iter().enumerate() {
-        for (j, b) in s1.iter().enumerate() {
-            d.push((dist(&a.root, &b.root), i, j));
+    /// The closed form's roots at a zero of R: those whose climb angle is G are the trims (or
+    /// rejected roots) there. A tangency is also reported as a fold of the trim set.
+    fn match_roots(
+        &mut self,
+        c: &Condition,
+        cell: usize,
+        alpha: f64,
+        width: f64,
+        tangency: bool,
+        sol: &mut ConditionSolution,
+    ) {
+        self.solves += 1;
+        let roots = self
+            .mach
+            .solve_cell(c.airspeed_mps, alpha, c.beta_rad, c.turn_rate_radps, cell)
+            .roots;
+        let mut matched = false;
+        for r in roots.iter().filter(|r| is_affine_root(r)) {
+            let gamma = climb_angle(r);
+            if (gamma - c.climb_angle_rad).abs() <= ACCEPTED_RAD {
+                matched = true;
+                if tangency {
+                    sol.folds.push(Fold {
+                        cell: cell as u8,
+                        alpha_rad: alpha,
+                        alpha_bracket_rad: width,
+                        climb_angle_rad: gamma,
+                        in_cell: r.status != RootStatus::OutsideCell,
+                    });
+                }
+                sol.keep(ConditionRoot {
+                    root: *r,
+                    climb_angle_rad: gamma,
+                });
+            }
+        }
+        if !matched && !tangency {
+            sol.unmatched_zeros += 1;
         }
     }
-    d.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let (mut u0, mut u1) = (vec![false; s0.len()], vec![false; s1.len()]);
-    let mut out = Vec::new();
-    for (_, i, j) in d {
-        if !u0[i] && !u1[j] {
-            u0[i] = true;
-            u1[j] = true;
-            out.push((i, j));
-        }
-    }
-    out
 }

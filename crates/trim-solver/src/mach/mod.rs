@@ -28,9 +28,10 @@ use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 
 use crate::controls::{split_controls, SplitError, G_RANK_TOL};
 use crate::linalg::Workspace;
-use crate::model::{airflow_direction, euler_from_e3, Aircraft};
+use crate::model::{airflow_direction, euler_from_e3, AeroCoeffs, Aircraft};
 use crate::trim::{finish_candidate, Root, RootStatus};
 
+mod condition_eqs;
 mod generic;
 mod polish;
 mod quadratics;
@@ -172,7 +173,6 @@ impl<'a> MachSolver<'a> {
         turn_rate: f64,
         cell: usize,
     ) -> Result<Setup, RootStatus> {
-        let p = &self.ac.mass;
         let c = self
             .ac
             .coeffs_in_cell(alpha, beta, self.ac.mach(airspeed), cell)
@@ -185,8 +185,23 @@ impl<'a> MachSolver<'a> {
                 }
             })?;
         let (gperp_t, g_pinv) = (sp.gperp_t, sp.g_pinv);
+        let hm = self.hm_of(&c, airspeed, alpha, beta, turn_rate);
+        // Eq (40).
+        let km = gperp_t * hm;
+        Ok(Setup { km, hm, g_pinv })
+    }
 
-        // Eq (39): H_m over [1, p, p₂p₃, p₁p₃, p₁p₂] with e3 = R p (see the module docs).
+    /// H_m of eq (39) over [1, p, p₂p₃, p₁p₃, p₁p₂] with e3 = R p (see the module docs), from
+    /// the coefficients `c` at (‖v‖, α, β) and ψ̇.
+    fn hm_of(
+        &self,
+        c: &AeroCoeffs,
+        airspeed: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate: f64,
+    ) -> SMatrix<f64, 6, 7> {
+        let p = &self.ac.mass;
         let vc = p.vc_mps();
         let g0 = p.gravity_mps2;
         let ratio2 = (airspeed / vc).powi(2);
@@ -206,15 +221,19 @@ impl<'a> MachSolver<'a> {
         hm.fixed_view_mut::<3, 3>(0, 1).copy_from(&(lin_f * self.r));
         hm.fixed_view_mut::<3, 3>(3, 1).copy_from(&(lin_t * self.r));
         // −ω × Jω = ψ̇² (J e3) × e3 = ψ̇² R (Λp × p); Λp × p = [(λ₂−λ₃)p₂p₃, (λ₃−λ₁)p₁p₃, (λ₁−λ₂)p₁p₂].
-        let l = self.lambda;
-        let quad = binv
-            * self.r
-            * Matrix3::from_diagonal(&Vector3::new(l[1] - l[2], l[2] - l[0], l[0] - l[1]))
-            * (turn_rate * turn_rate / (p.mass_kg * g0));
+        let quad = self.quad_per_turn_rate_sq() * (turn_rate * turn_rate);
         hm.fixed_view_mut::<3, 3>(3, 4).copy_from(&quad);
-        // Eq (40).
-        let km = gperp_t * hm;
-        Ok(Setup { km, hm, g_pinv })
+        hm
+    }
+
+    /// The moment rows' quadratic block of eq (39) divided by ψ̇²: B⁻¹R diag(λ₂−λ₃, λ₃−λ₁,
+    /// λ₁−λ₂)/(mg), over the monomials [p₂p₃, p₁p₃, p₁p₂].
+    fn quad_per_turn_rate_sq(&self) -> Matrix3<f64> {
+        let p = &self.ac.mass;
+        let binv = Matrix3::from_diagonal(&p.b_diag().map(|b| 1.0 / b));
+        let l = self.lambda;
+        binv * self.r * Matrix3::from_diagonal(&Vector3::new(l[1] - l[2], l[2] - l[0], l[0] - l[1]))
+            / (p.mass_kg * p.gravity_mps2)
     }
 
     /// All trims at airspeed ‖v‖ (m/s), α, β (rad) and heading rate ψ̇ (rad/s), for a model

@@ -44,6 +44,39 @@ impl AeroCoeffs {
             cth: self.cth * k,
         }
     }
+
+    /// (1 − t)·self + t·other, array by array.
+    pub fn lerp(&self, other: &Self, t: f64) -> Self {
+        let u = 1.0 - t;
+        Self {
+            cf0: self.cf0 * u + other.cf0 * t,
+            ct0: self.ct0 * u + other.ct0 * t,
+            cfw: self.cfw * u + other.cfw * t,
+            ctw: self.ctw * u + other.ctw * t,
+            cfh: self.cfh * u + other.cfh * t,
+            cth: self.cth * u + other.cth * t,
+        }
+    }
+
+    /// The largest |entry − other's entry| over all six arrays, and the largest |entry|.
+    pub fn max_difference(&self, other: &Self) -> (f64, f64) {
+        let pairs: [(&[f64], &[f64]); 6] = [
+            (self.cf0.as_slice(), other.cf0.as_slice()),
+            (self.ct0.as_slice(), other.ct0.as_slice()),
+            (self.cfw.as_slice(), other.cfw.as_slice()),
+            (self.ctw.as_slice(), other.ctw.as_slice()),
+            (self.cfh.as_slice(), other.cfh.as_slice()),
+            (self.cth.as_slice(), other.cth.as_slice()),
+        ];
+        let (mut d, mut m) = (0.0f64, 0.0f64);
+        for (a, b) in pairs {
+            for (x, y) in a.iter().zip(b) {
+                d = d.max((x - y).abs());
+                m = m.max(x.abs());
+            }
+        }
+        (d, m)
+    }
 }
 
 /// Why the model could not give coefficients.

@@ -1,6 +1,7 @@
 //! Integration tests of trim-solver: one binary, a module per topic.
 mod common;
 mod completeness;
+mod condition_dense;
 mod f16;
 mod f16_trims;
 mod integration;
