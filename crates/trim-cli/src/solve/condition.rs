@@ -60,9 +60,11 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
             "--airspeed-mps: expected a positive airspeed, got {airspeed}"
         )));
     }
-    if gamma.abs() > std::f64::consts::FRAC_PI_2 {
+    if gamma.abs() > trim_solver::condition::MAX_CLIMB_ANGLE_RAD {
         return Err(CliError::usage(anyhow!(
-            "--climb-angle: expected an angle within ±90°, got {gamma} rad"
+            "--climb-angle: expected an angle within ±(π/2 − 1e-4) rad (closer to vertical the \
+             attitudes with that climb angle shrink to a point and the search loses them), \
+             got {gamma} rad"
         )));
     }
     let turn = within(

@@ -162,3 +162,25 @@ fn numeric_method_finds_the_closed_form_trim() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// Steep climbs: 1e-4 rad short of vertical the F-16 still has its two trims; closer than
+/// that the search is refused with a usage error naming the flag, not answered with none.
+#[test]
+fn steep_climbs_are_solved_and_vertical_ones_refused() {
+    let run = |g: &str| {
+        crate::bin()
+            .args(["solve", "condition", "--model", "stevens-lewis-f16"])
+            .args(["--airspeed-mps", "150", "--climb-angle", g, "--json"])
+            .output()
+            .unwrap()
+    };
+    let o = run("1.5706");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["real_count"], 2, "{v}");
+    for g in ["1.570796", "1.5707963267948966", "-1.5707963267948966"] {
+        let o = run(g);
+        assert_eq!(o.status.code(), Some(2), "{g}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--climb-angle"));
+    }
+}

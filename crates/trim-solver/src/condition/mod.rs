@@ -207,6 +207,7 @@ impl<'a> ConditionSolver<'a> {
         .iter()
         .all(|x| x.is_finite())
             && c.airspeed_mps > 0.0
+            && c.climb_angle_rad.abs() <= MAX_CLIMB_ANGLE_RAD
             && hi > lo
             && p.piece_rad >= MIN_PIECE_RAD;
         if !valid {
@@ -287,6 +288,11 @@ impl<'a> ConditionSolver<'a> {
         sol
     }
 }
+
+/// Steepest climb or dive searched, rad: within 1e-4 rad of vertical the circle of attitudes
+/// with that climb angle shrinks to a point and the condition function loses its precision
+/// (at 1e-4 it still finds the F-16's two steep trims; at 3e-7 it finds none).
+pub const MAX_CLIMB_ANGLE_RAD: f64 = std::f64::consts::FRAC_PI_2 - 1e-4;
 
 /// Narrowest piece a caller may ask for, rad.
 pub const MIN_PIECE_RAD: f64 = 1e-3;
