@@ -68,12 +68,20 @@ pub(crate) fn derive(
         ThrustUnit::OverWeight => col_f64(df, "thrust_over_weight")?,
         ThrustUnit::Newton => col_f64(df, "thrust_n")?,
         // A trim of a model without an engine has no throttle: its thrust is not judged.
+        // A thrust outside the engine's range is saturated whatever the throttle column says
+        // (0 where the engine's tables give no range at that Mach and altitude).
         ThrustUnit::Throttle => {
             let engine = df.column("engine")?.bool()?.clone();
+            let outside = df.column("thrust_outside_engine")?.bool()?.clone();
+            let beyond = l.thrust.0.max + 1.0;
             col_f64(df, "throttle")?
                 .into_iter()
-                .zip(engine.iter())
-                .map(|(t, e)| if e == Some(true) { t } else { f64::NAN })
+                .zip(engine.iter().zip(outside.iter()))
+                .map(|(t, (e, o))| match (e, o) {
+                    (Some(true), Some(true)) if (0.0..=1.0).contains(&t) => beyond,
+                    (Some(true), _) => t,
+                    _ => f64::NAN,
+                })
                 .collect()
         }
     };

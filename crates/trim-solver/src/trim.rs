@@ -179,7 +179,9 @@ pub struct Root {
     pub altitude_m: f64,
     /// The throttle the thrust needs (models with an engine; NaN otherwise).
     pub throttle: f64,
-    /// The thrust lies outside the engine's idle–maximum range at this Mach and altitude.
+    /// The thrust lies outside the engine's idle–maximum range at this Mach and altitude, or
+    /// the engine gives no range there (its power levels' thrusts do not increase; the
+    /// throttle is then NaN).
     pub thrust_outside_engine: bool,
 }
 
@@ -275,9 +277,15 @@ pub(crate) fn finish_candidate(
     root.aileron_rad = h[1] * inv;
     root.elevator_rad = h[2] * inv;
     root.rudder_rad = h[3] * inv;
-    if let Some(t) = ac.throttle_for(root.thrust_n, root.airspeed_mps) {
-        root.throttle = t.throttle;
-        root.thrust_outside_engine = t.outside_range;
+    match ac.throttle_for(root.thrust_n, root.airspeed_mps) {
+        Some(t) => {
+            root.throttle = t.throttle;
+            root.thrust_outside_engine = t.outside_range;
+        }
+        // An engine whose power levels do not increase at this Mach and altitude (the tables
+        // cross: idle above maximum) gives no range: no throttle gives the thrust.
+        None if ac.engine.is_some() => root.thrust_outside_engine = true,
+        None => {}
     }
     // A piecewise-linear control table: the root solved the affine model of one cell, which
     // is the model only inside that cell.

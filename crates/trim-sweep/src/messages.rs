@@ -140,7 +140,7 @@ message! {
         /// Throttle the thrust needs.
         throttle: f64 = "throttle the thrust needs (beyond 0-1 where the thrust lies outside the engine's range)",
         /// The thrust lies outside the engine's idle–maximum range at this Mach and altitude.
-        thrust_outside_engine: bool = "the thrust lies outside the engine's idle-maximum range at this Mach and altitude",
+        thrust_outside_engine: bool = "the thrust lies outside the engine's idle-maximum range at this Mach and altitude, or the engine's tables give no range there (throttle then 0)",
     }
 }
 
@@ -175,7 +175,8 @@ impl TrimMessage {
             near_double_root: r.near_double_root,
             cell: r.cell as u32,
             altitude_m: r.altitude_m,
-            engine: r.throttle.is_finite(),
+            // A NaN throttle with the flag set: the engine exists but gives no range here.
+            engine: r.throttle.is_finite() || r.thrust_outside_engine,
             throttle: d(r.throttle),
             thrust_outside_engine: r.thrust_outside_engine,
         }

@@ -504,3 +504,23 @@ fn readers_accept(file: &std::path::Path, expected: u64) {
         String::from_utf8_lossy(&doc.stdout)
     );
 }
+
+/// At 20 000 m the F-16's engine tables cross (idle above maximum at the trims' Mach): no
+/// throttle gives the thrust, and the trim says so (`thrust_outside_engine`, throttle null)
+/// instead of passing as a thrust within the engine's range.
+#[test]
+fn crossing_engine_tables_flag_the_thrust() {
+    let o = bin()
+        .args(["solve", "condition", "--model", "stevens-lewis-f16"])
+        .args(["--airspeed-mps", "250", "--altitude-m", "20000", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty());
+    for s in sols {
+        assert!(s["throttle"].is_null(), "{s}");
+        assert_eq!(s["thrust_outside_engine"], true, "{s}");
+    }
+}
