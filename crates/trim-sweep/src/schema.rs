@@ -141,7 +141,8 @@ pub fn all_schemas() -> Vec<(String, Value)> {
 
 /// Where a schema leaves the subset Lichtblick accepts: the root must be an object; no
 /// `$ref`, no type arrays, no `null` type, no `enum` (use `oneOf` of `{title, const}`), no
-/// arrays of arrays. Empty when it is inside.
+/// arrays of arrays, and every object with a `properties` object (the viewers' schema parser
+/// reads it unconditionally). Empty when it is inside.
 pub fn lichtblick_violations(schema: &Value) -> Vec<String> {
     fn walk(v: &Value, path: &str, out: &mut Vec<String>) {
         match v {
@@ -156,6 +157,14 @@ pub fn lichtblick_violations(schema: &Value) -> Vec<String> {
                     Some(Value::String(t)) if t == "null" => out.push(format!("{path}: type null")),
                     Some(Value::String(_)) | None => {}
                     Some(t) => out.push(format!("{path}: type {t} is not one type name")),
+                }
+                // Foxglove's and Lichtblick's parseJsonSchema (mcap-support) calls
+                // Object.entries(schema.properties) on every object: one without `properties`
+                // breaks the channel ("Cannot convert undefined or null to object").
+                if m.get("type") == Some(&json!("object"))
+                    && !m.get("properties").is_some_and(Value::is_object)
+                {
+                    out.push(format!("{path}: object without properties"));
                 }
                 let item_type = m.get("items").and_then(|i| i.get("type"));
                 if m.get("type") == Some(&json!("array")) && item_type == Some(&json!("array")) {
@@ -214,6 +223,15 @@ mod tests {
         for (name, s) in all_schemas() {
             assert_eq!(lichtblick_violations(&s), Vec::<String>::new(), "{name}");
         }
+        // And the Foxglove schemas `--viz` writes into its channels.
+        for name in [
+            "foxglove.FrameTransform",
+            "foxglove.SceneUpdate",
+            "foxglove.Log",
+        ] {
+            let s = crate::viz::schema(name);
+            assert_eq!(lichtblick_violations(&s), Vec::<String>::new(), "{name}");
+        }
         // The check itself catches each kind of violation.
         let bad = json!({"type": "object", "properties": {
             "a": {"type": ["number", "null"]},
@@ -221,11 +239,12 @@ mod tests {
             "c": {"type": "array", "items": {"type": "array"}},
             "d": {"$ref": "#/x"},
             "e": {"type": "integer", "oneOf": [{"const": 1}]},
-            "f": {"type": "null"}
+            "f": {"type": "null"},
+            "g": {"type": "array", "items": {"type": "object"}}
         }});
         assert_eq!(
             lichtblick_violations(&bad).len(),
-            6,
+            7,
             "{:?}",
             lichtblick_violations(&bad)
         );

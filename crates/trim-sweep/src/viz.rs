@@ -244,8 +244,10 @@ pub fn schema(name: &str) -> Value {
         "foxglove.SceneUpdate" => json!({
             "title": name, "type": "object",
             "properties": {
-                "deletions": {"type": "array", "items": {"type": "object"}},
-                "entities": {"type": "array", "items": {"type": "object"}},
+                // Every object with its `properties`, even empty: the viewers' schema parser
+                // reads them unconditionally (schema::lichtblick_violations).
+                "deletions": {"type": "array", "items": {"type": "object", "properties": {}}},
+                "entities": {"type": "array", "items": {"type": "object", "properties": {}}},
             }
         }),
         _ => json!({
