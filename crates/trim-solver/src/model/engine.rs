@@ -212,7 +212,11 @@ impl Engine {
             power,
             min_thrust_n,
             max_thrust_n,
-            outside_range: !(thrust_n >= min_thrust_n && thrust_n <= max_thrust_n),
+            // Outside when the thrust is beyond the tables, or when the gearing needs a
+            // throttle beyond 0–1 for it (a gearing narrower than the power levels).
+            outside_range: !(thrust_n >= min_thrust_n
+                && thrust_n <= max_thrust_n
+                && (0.0..=1.0).contains(&throttle)),
         })
     }
 }

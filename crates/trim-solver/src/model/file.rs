@@ -322,7 +322,12 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     ac.source_text = Some(text.to_string());
     ac.atmosphere = atmosphere;
     if let Some(v) = geo.get("cg_m") {
-        ac.cg_m = file_v2::vector3(&cx, v, "geometry.cg_m")?;
+        // The same rule as `--cg-m` (Aircraft::with_cg): finite, within the span.
+        let cg = file_v2::vector3(&cx, v, "geometry.cg_m")?;
+        ac = ac.with_cg(cg).map_err(|e| match e {
+            ModelError::Invalid { expected, .. } => cx.err("geometry.cg_m", expected),
+            other => cx.err("geometry.cg_m", other.to_string()),
+        })?;
     }
     if let Some((e, h)) = engine {
         ac.engine = Some(e);

@@ -224,6 +224,12 @@ fn format_2_errors_name_the_field() {
             "cg_m = [0.0, 0.0]",
             "geometry.cg_m",
         ),
+        // The rule of --cg-m: finite and within the span.
+        (
+            "cg_m = [0.0, 0.0, 0.0]",
+            "cg_m = [1e308, 0.0, 0.0]",
+            "geometry.cg_m",
+        ),
         (
             "extrapolate = true",
             "extrapolate = \"yes\"",
@@ -348,4 +354,39 @@ fn three_axis_tables_reproduce_multilinear_functions() {
         }
     }
     assert_eq!(n, 125);
+}
+
+/// Principal moments too small for the aircraft (a radius of gyration below 1e-3 of the span)
+/// are refused, naming the field; the same model with ordinary moments parses.
+#[test]
+fn absurdly_small_inertia_is_refused() {
+    let text = fixture_text();
+    assert!(parse_model(&text, "ok.toml").is_ok());
+    let m = regex_free_inertia(&text);
+    let bad = text.replacen(
+        &m,
+        "inertia_kgm2 = [[1e-160, 0, 0], [0, 1e-160, 0], [0, 0, 1e-160]]",
+        1,
+    );
+    assert_ne!(bad, text);
+    expect_field_error(&bad, "mass.inertia_kgm2");
+}
+
+/// The fixture's `inertia_kgm2 = [...]` entry (over several lines: up to its closing `]`).
+fn regex_free_inertia(text: &str) -> String {
+    let start = text.find("inertia_kgm2 = [").expect("an inertia entry");
+    let mut depth = 0;
+    for (i, ch) in text[start..].char_indices() {
+        match ch {
+            '[' => depth += 1,
+            ']' => {
+                depth -= 1;
+                if depth == 0 {
+                    return text[start..start + i + 1].to_string();
+                }
+            }
+            _ => {}
+        }
+    }
+    panic!("an unclosed inertia entry")
 }

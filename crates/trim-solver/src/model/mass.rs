@@ -88,11 +88,18 @@ impl MassGeometry {
                 expected: "a finite symmetric 3×3 matrix".into(),
             });
         }
+        // Positive definite, and no principal moment absurdly small for the aircraft: a
+        // radius of gyration of at least 1e-3 of the span (diag(1e-160) passed a bare
+        // positivity test, then broke the stability's eigenproblem).
         let eig = j.symmetric_eigenvalues();
-        if eig.iter().any(|&l| l <= 0.0) {
+        let floor = 1e-6 * self.mass_kg * self.span_m * self.span_m;
+        if eig.iter().any(|&l| !(l > floor)) {
             return Err(ModelError::Invalid {
                 field: "inertia_kgm2".into(),
-                expected: "a positive definite matrix".into(),
+                expected: format!(
+                    "a positive definite matrix whose principal moments exceed \
+                     1e-6·mass·span² = {floor:.3e} kg·m² (a radius of gyration of 1e-3 span)"
+                ),
             });
         }
         Ok(())
