@@ -36,7 +36,12 @@ pub struct BranchSummary {
     /// Stable trims, for a sweep written with `--stability` (schema `trim_mcap.TrimStability`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stable_trims: Option<u64>,
-    /// Share of the branch's trims that are stable, with `--stability`.
+    /// Trims whose stability could not be computed (`stability_evaluated` false): in no
+    /// stable share.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stability_not_evaluated: Option<u64>,
+    /// Share of the branch's trims that are stable, with `--stability` (of those whose
+    /// stability was computed).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stable_fraction: Option<f64>,
     /// Stable trims of each class, with `--stability`.
@@ -227,6 +232,12 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
         .column("stable")
         .ok()
         .and_then(|c| c.bool().ok().cloned());
+    // A trim whose stability could not be computed is in no stable share (files from
+    // before the field count every stability as evaluated).
+    let evaluated = df
+        .column("stability_evaluated")
+        .ok()
+        .and_then(|c| c.bool().ok().cloned());
     let modes = df
         .column("mode_names")
         .ok()
@@ -236,14 +247,22 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
             continue;
         }
         b.real_trims += 1;
-        if let Some(st) = &stable {
+        let not_evaluated = evaluated.as_ref().is_some_and(|e| e.get(i) == Some(false));
+        if let Some(st) = stable.as_ref().filter(|_| !not_evaluated) {
             let is = (st.get(i) == Some(true)) as u64;
             *b.stable_trims.get_or_insert(0) += is;
             *b.stable_by_class
                 .entry(d.class[i].name().to_string())
                 .or_default() += is;
         }
-        if let Some(names) = modes.as_ref().and_then(|m| m.get(i)) {
+        if not_evaluated {
+            *b.stability_not_evaluated.get_or_insert(0) += 1;
+        }
+        if let Some(names) = modes
+            .as_ref()
+            .filter(|_| !not_evaluated)
+            .and_then(|m| m.get(i))
+        {
             let mut seen: Vec<&str> = names.split(',').collect();
             seen.sort_unstable();
             seen.dedup();
@@ -278,9 +297,8 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
 }
 
 pub(crate) fn finish_branch(b: &mut BranchSummary, with_limits: bool) {
-    b.stable_fraction = b
-        .stable_trims
-        .map(|s| s as f64 / b.real_trims.max(1) as f64);
+    let evaluated = b.real_trims - b.stability_not_evaluated.unwrap_or(0);
+    b.stable_fraction = b.stable_trims.map(|s| s as f64 / evaluated.max(1) as f64);
     for c in Class::ALL {
         b.classes.entry(c.name().to_string()).or_default();
     }

@@ -88,6 +88,13 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
             }
         }
     }
+    // One run at a time per folder: two runs into one folder would mix their outputs (each
+    // file is renamed into place whole, but the set would come from two inputs). The lock is
+    // held until this process ends, and the OS releases it however the process ends.
+    let _out_lock = match &a.out {
+        Some(dir) => Some(lock_out_dir(dir)?),
+        None => None,
+    };
     let opts = AnalyzeOptions {
         limits,
         out_dir: a.out.clone(),
@@ -237,4 +244,28 @@ fn table(s: &Summary) -> String {
         }
     }
     t
+}
+
+/// An exclusive lock on `DIR/.trim-mcap-analyze.lock` (the folder created if need be), or a
+/// clear error when another run holds it.
+fn lock_out_dir(dir: &std::path::Path) -> Result<std::fs::File, CliError> {
+    let io = |e: std::io::Error| CliError::error(anyhow::anyhow!("--out {}: {e}", dir.display()));
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(dir.join(".trim-mcap-analyze.lock"))
+        .map_err(io)?;
+    // fs4's lock (std's File::try_lock is newer than the crate's MSRV), named in full:
+    // std's inherent method of the same name would be taken otherwise.
+    match fs4::FileExt::try_lock(&f) {
+        Ok(()) => Ok(f),
+        Err(fs4::TryLockError::WouldBlock) => Err(CliError::error(anyhow::anyhow!(
+            "--out {}: another `trim-mcap analyze` is writing into this folder; wait for it \
+             or choose another folder",
+            dir.display()
+        ))),
+        Err(fs4::TryLockError::Error(e)) => Err(io(e)),
+    }
 }

@@ -217,12 +217,21 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
         secs,
         report.messages as f64 / secs
     );
+    let mut code = EXIT_OK;
     if report.failed_points > 0 {
         eprintln!(
             "warning: {} points had a root that failed (see /trim/points statuses)",
             report.failed_points
         );
-        return Ok(EXIT_LOSSES);
+        code = EXIT_LOSSES;
     }
-    Ok(EXIT_OK)
+    if report.stability_failures > 0 {
+        eprintln!(
+            "warning: the stability of {} real trims could not be computed (written with \
+             stability_evaluated false; analyze leaves them out of the stable shares)",
+            report.stability_failures
+        );
+        code = EXIT_LOSSES;
+    }
+    Ok(code)
 }

@@ -24,6 +24,8 @@ pub(crate) struct Encoded {
     pub(crate) real: u64,
     pub(crate) without: u64,
     pub(crate) failed: u64,
+    /// Real trims whose stability could not be computed.
+    pub(crate) stability_failures: u64,
     pub(crate) events: u64,
 }
 
@@ -164,6 +166,7 @@ pub(crate) fn encode_lines(
         real: 0,
         without: 0,
         failed: 0,
+        stability_failures: 0,
         events: 0,
     };
     // Message records go straight into the chunk's buffer (allocated once per chunk).
@@ -304,6 +307,7 @@ pub(crate) fn encode_lines(
                         Some(_) => {
                             let s = stabilities.get(next_trim);
                             next_trim += 1;
+                            enc.stability_failures += s.is_none() as u64;
                             let fields = StabilityFields::new(s);
                             push(&mut chunk, channels.branches[k], t, &|out| {
                                 write_trim_with_stability(&msg, &fields, out)

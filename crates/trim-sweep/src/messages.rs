@@ -188,6 +188,9 @@ message! {
     /// `trim_mcap.TrimStability`: the Trim fields, then these).
     #[derive(Debug, Clone, Serialize, PartialEq)]
     pub struct StabilityFields {
+        /// The stability was computed; false where it could not be (the fields after this
+        /// one are then placeholders: stable false, eigenvalues 0, modes none).
+        stability_evaluated: bool = "the stability was computed; false where it could not be (a hover, a model that cannot be evaluated there, an eigenvector solve that failed): the other stability fields are then placeholders and mean nothing",
         /// Every eigenvalue has a negative real part.
         stable: bool = "every eigenvalue of the linearised dynamics (controls held) has a negative real part",
         /// Eigenvalues with a positive real part.
@@ -208,6 +211,7 @@ impl StabilityFields {
     pub fn new(s: Option<&trim_solver::stability::Stability>) -> Self {
         let Some(s) = s else {
             return Self {
+                stability_evaluated: false,
                 stable: false,
                 unstable_count: 0,
                 max_real_part: 0.0,
@@ -224,6 +228,7 @@ impl StabilityFields {
                 .map_or(ModeName::Coupled, |m| m.name)
         });
         Self {
+            stability_evaluated: true,
             stable: s.stable,
             unstable_count: s.unstable_count,
             max_real_part: s.max_real_part,

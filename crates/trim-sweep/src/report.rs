@@ -18,6 +18,9 @@ pub struct GenerateReport {
     pub bytes: u64,
     /// Messages on `/trim/events` (with stability).
     pub events: u64,
+    /// Real trims whose stability could not be computed (with stability; written with
+    /// `stability_evaluated` false).
+    pub stability_failures: u64,
 }
 
 impl GenerateReport {
@@ -29,5 +32,6 @@ impl GenerateReport {
         self.messages += o.messages;
         self.bytes += o.bytes;
         self.events += o.events;
+        self.stability_failures += o.stability_failures;
     }
 }

@@ -233,6 +233,7 @@ impl<W: Write + Send, F: Fn(Range<u64>, &Spare) -> Encoded + Sync> Shared<'_, '_
                 messages: enc.messages,
                 bytes: 0,
                 events: enc.events,
+                stability_failures: enc.stability_failures,
             };
             let n = enc.chunks.len();
             if n == 0 {
@@ -345,6 +346,7 @@ mod tests {
             real: 0,
             without: 0,
             failed: 0,
+            stability_failures: 0,
             events: 0,
         }
     }

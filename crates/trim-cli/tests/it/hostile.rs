@@ -11,7 +11,11 @@ fn stderr(o: &std::process::Output) -> String {
 
 /// `path` written again through the `mcap` crate, metadata kept, each message's data passed
 /// through `edit` (`None`: the message is left out).
-fn rewrite(path: &Path, out: &Path, mut edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>) {
+pub(crate) fn rewrite(
+    path: &Path,
+    out: &Path,
+    mut edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>,
+) {
     let bytes = std::fs::read(path).unwrap();
     let mut w =
         mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap())).unwrap();

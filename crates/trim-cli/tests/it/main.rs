@@ -1,5 +1,6 @@
 //! End-to-end tests of the `trim-mcap` binary: one binary, a module per topic.
 mod analyze;
+mod analyze_out;
 mod events;
 mod f16;
 mod fuzz_toml;
