@@ -29,12 +29,45 @@ pub(crate) struct Encoded {
     pub(crate) events: u64,
 }
 
-/// The eigenvalue events between two neighbouring points of one branch.
+/// Where the real count changes between `a` (count `n_a`) and `b`: bisection on
+/// `count_at` (ten steps), the midpoint of the final bracket.
+fn count_change_location(
+    mut count_at: impl FnMut(f64) -> u32,
+    (a, n_a): (f64, u32),
+    b: f64,
+) -> f64 {
+    let (mut lo, mut hi) = (a, b);
+    for _ in 0..10 {
+        let m = 0.5 * (lo + hi);
+        if count_at(m) == n_a {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The real root of `roots` nearest `near` in e3.
+fn nearest_real(roots: &[Root], near: &Root) -> Option<Root> {
+    let d = |r: &Root| (0..3).map(|i| (r.e3[i] - near.e3[i]).powi(2)).sum::<f64>();
+    roots
+        .iter()
+        .filter(|r| r.is_real())
+        .min_by(|a, b| d(a).total_cmp(&d(b)))
+        .copied()
+}
+
+/// The eigenvalue events between two neighbouring points of one branch. Each is located where
+/// the crossing eigenvalue, tracked by its eigenvector, is interpolated to zero; where no
+/// eigenvalue can be tracked across, by bisection on `refine` (the branch's stability at an
+/// axis value in between, ten steps), the midpoint only when that cannot follow the branch.
 fn eigen_events(
     mode: Mode,
     branch: usize,
     (g0, v0, c0): (u64, f64, &Crossing),
     (g1, v1, c1): (u64, f64, &Crossing),
+    refine: &mut dyn FnMut(f64) -> Option<Crossing>,
 ) -> Vec<EventMessage> {
     let mut out = Vec::new();
     let mut add = |kind: EventKind, location: f64| {
@@ -53,12 +86,30 @@ fn eigen_events(
             real_count_after: 0,
         })
     };
+    // Bisection between the two points on "the event lies between c0 and c": `which` picks
+    // the static (0) or Hopf (1) part of `crossings`.
+    let mut bisect = |which: usize| -> f64 {
+        let (mut lo, mut hi) = (v0, v1);
+        for _ in 0..10 {
+            let m = 0.5 * (lo + hi);
+            let Some(cm) = refine(m) else { break };
+            let c = c0.crossings(&cm);
+            if [c.0, c.1][which] {
+                hi = m;
+            } else {
+                lo = m;
+            }
+        }
+        0.5 * (lo + hi)
+    };
     let (real, hopf) = c0.crossings(c1);
     if real {
-        add(EventKind::StaticFold, c0.fold_location(c1, v0, v1));
+        let at = c0.fold_location(c1, v0, v1).unwrap_or_else(|| bisect(0));
+        add(EventKind::StaticFold, at);
     }
     if hopf {
-        add(EventKind::Hopf, c0.hopf_location(c1, v0, v1));
+        let at = c0.hopf_location(c1, v0, v1).unwrap_or_else(|| bisect(1));
+        add(EventKind::Hopf, at);
     }
     out
 }
@@ -317,7 +368,30 @@ pub(crate) fn encode_lines(
                             if let (Some(events), Some((g0, v0, c0)), Some((_, v1, c1))) =
                                 (channels.events, prev_branch[k], now)
                             {
-                                for ev in eigen_events(mode, k, (g0, v0, &c0), (gi, v1, &c1)) {
+                                // The branch's trim and its stability at x between the two
+                                // points, followed from this point's trim by nearest e3: the
+                                // bisection an event falls back on.
+                                let mut near = *r;
+                                let mut refine = |x: f64| -> Option<Crossing> {
+                                    let found = match mode {
+                                        Mode::Subsonic => {
+                                            let s = sub.as_mut()?;
+                                            let af = &airflow.as_ref()?.1;
+                                            nearest_real(&s.solve_at(af, p[2], x).roots, &near)
+                                        }
+                                        Mode::Mach => {
+                                            let s = mach.as_mut()?;
+                                            let sol = s.solve_cell(p[0], p[1], p[2], x, k / 8);
+                                            nearest_real(&sol.roots, &near)
+                                        }
+                                    }?;
+                                    near = found;
+                                    let st = stab.as_mut()?.analyze(&found).ok()?;
+                                    Some(Crossing::of(&st))
+                                };
+                                for ev in
+                                    eigen_events(mode, k, (g0, v0, &c0), (gi, v1, &c1), &mut refine)
+                                {
                                     push(&mut chunk, events, t, &|out| ev.write_json(out));
                                     enc.events += 1;
                                 }
@@ -350,6 +424,31 @@ pub(crate) fn encode_lines(
             }
             if let (Some(events), Some((g0, v0, n0))) = (channels.events, prev_point) {
                 if n0 != real {
+                    // Located by bisection on the real count, each step one closed-form solve
+                    // at the point's other coordinates (ten steps: 1/2048 of the grid step).
+                    let count_at = |x: f64| -> u32 {
+                        match mode {
+                            Mode::Subsonic => {
+                                let (s, af) = (sub.as_mut(), airflow.as_ref());
+                                match (s, af) {
+                                    (Some(s), Some((_, af))) => {
+                                        let sol = s.solve_at(af, p[2], x);
+                                        sol.roots.iter().filter(|r| r.is_real()).count() as u32
+                                    }
+                                    _ => n0,
+                                }
+                            }
+                            Mode::Mach => match mach.as_mut() {
+                                Some(s) => s
+                                    .solve_cells(p[0], p[1], p[2], x)
+                                    .iter()
+                                    .map(|c| c.real_count() as u32)
+                                    .sum(),
+                                None => n0,
+                            },
+                        }
+                    };
+                    let location = count_change_location(count_at, (v0, n0), p[3]);
                     let ev = EventMessage {
                         kind: EventKind::RealCountChange.name(),
                         kind_code: EventKind::RealCountChange as u32,
@@ -358,7 +457,7 @@ pub(crate) fn encode_lines(
                         axis: mode.param_fields()[3],
                         value_before: v0,
                         value_after: p[3],
-                        location: 0.5 * (v0 + p[3]),
+                        location,
                         on_branch: false,
                         branch: 0,
                         real_count_before: n0,

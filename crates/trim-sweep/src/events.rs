@@ -12,11 +12,17 @@
 //!   det J) accounts for. (A complex pair that splits into two real eigenvalues on the same side
 //!   of the axis changes neither.)
 //!
-//! The location is interpolated linearly in the axis: for the eigenvalue events where the
-//! crossing eigenvalue's real part would be zero, the crossing eigenvalue paired across the
-//! two points as the one of opposite sign nearest it (the real eigenvalue, or the pair, nearest
-//! the axis where no such pair exists); for a change of the real count at the midpoint.
+//! The location of an eigenvalue event is interpolated linearly in the axis, where the crossing
+//! eigenvalue's real part would be zero. The crossing eigenvalue is paired across the two
+//! points as the eigenvalue of opposite sign nearest it in the complex plane, and where the
+//! runner-up pair is within twice that distance the pairing is checked against the
+//! eigenvectors: if the runner-up's right eigenvectors (of the Jacobians at the two ends)
+//! overlap clearly more, |v₀ᴴv₁|, which eigenvalue crossed is ambiguous on this grid, and so
+//! it is where no pair of opposite signs exists; then the event is located
+//! by bisection along the line, re-solving the branch's trim and its stability (`encode.rs`).
+//! A change of the real count is located by bisection on the count.
 
+use nalgebra::{Complex, SMatrix, SVector};
 use serde::Serialize;
 use trim_solver::stability::Stability;
 
@@ -57,6 +63,8 @@ pub(crate) struct Crossing {
     pub(crate) nearest_pair_re: f64,
     /// The eigenvalues [Re, Im], to pair the crossing one across the two points.
     pub(crate) eigenvalues: [[f64; 2]; 8],
+    /// The Jacobian, for the eigenvectors that track the crossing eigenvalue.
+    pub(crate) jacobian: [[f64; 8]; 8],
 }
 
 impl Crossing {
@@ -67,6 +75,7 @@ impl Crossing {
             unstable: s.unstable_count,
             nearest_pair_re: f64::NAN,
             eigenvalues: s.eigenvalues,
+            jacobian: s.jacobian,
         };
         for e in &s.eigenvalues {
             if e[1] == 0.0 {
@@ -140,28 +149,31 @@ impl Crossing {
 }
 
 impl Crossing {
-    /// Location of a static fold between `self` at `a` and `next` at `b`: where the real
+    /// Location of a static fold between `self` at `a` and `next` at `b` (`None`: the caller
+    /// bisects): where the real
     /// eigenvalue that changed sign would be zero, interpolated linearly. The crossing one is
     /// the pair (λ here, μ there) of real eigenvalues of opposite signs nearest each other,
     /// which is the same eigenvalue moved along the line where the grid resolves it; where no
     /// such pair exists (one of them joined a complex pair between the points), the real
     /// eigenvalue nearest zero at each end.
-    pub(crate) fn fold_location(&self, next: &Crossing, a: f64, b: f64) -> f64 {
+    pub(crate) fn fold_location(&self, next: &Crossing, a: f64, b: f64) -> Option<f64> {
         self.paired_location(next, a, b, |e| e[1] == 0.0)
-            .unwrap_or_else(|| interpolate(a, b, self.nearest_real, next.nearest_real))
+            .or_else(|| interpolate(a, b, self.nearest_real, next.nearest_real))
     }
 
     /// Location of a Hopf point between `self` at `a` and `next` at `b`: where the real part
     /// of the pair that crossed the imaginary axis would be zero, the pair found as for
     /// [`Self::fold_location`] (members with Im > 0, nearest in the complex plane).
-    pub(crate) fn hopf_location(&self, next: &Crossing, a: f64, b: f64) -> f64 {
+    pub(crate) fn hopf_location(&self, next: &Crossing, a: f64, b: f64) -> Option<f64> {
         self.paired_location(next, a, b, |e| e[1] > 0.0)
-            .unwrap_or_else(|| interpolate(a, b, self.nearest_pair_re, next.nearest_pair_re))
+            .or_else(|| interpolate(a, b, self.nearest_pair_re, next.nearest_pair_re))
     }
 
-    /// Of the eigenvalues `keep` selects here and at `next`, the pair with real parts on
-    /// opposite sides of zero nearest each other in the complex plane, its real part
-    /// interpolated to zero (`None` without such a pair).
+    /// Of the eigenvalues `keep` selects here and at `next` with real parts on opposite sides
+    /// of zero, the pair nearest in the complex plane, its real part interpolated to zero —
+    /// when the pair whose eigenvectors overlap most is the same one. Where the two rules
+    /// disagree, which eigenvalue crossed is ambiguous on this grid: `None`, and the caller
+    /// bisects (as it does without any such pair).
     fn paired_location(
         &self,
         next: &Crossing,
@@ -169,27 +181,71 @@ impl Crossing {
         b: f64,
         keep: impl Fn(&[f64; 2]) -> bool,
     ) -> Option<f64> {
-        let mut best: Option<(f64, f64, f64)> = None;
-        for x in self.eigenvalues.iter().filter(|e| keep(e)) {
-            for y in next.eigenvalues.iter().filter(|e| keep(e)) {
-                if (x[0] <= 0.0) != (y[0] <= 0.0) {
-                    let d = (x[0] - y[0]).hypot(x[1] - y[1]);
-                    if best.is_none_or(|(bd, _, _)| d < bd) {
-                        best = Some((d, x[0], y[0]));
-                    }
+        // Every pair of opposite signs with its distance; the nearest two.
+        let (mut first, mut second): (Option<Pair>, Option<Pair>) = (None, None);
+        for i in (0..8).filter(|&i| keep(&self.eigenvalues[i])) {
+            let x = self.eigenvalues[i];
+            for j in (0..8).filter(|&j| keep(&next.eigenvalues[j])) {
+                let y = next.eigenvalues[j];
+                if (x[0] <= 0.0) == (y[0] <= 0.0) {
+                    continue;
+                }
+                let d = (x[0] - y[0]).hypot(x[1] - y[1]);
+                if first.is_none_or(|f| d < f.0) {
+                    second = first;
+                    first = Some((d, i, j));
+                } else if second.is_none_or(|s| d < s.0) {
+                    second = Some((d, i, j));
                 }
             }
         }
-        best.map(|(_, x, y)| interpolate(a, b, x, y))
+        let (d1, i, j) = first?;
+        // The eigenvectors are consulted only where the nearest pair is not clearly nearest
+        // (the runner-up within twice its distance): each costs a complex 8×8 SVD.
+        if let Some((_, k, l)) = second.filter(|s| s.0 < 2.0 * d1) {
+            let overlap = |p: usize, q: usize| -> f64 {
+                match (
+                    right_vector(&self.jacobian, self.eigenvalues[p]),
+                    right_vector(&next.jacobian, next.eigenvalues[q]),
+                ) {
+                    (Some(u), Some(v)) => u.dotc(&v).norm(),
+                    _ => f64::NAN,
+                }
+            };
+            let (o1, o2) = (overlap(i, j), overlap(k, l));
+            if !(o1 + OVERLAP_MARGIN >= o2) {
+                return None;
+            }
+        }
+        interpolate(a, b, self.eigenvalues[i][0], next.eigenvalues[j][0])
     }
 }
 
-/// Interpolated location of a zero between `fa` at `a` and `fb` at `b` (midpoint when either
-/// value is missing or both have one sign).
-fn interpolate(a: f64, b: f64, fa: f64, fb: f64) -> f64 {
-    if fa.is_finite() && fb.is_finite() && fa != fb && (fa <= 0.0) != (fb <= 0.0) {
-        a + (b - a) * fa / (fa - fb)
-    } else {
-        0.5 * (a + b)
-    }
+/// A candidate pair: (distance in the complex plane, index here, index at the next point).
+type Pair = (f64, usize, usize);
+
+/// The runner-up pair's eigenvector overlap must exceed the nearest pair's by this to make the
+/// pairing ambiguous (eigenvectors dominated by one state overlap alike).
+const OVERLAP_MARGIN: f64 = 0.05;
+
+/// The unit right eigenvector of J for the eigenvalue λ = [Re, Im]: the right singular vector
+/// of J − λI of the least singular value (`None` if the SVD does not converge).
+fn right_vector(j: &[[f64; 8]; 8], lambda: [f64; 2]) -> Option<SVector<Complex<f64>, 8>> {
+    let l = Complex::new(lambda[0], lambda[1]);
+    let m = SMatrix::<Complex<f64>, 8, 8>::from_fn(|r, c| {
+        Complex::new(j[r][c], 0.0) - if r == c { l } else { Complex::new(0.0, 0.0) }
+    });
+    let svd = m.try_svd(false, true, 1e-15, 200)?;
+    let vt = svd.v_t?;
+    let k = (0..8).min_by(|&p, &q| svd.singular_values[p].total_cmp(&svd.singular_values[q]))?;
+    let v: SVector<Complex<f64>, 8> = vt.row(k).adjoint();
+    let n = v.norm();
+    (n > 0.0).then(|| v / Complex::new(n, 0.0))
+}
+
+/// Interpolated location of a zero between `fa` at `a` and `fb` at `b` (`None` when either
+/// value is missing or both have one sign: the caller bisects).
+fn interpolate(a: f64, b: f64, fa: f64, fb: f64) -> Option<f64> {
+    (fa.is_finite() && fb.is_finite() && fa != fb && (fa <= 0.0) != (fb <= 0.0))
+        .then(|| a + (b - a) * fa / (fa - fb))
 }
