@@ -202,3 +202,52 @@ fn fold_locations_agree_with_bisection_of_the_determinant() {
         "pairing should not locate worse ({sum} vs {sum_nearest})"
     );
 }
+
+/// Every `real_count_change` is located by bisection: just before its location the point has
+/// the count before, just after it the count after (the closed form solved there, 1/1000 of a
+/// step either side).
+#[test]
+fn real_count_changes_are_located_by_bisection() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = gen(dir.path(), SMALL, "e.mcap", &["-q", "--stability"]);
+    assert!(out.status.success());
+    let mut params: BTreeMap<u64, [f64; 4]> = BTreeMap::new();
+    let mut changes = Vec::new();
+    for (topic, _, data) in messages(&dir.path().join("e.mcap")) {
+        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+        let f = |k: &str| v[k].as_f64().unwrap();
+        match topic.as_str() {
+            "/trim/points" => {
+                params.insert(
+                    v["grid_index"].as_u64().unwrap(),
+                    [f("alpha_rad"), f("beta_rad"), f("theta_rad"), f("phi_rad")],
+                );
+            }
+            "/trim/events" if v["kind"] == "real_count_change" => changes.push((
+                v["grid_index_before"].as_u64().unwrap(),
+                f("value_before"),
+                f("value_after"),
+                f("location"),
+                v["real_count_before"].as_u64().unwrap() as usize,
+                v["real_count_after"].as_u64().unwrap() as usize,
+            )),
+            _ => {}
+        }
+    }
+    assert!(!changes.is_empty());
+    let ac = Aircraft::paper_fighter();
+    let mut s = SubsonicSolver::new(&ac).unwrap();
+    for (g0, a, b, loc, n0, n1) in changes {
+        let p = params[&g0];
+        let count = |s: &mut SubsonicSolver, phi: f64| {
+            s.solve(p[2], phi, p[0], p[1])
+                .roots
+                .iter()
+                .filter(|r| r.is_real())
+                .count()
+        };
+        let eps = (b - a) * 1e-3;
+        assert_eq!(count(&mut s, loc - eps), n0, "before {loc} on [{a}, {b}]");
+        assert_eq!(count(&mut s, loc + eps), n1, "after {loc} on [{a}, {b}]");
+    }
+}
