@@ -14,11 +14,22 @@ fn stderr(o: &std::process::Output) -> String {
 pub(crate) fn rewrite(
     path: &Path,
     out: &Path,
+    edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>,
+) {
+    rewrite_with(mcap::WriteOptions::new(), path, out, edit)
+}
+
+/// [`rewrite`] with the writer's options (chunking, compression) given.
+pub(crate) fn rewrite_with(
+    opts: mcap::WriteOptions,
+    path: &Path,
+    out: &Path,
     mut edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>,
 ) {
     let bytes = std::fs::read(path).unwrap();
-    let mut w =
-        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(out).unwrap())).unwrap();
+    let mut w = opts
+        .create(std::io::BufWriter::new(std::fs::File::create(out).unwrap()))
+        .unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     for idx in &summary.metadata_indexes {
         w.write_metadata(&mcap::read::metadata(&bytes, idx).unwrap())

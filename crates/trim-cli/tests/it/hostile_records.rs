@@ -120,39 +120,16 @@ fn huge_length_fields_inside_records_are_errors_not_aborts() {
 fn a_message_on_an_undefined_channel_inside_a_chunk_is_a_loss() {
     let dir = tempfile::tempdir().unwrap();
     assert!(gen(dir.path(), SMALL, "s.mcap", &["-q"]).status.success());
-    let bytes = std::fs::read(dir.path().join("s.mcap")).unwrap();
     // The same messages in uncompressed chunks, so that one can be edited in place.
     let plain = dir.path().join("plain.mcap");
-    {
-        let mut w = mcap::WriteOptions::new()
+    crate::hostile::rewrite_with(
+        mcap::WriteOptions::new()
             .compression(None)
-            .chunk_size(Some(4096))
-            .create(std::io::BufWriter::new(
-                std::fs::File::create(&plain).unwrap(),
-            ))
-            .unwrap();
-        let mut ids = std::collections::BTreeMap::new();
-        for m in mcap::MessageStream::new(&bytes).unwrap() {
-            let m = m.unwrap();
-            let id = *ids.entry(m.channel.id).or_insert_with(|| {
-                let s = m.channel.schema.as_ref().unwrap();
-                let sid = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
-                w.add_channel(sid, &m.channel.topic, "json", &m.channel.metadata)
-                    .unwrap()
-            });
-            w.write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id: id,
-                    sequence: m.sequence,
-                    log_time: m.log_time,
-                    publish_time: m.publish_time,
-                },
-                &m.data,
-            )
-            .unwrap();
-        }
-        w.finish().unwrap();
-    }
+            .chunk_size(Some(4096)),
+        &dir.path().join("s.mcap"),
+        &plain,
+        |_, _, data| Some(data),
+    );
     let mut b = std::fs::read(&plain).unwrap();
     let (chunk, _, _) = *records(&b)
         .iter()
