@@ -62,10 +62,51 @@ fn estimate(mode: trim_sweep::spec::Mode, viz: bool, points: u64) -> (f64, f64) 
     (p * bytes_per_point, p / points_per_s)
 }
 
+/// Seconds per point the model's coefficients take (every control cell, at a spread of α
+/// and β), measured here: 32 evaluations per cell.
+fn coefficient_cost_s(ac: &trim_solver::Aircraft) -> f64 {
+    let t = std::time::Instant::now();
+    let mut evals = 0u32;
+    for k in 0..32 {
+        let alpha = -0.2 + 0.9 * k as f64 / 31.0;
+        let beta = 0.1 * ((k % 5) as f64 - 2.0) / 2.0;
+        for cell in 0..ac.cell_count() {
+            let _ = std::hint::black_box(ac.coeffs_in_cell(alpha, beta, 0.5, cell));
+            evals += 1;
+        }
+    }
+    t.elapsed().as_secs_f64() * ac.cell_count() as f64 / evals.max(1) as f64
+}
+
+/// How many times longer a point of `ac` takes than one of the model the rates of
+/// [`estimate`] were measured on (the paper fighter for subsonic sweeps, the F-16 for Mach
+/// sweeps), from their coefficients' cost measured side by side in this process; at least 1.
+/// A model file with a 10⁶-term polynomial is then estimated as slow as it is.
+fn model_cost_factor(ac: &trim_solver::Aircraft, mode: trim_sweep::spec::Mode) -> f64 {
+    let reference = match mode {
+        trim_sweep::spec::Mode::Subsonic => trim_solver::Aircraft::paper_fighter(),
+        trim_sweep::spec::Mode::Mach => trim_solver::Aircraft::stevens_lewis_f16(),
+    };
+    // The reference's coefficients are a fraction of its point's cost (the closed-form solve
+    // is the rest): the excess of the model's over the reference's is what is added, times
+    // the evaluations a point makes per cell (the set-up, and each real root's EOM check):
+    // 1.7, measured on the F-16 with a 10⁶-term β polynomial (500 points in 9.3 s on one
+    // core, 2.8 ms per evaluation of one cell's coefficients).
+    const EVALUATIONS_PER_CELL: f64 = 1.7;
+    let (model, refc) = (coefficient_cost_s(ac), coefficient_cost_s(&reference));
+    // The rates are for both cores of this project's machine; the excess spreads over the
+    // cores too.
+    let per_point_ref = estimate(mode, false, 1).1;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let excess = EVALUATIONS_PER_CELL * (model - refc).max(0.0) / cores;
+    ((per_point_ref + excess) / per_point_ref).max(1.0)
+}
+
 /// Refuses, unless `--force`, a sweep whose estimated file does not fit on the output's file
 /// system or that would run for more than a day.
 fn check_size(
     spec: &SweepSpec,
+    ac: &trim_solver::Aircraft,
     viz: bool,
     shard: (u64, u64),
     output: &Path,
@@ -83,6 +124,7 @@ fn check_size(
         bytes = bytes.max(points as f64 * b);
         secs = secs.max(points as f64 * s);
     }
+    secs *= model_cost_factor(ac, spec.mode);
     let dir = output
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -176,7 +218,14 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     }
     let output = check_output(&a.output, "-o", &inputs)?;
     spec.stability |= a.stability;
-    check_size(&spec, a.viz, a.shard.unwrap_or((0, 1)), &output, a.force)?;
+    check_size(
+        &spec,
+        &ac,
+        a.viz,
+        a.shard.unwrap_or((0, 1)),
+        &output,
+        a.force,
+    )?;
     crate::cleanup::watch_all(std::slice::from_ref(&output));
     let shard = a.shard.unwrap_or((0, 1));
     let total = spec.len();

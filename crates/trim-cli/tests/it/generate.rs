@@ -421,3 +421,63 @@ fn killed_run_leaves_no_output_file() {
     );
     assert!(!out.exists(), "a killed run left {}", out.display());
 }
+
+/// The time estimate that refuses day-long sweeps counts the model's own cost: the F-16 with
+/// one term of 10⁶ coefficients in a β polynomial (a 5 MB model file the parser accepts) over
+/// 3·10⁷ points would take three days here (its points measured at 18.6 ms on one core; the
+/// built-in F-16's rate gives 17 minutes for them), and is refused up front, naming the
+/// hours, without --force.
+#[test]
+fn the_size_check_counts_the_models_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    let poly: Vec<String> = (0..1_000_000)
+        .map(|k| if k == 1 { "1.0".into() } else { "0.0".into() })
+        .collect();
+    let heavy = trim_solver::model::STEVENS_LEWIS_F16_TOML.replacen(
+        "beta_poly = [0.0, 1.0] }",
+        &format!("beta_poly = [{}] }}", poly.join(", ")),
+        1,
+    );
+    assert_ne!(heavy, trim_solver::model::STEVENS_LEWIS_F16_TOML);
+    std::fs::write(dir.path().join("heavy.toml"), heavy).unwrap();
+    let sweep = r#"
+mode = "mach"
+model = "heavy.toml"
+[axes.speed]
+unit = "mps"
+start = 60.0
+stop = 250.0
+count = 100
+[axes.alpha]
+unit = "deg"
+start = -5.0
+stop = 40.0
+count = 100
+[axes.beta]
+unit = "deg"
+start = 0.0
+stop = 5.0
+count = 10
+[axes.turn_rate]
+unit = "radps"
+start = -0.3
+stop = 0.3
+count = 300
+"#;
+    let o = gen(dir.path(), sweep, "h.mcap", &["-q"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    let hours: f64 = err
+        .split(" hours")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|h| h.parse().ok())
+        .unwrap_or_else(|| panic!("no hours in {err}"));
+    assert!(hours > 24.0, "{err}");
+    assert!(!dir.path().join("h.mcap").exists());
+}
