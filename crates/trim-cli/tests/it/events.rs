@@ -114,28 +114,20 @@ fn fold_locations_agree_with_bisection_of_the_determinant() {
     assert_ne!(fine, SMALL);
     let out = gen(dir.path(), &fine, "e.mcap", &["-q", "--stability"]);
     assert!(out.status.success());
-    let mut params: BTreeMap<u64, [f64; 4]> = BTreeMap::new();
-    let mut folds = Vec::new();
-    for (topic, _, data) in messages(&dir.path().join("e.mcap")) {
-        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
-        let f = |k: &str| v[k].as_f64().unwrap();
-        match topic.as_str() {
-            "/trim/points" => {
-                params.insert(
-                    v["grid_index"].as_u64().unwrap(),
-                    [f("alpha_rad"), f("beta_rad"), f("theta_rad"), f("phi_rad")],
-                );
-            }
-            "/trim/events" if v["kind"] == "static_fold" => folds.push((
+    let (params, events) = points_and_events(&dir.path().join("e.mcap"), "static_fold");
+    let folds: Vec<_> = events
+        .iter()
+        .map(|v| {
+            let f = |k: &str| v[k].as_f64().unwrap();
+            (
                 v["grid_index_before"].as_u64().unwrap(),
                 v["branch"].as_u64().unwrap() as usize,
                 f("value_before"),
                 f("value_after"),
                 f("location"),
-            )),
-            _ => {}
-        }
-    }
+            )
+        })
+        .collect();
     let ac = Aircraft::paper_fighter();
     let mut s = SubsonicSolver::new(&ac).unwrap();
     let mut st = StabilityAnalyzer::new(&ac);
@@ -211,29 +203,21 @@ fn real_count_changes_are_located_by_bisection() {
     let dir = tempfile::tempdir().unwrap();
     let out = gen(dir.path(), SMALL, "e.mcap", &["-q", "--stability"]);
     assert!(out.status.success());
-    let mut params: BTreeMap<u64, [f64; 4]> = BTreeMap::new();
-    let mut changes = Vec::new();
-    for (topic, _, data) in messages(&dir.path().join("e.mcap")) {
-        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
-        let f = |k: &str| v[k].as_f64().unwrap();
-        match topic.as_str() {
-            "/trim/points" => {
-                params.insert(
-                    v["grid_index"].as_u64().unwrap(),
-                    [f("alpha_rad"), f("beta_rad"), f("theta_rad"), f("phi_rad")],
-                );
-            }
-            "/trim/events" if v["kind"] == "real_count_change" => changes.push((
+    let (params, events) = points_and_events(&dir.path().join("e.mcap"), "real_count_change");
+    let changes: Vec<_> = events
+        .iter()
+        .map(|v| {
+            let f = |k: &str| v[k].as_f64().unwrap();
+            (
                 v["grid_index_before"].as_u64().unwrap(),
                 f("value_before"),
                 f("value_after"),
                 f("location"),
                 v["real_count_before"].as_u64().unwrap() as usize,
                 v["real_count_after"].as_u64().unwrap() as usize,
-            )),
-            _ => {}
-        }
-    }
+            )
+        })
+        .collect();
     assert!(!changes.is_empty());
     let ac = Aircraft::paper_fighter();
     let mut s = SubsonicSolver::new(&ac).unwrap();
@@ -250,4 +234,28 @@ fn real_count_changes_are_located_by_bisection() {
         assert_eq!(count(&mut s, loc - eps), n0, "before {loc} on [{a}, {b}]");
         assert_eq!(count(&mut s, loc + eps), n1, "after {loc} on [{a}, {b}]");
     }
+}
+
+/// The grid points' (α, β, θ, φ) by grid index, and the `/trim/events` messages of `kind`.
+fn points_and_events(
+    path: &std::path::Path,
+    kind: &str,
+) -> (BTreeMap<u64, [f64; 4]>, Vec<serde_json::Value>) {
+    let mut params = BTreeMap::new();
+    let mut events = Vec::new();
+    for (topic, _, data) in messages(path) {
+        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+        match topic.as_str() {
+            "/trim/points" => {
+                let f = |k: &str| v[k].as_f64().unwrap();
+                params.insert(
+                    v["grid_index"].as_u64().unwrap(),
+                    [f("alpha_rad"), f("beta_rad"), f("theta_rad"), f("phi_rad")],
+                );
+            }
+            "/trim/events" if v["kind"] == kind => events.push(v),
+            _ => {}
+        }
+    }
+    (params, events)
 }
