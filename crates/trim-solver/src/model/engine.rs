@@ -249,6 +249,31 @@ mod tests {
         }
     }
 
+    /// A gearing narrower than the power levels (throttle 1 gives 85 % power): the maximum
+    /// thrust needs a throttle of 100/85, and is outside the engine although it is inside the
+    /// tables; 85 % power needs throttle 1 and is inside.
+    #[test]
+    fn a_throttle_beyond_one_is_outside_the_engine() {
+        let text = crate::model::STEVENS_LEWIS_F16_TOML.replacen(
+            "upto = [0.77, 1.0]\nslope = [64.94, 217.38]\noffset = [0.0, -117.38]",
+            "upto = [1.0]\nslope = [85.0]\noffset = [0.0]",
+            1,
+        );
+        assert_ne!(text, crate::model::STEVENS_LEWIS_F16_TOML);
+        let ac = crate::model::parse_model(&text, "narrow.toml").unwrap();
+        let e = ac.engine.as_ref().unwrap();
+        let (mach, h) = (0.45, 3000.0);
+        let s = e
+            .throttle_for(e.thrust_at_power(100.0, mach, h), mach, h)
+            .unwrap();
+        assert!((s.throttle - 100.0 / 85.0).abs() < 1e-9, "{}", s.throttle);
+        assert!(s.outside_range);
+        let s = e
+            .throttle_for(e.thrust_at_power(85.0, mach, h), mach, h)
+            .unwrap();
+        assert!((s.throttle - 1.0).abs() < 1e-9 && !s.outside_range);
+    }
+
     /// The held-throttle Mach slope in one pass equals the two-step route (throttle, then the
     /// slope at its power), inside the tables, beyond them (extrapolated) and past maximum
     /// thrust; and it is the thrust's difference quotient in Mach at that power.
