@@ -288,15 +288,24 @@ impl<'o> Analysis<'o> {
         let alpha = col_f64(df, "alpha_rad")?;
         let speed = col_f64(df, "speed_ratio")?;
         let turn = col_f64(df, "turn_rate_ratio")?;
-        // Sweeps written with --stability: the plots are coloured by it.
+        // Sweeps written with --stability: the plots are coloured by it (a trim whose
+        // stability could not be computed has none: neither stable nor unstable).
         let stable = df
             .column("stable")
+            .ok()
+            .and_then(|c| c.bool().ok().cloned());
+        let evaluated = df
+            .column("stability_evaluated")
             .ok()
             .and_then(|c| c.bool().ok().cloned());
         for i in 0..df.height() {
             let saturated = derived.any_saturated.get(i).copied().unwrap_or(false);
             let class = derived.class[i];
-            let stable = stable.as_ref().and_then(|c| c.get(i));
+            let not_evaluated = evaluated.as_ref().is_some_and(|e| e.get(i) == Some(false));
+            let stable = stable
+                .as_ref()
+                .and_then(|c| c.get(i))
+                .filter(|_| !not_evaluated);
             let x = alpha[i].to_degrees();
             p.speed.push(Sample {
                 x,

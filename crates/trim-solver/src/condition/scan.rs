@@ -307,12 +307,12 @@ impl ConditionSolver<'_> {
                 break;
             }
         }
-        let (a, v, b) = if v0.abs() < v1.abs() {
-            (a0, v0, a1)
+        // The end with the smaller |R|, and the bracket's width.
+        let (a, b) = if v0.abs() < v1.abs() {
+            (a0, a1)
         } else {
-            (a1, v1, a0)
+            (a1, a0)
         };
-        let _ = v;
         Some((a, (b - a).abs()))
     }
 
