@@ -25,7 +25,7 @@ pub const BRANCH_COLUMNS: [&str; 14] = [
 
 /// Every column a summary-only run converts: the branch columns, the grid index (for the
 /// first saturation and the annotation) and the point channel's `no_real_trim`.
-pub const SUMMARY_COLUMNS: [&str; 28] = [
+pub const SUMMARY_COLUMNS: [&str; 29] = [
     BRANCH_COLUMNS[0],
     BRANCH_COLUMNS[1],
     BRANCH_COLUMNS[2],
@@ -45,6 +45,7 @@ pub const SUMMARY_COLUMNS: [&str; 28] = [
     // Read only by `unit = "throttle"` limits; files from before the engine lack them.
     "throttle",
     "engine",
+    "thrust_outside_engine",
     // Sweeps written with --stability (schema trim_mcap.TrimStability).
     "stability_evaluated",
     "stable",
@@ -166,7 +167,7 @@ mod tests {
             assert!(have.iter().any(|h| h == c), "Event schema lacks `{c}`");
         }
         for mode in [Mode::Subsonic, Mode::Mach] {
-            for k in 0..trim_sweep::branch_count(mode, 1) {
+            for k in 0..trim_sweep::branch_count(mode, &trim_solver::Aircraft::paper_fighter()) {
                 let topic = trim_sweep::branch_topic(mode, k);
                 assert_eq!(branch_of_topic(&topic), Some(k as u32), "{topic}");
             }

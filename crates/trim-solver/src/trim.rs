@@ -31,8 +31,9 @@ pub enum RootStatus {
     RankDeficientG = 5,
     /// D = 0: every s on a₁s = 1 satisfies eq (22), a continuum of trims.
     Continuum = 6,
-    /// The root lies at infinity (eq 24's matrix, or the Mach polynomial's leading
-    /// coefficient, vanishes).
+    /// The root lies at infinity (eq 24's matrix, the Mach polynomial's or the subsonic
+    /// quartic's leading coefficient vanishes), or a subsonic hover (‖v‖ = 0) that needs the
+    /// surfaces' moments h = (‖v‖/v_c)²δ ≠ 0, i.e. infinite deflections.
     AtInfinity = 7,
     /// A real root of the Mach equations whose e3 is not a unit vector (‖e3‖ ≠ 1).
     NotUnitVector = 8,
@@ -47,11 +48,15 @@ pub enum RootStatus {
     /// A root of one control cell's affine model whose deflection lies outside that cell: the
     /// model's piecewise-linear tables give other coefficients there, so it is no trim.
     OutsideCell = 13,
+    /// A real root of the subsonic conic pair (engine angular momentum) with ‖v‖ < 0 along
+    /// the airflow direction: the velocity points the other way, where the coefficients at
+    /// (α, β) are not the aircraft's, so it is no trim here.
+    NegativeSpeed = 14,
 }
 
 impl RootStatus {
     /// Every status, in the order of their integer codes.
-    pub const ALL: [RootStatus; 14] = [
+    pub const ALL: [RootStatus; 15] = [
         RootStatus::Real,
         RootStatus::Complex,
         RootStatus::NegativeSpeedSquared,
@@ -66,6 +71,7 @@ impl RootStatus {
         RootStatus::NoConvergence,
         RootStatus::InvalidInput,
         RootStatus::OutsideCell,
+        RootStatus::NegativeSpeed,
     ];
 
     /// The stable name used in JSON and MCAP (`real`, `complex`, ...).
@@ -85,6 +91,7 @@ impl RootStatus {
             RootStatus::NoConvergence => "no_convergence",
             RootStatus::InvalidInput => "invalid_input",
             RootStatus::OutsideCell => "outside_cell",
+            RootStatus::NegativeSpeed => "negative_speed",
         }
     }
 
@@ -113,6 +120,9 @@ impl RootStatus {
             RootStatus::InvalidInput => "non-finite input",
             RootStatus::OutsideCell => {
                 "root of one control cell whose deflection lies outside that cell: no trim"
+            }
+            RootStatus::NegativeSpeed => {
+                "real root with negative airspeed along the airflow direction: no trim here"
             }
         }
     }
@@ -388,6 +398,7 @@ mod status_tests {
                 (11, "no_convergence"),
                 (12, "invalid_input"),
                 (13, "outside_cell"),
+                (14, "negative_speed"),
             ]
         );
         for (k, s) in RootStatus::ALL.iter().enumerate() {

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use trim_solver::Root;
+use trim_solver::{Aircraft, Root};
 
 use crate::spec::Mode;
 use crate::writer::McapFile;
@@ -23,12 +23,14 @@ pub fn branch_topic(mode: Mode, k: usize) -> String {
     format!("/trim/{}/branch_{k}", mode.name())
 }
 
-/// Number of branches (candidate roots per point) of a mode, for a model with `cells`
-/// control cells: 2 subsonic; 8 per cell in Mach mode (branch 8k + j is root j of cell k).
-pub fn branch_count(mode: Mode, cells: usize) -> usize {
+/// Number of branches (candidate roots per point) of a mode for the model `ac`, per control
+/// cell: subsonic 2, or 4 with engine angular momentum; Mach 8. Branch c·n + j is root j of
+/// cell c.
+pub fn branch_count(mode: Mode, ac: &Aircraft) -> usize {
+    let cells = ac.cell_count().max(1);
     match mode {
-        Mode::Subsonic => 2,
-        Mode::Mach => 8 * cells.max(1),
+        Mode::Subsonic => cells * trim_solver::subsonic::roots_per_cell(ac),
+        Mode::Mach => 8 * cells,
     }
 }
 
@@ -82,34 +84,51 @@ impl ChannelIds {
 /// repeatedly pair the closest (previous, current) roots in e3 (complex distance), so a branch
 /// follows one sheet of the trim set. Roots without an e3 (at infinity) take what is left.
 pub(crate) fn track(prev: &[Root; 8], cur: &[Root; 8]) -> [Root; 8] {
-    let dist = |a: &Root, b: &Root| {
-        let d: f64 = (0..3)
+    let mut out = *cur;
+    track_by(prev, cur, &mut out, |a, b| {
+        (0..3)
             .map(|k| (a.e3[k] - b.e3[k]).powi(2) + (a.e3_imag[k] - b.e3_imag[k]).powi(2))
-            .sum();
-        if d.is_finite() {
-            d
-        } else {
-            f64::MAX
-        }
-    };
-    // On the stack: this runs at every Mach grid point.
+            .sum()
+    });
+    out
+}
+
+/// The distance of two subsonic roots, which share e3: in (‖v‖/v_c, ψ̇v_c/g).
+pub(crate) fn speed_distance(a: &Root, b: &Root) -> f64 {
+    (a.speed_ratio - b.speed_ratio).powi(2) + (a.turn_rate_ratio - b.turn_rate_ratio).powi(2)
+}
+
+/// [`track`] for up to eight roots with any distance: `out[i]` is the current root paired
+/// with `prev[i]`, closest pairs first; roots at a non-finite distance take what is left.
+pub(crate) fn track_by(
+    prev: &[Root],
+    cur: &[Root],
+    out: &mut [Root],
+    dist: impl Fn(&Root, &Root) -> f64,
+) {
+    let n = cur.len();
+    assert!(
+        n <= 8 && prev.len() == n && out.len() == n,
+        "track_by: up to 8 roots"
+    );
+    // On the stack: this runs at every grid point.
     let mut pairs = [(0.0, 0usize, 0usize); 64];
-    for i in 0..8 {
-        for j in 0..8 {
-            pairs[i * 8 + j] = (dist(&prev[i], &cur[j]), i, j);
+    for i in 0..n {
+        for j in 0..n {
+            let d = dist(&prev[i], &cur[j]);
+            pairs[i * n + j] = (if d.is_finite() { d } else { f64::MAX }, i, j);
         }
     }
+    let pairs = &mut pairs[..n * n];
     pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
     let (mut used_prev, mut used_cur) = ([false; 8], [false; 8]);
-    let mut out = *cur;
-    for (_, i, j) in pairs {
+    for &(_, i, j) in pairs.iter() {
         if !used_prev[i] && !used_cur[j] {
             used_prev[i] = true;
             used_cur[j] = true;
             out[i] = cur[j];
         }
     }
-    out
 }
 
 impl ChannelIds {
@@ -118,10 +137,11 @@ impl ChannelIds {
     pub(crate) fn register<W: std::io::Write>(
         w: &mut McapFile<W>,
         mode: Mode,
-        cells: usize,
+        ac: &Aircraft,
         viz: bool,
         stability: bool,
     ) -> std::io::Result<Self> {
+        let cells = ac.cell_count();
         let json = |v: &serde_json::Value| serde_json::to_vec(v).expect("schema JSON");
         let ps = w.add_schema(
             &schema::point_schema_name(mode),
@@ -143,12 +163,13 @@ impl ChannelIds {
             )?
         };
         let points = w.add_channel(ps, POINTS_TOPIC, "json", BTreeMap::new())?;
-        let n = branch_count(mode, cells);
+        let n = branch_count(mode, ac);
+        let per_cell = n / cells.max(1);
         let branches = (0..n)
             .map(|b| {
                 let mut md = BTreeMap::from([("branch".to_string(), b.to_string())]);
-                if mode == Mode::Mach && cells > 1 {
-                    md.insert("cell".to_string(), (b / 8).to_string());
+                if cells > 1 {
+                    md.insert("cell".to_string(), (b / per_cell).to_string());
                 }
                 w.add_channel(ts, &branch_topic(mode, b), "json", md)
             })

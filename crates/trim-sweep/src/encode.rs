@@ -8,7 +8,7 @@ use trim_solver::subsonic::SubsonicSolver;
 use trim_solver::{Aircraft, Root, RootStatus};
 
 use crate::branches::NS_PER_POINT;
-use crate::branches::{branch_count, track, ChannelIds};
+use crate::branches::{branch_count, speed_distance, track, track_by, ChannelIds};
 use crate::events::{Crossing, EventKind, EventMessage};
 use crate::messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
 use crate::spec::Mode;
@@ -50,7 +50,12 @@ fn count_change_location(
 
 /// The real root of `roots` nearest `near` in e3.
 fn nearest_real(roots: &[Root], near: &Root) -> Option<Root> {
-    let d = |r: &Root| (0..3).map(|i| (r.e3[i] - near.e3[i]).powi(2)).sum::<f64>();
+    // e3 tells Mach roots apart; (‖v‖/v_c, ψ̇v_c/g) the subsonic ones, which share e3.
+    let d = |r: &Root| {
+        (0..3).map(|i| (r.e3[i] - near.e3[i]).powi(2)).sum::<f64>()
+            + (r.speed_ratio - near.speed_ratio).powi(2)
+            + (r.turn_rate_ratio - near.turn_rate_ratio).powi(2)
+    };
     roots
         .iter()
         .filter(|r| r.is_real())
@@ -227,7 +232,8 @@ pub(crate) fn encode_lines(
         chunk.message(channel, t, write);
     };
     let cells = acs[0].cell_count();
-    let n = branch_count(mode, cells);
+    let n = branch_count(mode, &acs[0]);
+    let per_cell = n / cells.max(1);
     let mut roots = vec![
         Root::undefined(
             RootStatus::InvalidInput,
@@ -248,7 +254,11 @@ pub(crate) fn encode_lines(
     let mut line_roots: Vec<Root> = Vec::new();
     let mut line_mach: Vec<f64> = Vec::new();
     let mut stabilities = LineStabilities::default();
-    let mut airflow: Option<((u64, u64), trim_solver::subsonic::Airflow)> = None;
+    // The subsonic airflow of every cell at the line's (α, β), and the previous point's roots
+    // (tracked when a cell has four).
+    let mut airflow: Option<((u64, u64), Vec<trim_solver::subsonic::Airflow>)> = None;
+    let mut prev_sub: Vec<Root> = Vec::with_capacity(n);
+    let mut scratch = roots.clone();
     let mut prev: Vec<[Root; 8]> = Vec::with_capacity(cells);
     // Per branch, its last point on this line with a stability: (grid index, axis value, facts).
     let mut prev_branch: Vec<Option<(u64, f64, Crossing)>> = vec![None; n];
@@ -273,6 +283,7 @@ pub(crate) fn encode_lines(
         let i1 = (local / dims[2]) % dims[1];
         let i0 = local / (dims[2] * dims[1]);
         prev.clear();
+        prev_sub.clear();
         prev_branch.iter_mut().for_each(|b| *b = None);
         let point = |i3: u64| {
             [
@@ -292,11 +303,25 @@ pub(crate) fn encode_lines(
                 Mode::Subsonic => {
                     let s = sub.as_mut().expect("subsonic solver");
                     if airflow.as_ref().map(|a| a.0) != Some((i0, i1)) {
-                        airflow = Some(((i0, i1), s.prepare(p[0], p[1])));
+                        let mut afs = airflow.take().map(|a| a.1).unwrap_or_default();
+                        s.prepare_all(p[0], p[1], &mut afs);
+                        airflow = Some(((i0, i1), afs));
                     }
-                    let af = &airflow.as_ref().expect("just set").1;
-                    let sol = s.solve_at(af, p[2], p[3]);
-                    roots[..2].copy_from_slice(&sol.roots);
+                    let afs = &airflow.as_ref().expect("just set").1;
+                    s.solve_all_at(afs, p[2], p[3], &mut scratch[..n]);
+                    // Two roots per cell keep the sheet order (larger (‖v‖/v_c)² first); four
+                    // (engine momentum) follow the previous point's by nearest (‖v‖, ψ̇).
+                    if per_cell == 4 && !prev_sub.is_empty() {
+                        for c in 0..cells {
+                            let r = c * 4..c * 4 + 4;
+                            let (pr, cur) = (&prev_sub[r.clone()], &scratch[r.clone()]);
+                            track_by(pr, cur, &mut roots[r], speed_distance);
+                        }
+                    } else {
+                        roots[..n].copy_from_slice(&scratch[..n]);
+                    }
+                    prev_sub.clear();
+                    prev_sub.extend_from_slice(&roots[..n]);
                     line_mach.push(f64::NAN);
                 }
                 Mode::Mach => {
@@ -376,8 +401,11 @@ pub(crate) fn encode_lines(
                                     let found = match mode {
                                         Mode::Subsonic => {
                                             let s = sub.as_mut()?;
-                                            let af = &airflow.as_ref()?.1;
-                                            nearest_real(&s.solve_at(af, p[2], x).roots, &near)
+                                            let cell = k / per_cell;
+                                            let af = &airflow.as_ref()?.1[cell..cell + 1];
+                                            let mut buf = [near; 4];
+                                            s.solve_all_at(af, p[2], x, &mut buf[..per_cell]);
+                                            nearest_real(&buf[..per_cell], &near)
                                         }
                                         Mode::Mach => {
                                             let s = mach.as_mut()?;
@@ -431,9 +459,9 @@ pub(crate) fn encode_lines(
                             Mode::Subsonic => {
                                 let (s, af) = (sub.as_mut(), airflow.as_ref());
                                 match (s, af) {
-                                    (Some(s), Some((_, af))) => {
-                                        let sol = s.solve_at(af, p[2], x);
-                                        sol.roots.iter().filter(|r| r.is_real()).count() as u32
+                                    (Some(s), Some((_, afs))) => {
+                                        s.solve_all_at(afs, p[2], x, &mut scratch[..n]);
+                                        scratch[..n].iter().filter(|r| r.is_real()).count() as u32
                                     }
                                     _ => n0,
                                 }

@@ -95,7 +95,7 @@ pub(crate) fn write_file_records<W: Write>(
     );
     meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
     meta.insert("branch_rule".to_string(), match mode {
-        Mode::Subsonic => "branch_0: the root with the larger (‖v‖/v_c)² (high-speed sheet); branch_1: the smaller (low-speed sheet)".into(),
+        Mode::Subsonic => "two roots per control cell: branch 2c is cell c's root with the larger (‖v‖/v_c)² (high-speed sheet), branch 2c+1 the smaller (low-speed sheet); with engine angular momentum, four per cell (branches 4c..4c+3), each line starting real roots first by ‖v‖ decreasing and following the previous point's roots by nearest (‖v‖/v_c, ψ̇v_c/g) along the fastest axis (phi)".into(),
         Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0]); with control cells, branches 8k..8k+7 are cell k's roots".to_string(),
     });
     w.write_metadata(&mcap::records::Metadata {

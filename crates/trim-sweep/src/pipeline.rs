@@ -172,7 +172,7 @@ fn write_sweep(
     let grid = Grid::of(spec, ac, opts.shard);
     write_file_records(&mut w, spec, ac, &grid.axes, opts.shard, grid.points())?;
     let stability = opts.stability || spec.stability;
-    let channels = ChannelIds::register(&mut w, spec.mode, ac.cell_count(), opts.viz, stability)?;
+    let channels = ChannelIds::register(&mut w, spec.mode, ac, opts.viz, stability)?;
     let mut sync = Syncer::new(&file)?;
     let plan = Plan {
         lines: grid.lines.clone(),

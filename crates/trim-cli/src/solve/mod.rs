@@ -173,8 +173,8 @@ fn subsonic(a: SubsonicArgs) -> Result<u8, CliError> {
         );
     }
     let mut solver = SubsonicSolver::new(&ac).map_err(CliError::usage)?;
-    let sol = solver.solve(theta, phi, alpha, beta);
-    emit(&ac, "subsonic", inputs, &sol.roots, a.common.print(), None)
+    let roots = solver.solve_all(theta, phi, alpha, beta).to_vec();
+    emit(&ac, "subsonic", inputs, &roots, a.common.print(), None)
 }
 
 fn mach(a: MachArgs) -> Result<u8, CliError> {

@@ -142,17 +142,23 @@ fn refusals_name_the_flag() {
         .concat(),
         Some("--cg-m"),
     );
-    // The subsonic closed form does not include engine angular momentum: a clear refusal.
+    // The subsonic closed form needs Mach-independent coefficients: a clear refusal.
     refused(
         &[
-            &["solve", "subsonic"][..],
-            &f16,
-            &[
-                "--theta", "0.1", "--phi", "0", "--alpha", "0.1", "--beta", "0",
-            ],
-        ]
-        .concat(),
-        Some("engine angular momentum"),
+            "solve",
+            "subsonic",
+            "--model",
+            "paper-transonic",
+            "--theta",
+            "0.1",
+            "--phi",
+            "0",
+            "--alpha",
+            "0.1",
+            "--beta",
+            "0",
+        ],
+        Some("depends on Mach number"),
     );
     refused(
         &[
@@ -457,7 +463,7 @@ fn generate_with_stability() {
 /// The Python `mcap` package (every message validated against its schema), Foxglove's
 /// `@mcap/core` and `pymcap-cli doctor` accept `file` and count `expected` messages; when the
 /// readers are not installed this says so, and fails where they are required (CI).
-fn readers_accept(file: &std::path::Path, expected: u64) {
+pub(crate) fn readers_accept(file: &std::path::Path, expected: u64) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/readers");
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
     let have = root.join("node_modules/@mcap/core").exists()
@@ -523,4 +529,41 @@ fn crossing_engine_tables_flag_the_thrust() {
         assert!(s["throttle"].is_null(), "{s}");
         assert_eq!(s["thrust_outside_engine"], true, "{s}");
     }
+}
+
+/// `solve subsonic` on the F-16 (four cells, engine momentum): four candidates per cell, and
+/// the turning trim of the issue that `solve condition` finds (cell 2, 200 m/s, ψ̇ 0.2 rad/s,
+/// δe 0.061°) at its own (θ, φ, α, β).
+#[test]
+fn subsonic_on_the_f16_finds_the_condition_trim() {
+    let v = json(&[
+        "solve",
+        "subsonic",
+        "--model",
+        "stevens-lewis-f16",
+        "--cg-m",
+        "0.1725168,0,0",
+        "--theta",
+        "0.03201957078737146",
+        "--phi",
+        "-1.8094926194059084",
+        "--alpha",
+        "-0.13465245330171993",
+        "--beta",
+        "0",
+        "--json",
+    ]);
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 16, "4 roots in each of 4 cells");
+    let real: Vec<_> = sols.iter().filter(|s| s["status"] == "real").collect();
+    assert_eq!(real.len(), 1, "{real:?}");
+    let r = real[0];
+    assert_eq!(r["cell"], 2);
+    let f = |k: &str| r[k].as_f64().unwrap();
+    assert!((f("airspeed_mps") - 200.0).abs() < 1e-6, "{r}");
+    assert!((f("turn_rate_radps") - 0.2).abs() < 1e-8, "{r}");
+    assert!((f("elevator_rad").to_degrees() - 0.061).abs() < 5e-4, "{r}");
+    assert!(f("residual") <= 1e-9);
+    assert!(sols.iter().any(|s| s["status"] == "negative_speed"));
+    assert!(sols.iter().any(|s| s["status"] == "outside_cell"));
 }

@@ -3,6 +3,7 @@ mod analyze;
 mod analyze_out;
 mod events;
 mod f16;
+mod f16_subsonic;
 mod fuzz_toml;
 mod generate;
 mod hostile;

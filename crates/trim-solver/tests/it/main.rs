@@ -9,3 +9,4 @@ mod mach;
 mod numeric;
 mod stability;
 mod subsonic;
+mod subsonic_cells;

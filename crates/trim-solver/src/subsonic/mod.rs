@@ -1,5 +1,6 @@
-//! The subsonic closed form (Sections IV–V, eqs 13–27): given (θ, φ, α, β), all trims, at
-//! most two.
+//! The subsonic closed form (Sections IV–V, eqs 13–27): given (θ, φ, α, β), all trims: at
+//! most two per control cell, or four with engine angular momentum (its term in ψ̇ alone turns
+//! eq (16) into two conics, [`conic`]).
 //!
 //! Everything that depends only on the airflow direction (α, β) — the coefficients, G, G⊥, G's
 //! pseudo-inverse and the e3-independent parts of K = G⊥ᵀH — is computed once in
@@ -12,6 +13,9 @@ use crate::controls::{split_controls, SplitError, G_RANK_TOL};
 use crate::linalg::{kernel_2x4, sym_eig_2x2, Workspace};
 use crate::model::{airflow_direction, e3_from_euler, AeroCoeffs, Aircraft};
 use crate::trim::{finish_candidate, Root, RootStatus};
+
+mod conic;
+use conic::{conic_roots, ConicRoot, ConicRoots};
 
 /// (‖v‖/v_c)² below this (relative to the other terms of eq 20) is reported as a hover.
 const HOVER_TOL: f64 = 1e-14;
@@ -46,13 +50,6 @@ pub enum SubsonicError {
     /// The model's coefficients vary with Mach; the subsonic parameterisation does not apply.
     #[error("model `{0}` depends on Mach number; use the Mach solver (`solve mach`)")]
     MachDependentModel(String),
-    /// The engine's angular momentum adds a term in ψ̇ alone to eq (13), which the paper's
-    /// two-root derivation does not have (docs/paper-notes.md).
-    #[error("model `{0}` has engine angular momentum, which the subsonic closed form (eqs 13-27) does not include; use `solve mach` or `solve condition`")]
-    EngineMomentum(String),
-    /// Piecewise-linear control tables (several control cells).
-    #[error("model `{0}` has control tables piecewise linear in a deflection, which the subsonic solver does not split into cells; use `solve mach` or `solve condition`")]
-    ControlCells(String),
 }
 
 /// Everything at one airflow direction (α, β) that does not depend on (θ, φ).
@@ -62,6 +59,9 @@ pub struct Airflow {
     pub alpha: f64,
     /// β in rad.
     pub beta: f64,
+    /// The control cell these coefficients are affine on (0 for models affine in every
+    /// control).
+    pub cell: usize,
     /// Status forced on every root at this (α, β), if any (model out of range, rank G < 4).
     pub forced: Option<RootStatus>,
     /// The coefficients at (α, β).
@@ -78,11 +78,15 @@ pub struct Airflow {
     h2: Vector6<f64>,
     /// The torque part of H's fourth column is t4·((J e3) × e3).
     t4: Vector3<f64>,
+    /// The torque part of H's fifth column (engine momentum, over W) is t5·e3.
+    t5: Matrix3<f64>,
     // K's columns (eq 16): K₁ = P1 e3, K₂ = p2, K₃ = P3 e3, K₄ = P4 ((J e3) × e3).
     p1: SMatrix<f64, 2, 3>,
     p2: nalgebra::Vector2<f64>,
     p3: SMatrix<f64, 2, 3>,
     p4: SMatrix<f64, 2, 3>,
+    // K₅ = P5 e3 (the engine momentum's column, zero without one).
+    p5: SMatrix<f64, 2, 3>,
 }
 
 /// The result at one (θ, φ, α, β): always two roots, in a fixed order — root 0 has the larger
@@ -104,6 +108,16 @@ impl SubsonicSolution {
     }
 }
 
+/// Candidate roots per control cell of `ac` in the subsonic closed form: two (eqs 13–27), or
+/// four with engine angular momentum (the conic pair of [`conic`]).
+pub fn roots_per_cell(ac: &Aircraft) -> usize {
+    if ac.engine_momentum_kgm2ps == Vector3::zeros() {
+        2
+    } else {
+        4
+    }
+}
+
 /// The subsonic solver for one aircraft. Holds its faer workspace: make one per thread.
 #[derive(Debug)]
 pub struct SubsonicSolver<'a> {
@@ -112,26 +126,73 @@ pub struct SubsonicSolver<'a> {
     /// Tolerances.
     pub params: SubsonicParams,
     j: Matrix3<f64>,
+    /// Whether the model has engine angular momentum (four roots per cell instead of two).
+    momentum: bool,
+    /// The airflows and roots of [`SubsonicSolver::solve_all`], reused from call to call.
+    airflows: Vec<Airflow>,
+    roots: Vec<Root>,
 }
 
 impl<'a> SubsonicSolver<'a> {
-    /// A solver for a Mach-independent model.
+    /// A solver for a Mach-independent model (any control cells, any engine momentum).
     pub fn new(ac: &'a Aircraft) -> Result<Self, SubsonicError> {
         if ac.is_mach_dependent() {
             return Err(SubsonicError::MachDependentModel(ac.name.clone()));
-        }
-        if ac.engine_momentum_kgm2ps != nalgebra::Vector3::zeros() {
-            return Err(SubsonicError::EngineMomentum(ac.name.clone()));
-        }
-        if ac.cell_count() > 1 {
-            return Err(SubsonicError::ControlCells(ac.name.clone()));
         }
         Ok(Self {
             ac,
             ws: Workspace::new(),
             params: SubsonicParams::default(),
             j: ac.mass.inertia_kgm2,
+            momentum: ac.engine_momentum_kgm2ps != Vector3::zeros(),
+            airflows: Vec::with_capacity(ac.cell_count()),
+            roots: Vec::with_capacity(ac.cell_count() * 4),
         })
+    }
+
+    /// Candidate roots per control cell: two (eqs 13–27), or four for a model with engine
+    /// angular momentum (the conic pair of [`conic`]).
+    pub fn roots_per_cell(&self) -> usize {
+        roots_per_cell(self.ac)
+    }
+
+    /// Every candidate root at (θ, φ, α, β), in rad: cell k's [`SubsonicSolver::roots_per_cell`]
+    /// roots at k·n.., each with its status (a cell's root whose deflection lies outside the
+    /// cell is [`RootStatus::OutsideCell`]). The slice lives until the next call.
+    pub fn solve_all(&mut self, theta: f64, phi: f64, alpha: f64, beta: f64) -> &[Root] {
+        let mut afs = std::mem::take(&mut self.airflows);
+        self.prepare_all(alpha, beta, &mut afs);
+        let mut roots = std::mem::take(&mut self.roots);
+        roots.clear();
+        roots.resize(
+            afs.len() * self.roots_per_cell(),
+            Root::undefined(RootStatus::InvalidInput, theta, phi, alpha, beta),
+        );
+        self.solve_all_at(&afs, theta, phi, &mut roots);
+        self.airflows = afs;
+        self.roots = roots;
+        &self.roots
+    }
+
+    /// [`SubsonicSolver::prepare`] for every control cell, cell k at `out[k]`.
+    pub fn prepare_all(&mut self, alpha: f64, beta: f64, out: &mut Vec<Airflow>) {
+        out.clear();
+        for cell in 0..self.ac.cell_count() {
+            out.push(self.prepare_cell(alpha, beta, cell));
+        }
+    }
+
+    /// Every candidate root at (θ, φ) on prepared airflows (one per cell, from
+    /// [`SubsonicSolver::prepare_all`]) into `out` (length cells × roots per cell).
+    pub fn solve_all_at(&mut self, afs: &[Airflow], theta: f64, phi: f64, out: &mut [Root]) {
+        let n = self.roots_per_cell();
+        for (af, chunk) in afs.iter().zip(out.chunks_exact_mut(n)) {
+            if self.momentum {
+                chunk.copy_from_slice(&self.solve_conic_at(af, theta, phi));
+            } else {
+                chunk.copy_from_slice(&self.solve_at(af, theta, phi).roots);
+            }
+        }
     }
 
     /// The aircraft.
@@ -139,17 +200,26 @@ impl<'a> SubsonicSolver<'a> {
         self.ac
     }
 
-    /// All trims at (θ, φ, α, β), in rad.
+    /// All trims at (θ, φ, α, β), in rad, of a model with one control cell and no engine
+    /// momentum (the paper's case; [`SubsonicSolver::solve_all`] takes any model).
     pub fn solve(&mut self, theta: f64, phi: f64, alpha: f64, beta: f64) -> SubsonicSolution {
         let af = self.prepare(alpha, beta);
         self.solve_at(&af, theta, phi)
     }
 
-    /// The (α, β)-dependent part of the solve: coefficients, G and its SVD (faer).
+    /// The (α, β)-dependent part of the solve: coefficients, G and its SVD (faer), on the
+    /// first control cell.
     pub fn prepare(&mut self, alpha: f64, beta: f64) -> Airflow {
+        self.prepare_cell(alpha, beta, 0)
+    }
+
+    /// [`SubsonicSolver::prepare`] on control cell `cell`, whose coefficients are affine in
+    /// every control.
+    pub fn prepare_cell(&mut self, alpha: f64, beta: f64, cell: usize) -> Airflow {
         let mut af = Airflow {
             alpha,
             beta,
+            cell,
             forced: None,
             coeffs: None,
             g_sigma: [f64::NAN; 4],
@@ -158,16 +228,18 @@ impl<'a> SubsonicSolver<'a> {
             m3: SMatrix::zeros(),
             h2: Vector6::zeros(),
             t4: Vector3::zeros(),
+            t5: Matrix3::zeros(),
             p1: SMatrix::zeros(),
             p2: nalgebra::Vector2::zeros(),
             p3: SMatrix::zeros(),
             p4: SMatrix::zeros(),
+            p5: SMatrix::zeros(),
         };
         if !(alpha.is_finite() && beta.is_finite()) {
             af.forced = Some(RootStatus::InvalidInput);
             return af;
         }
-        let c = match self.ac.coeffs(alpha, beta, 0.0) {
+        let c = match self.ac.coeffs_in_cell(alpha, beta, 0.0, cell) {
             Ok(c) => c,
             Err(_) => {
                 af.forced = Some(RootStatus::ModelOutOfRange);
@@ -212,12 +284,20 @@ impl<'a> SubsonicSolver<'a> {
         af.p2 = af.gperp_t * af.h2;
         af.p3 = af.gperp_t * af.m3;
         af.p4 = af.gperp_t.fixed_view::<2, 3>(0, 3) * Matrix3::from_diagonal(&af.t4);
+        // The engine's gyroscopic moment −ω × h_eng = ψ̇ h_eng × e3 (docs/paper-notes.md), in
+        // eq (13)'s scaling B⁻¹τ/(mg) with ψ̇ = W g/v_c: a fifth column W·B⁻¹[h_eng]× e3/(m v_c).
+        let binv = Matrix3::from_diagonal(&p.b_diag().map(|b| 1.0 / b));
+        af.t5 = binv * self.ac.engine_momentum_kgm2ps.cross_matrix() / (p.mass_kg * p.vc_mps());
+        af.p5 = af.gperp_t.fixed_view::<2, 3>(0, 3) * af.t5;
         af
     }
 
     /// The (θ, φ)-dependent part: eqs (16)–(27) at a prepared airflow direction.
     pub fn solve_at(&self, af: &Airflow, theta: f64, phi: f64) -> SubsonicSolution {
-        let undefined = |s| Root::undefined(s, theta, phi, af.alpha, af.beta);
+        let undefined = |s| Root {
+            cell: af.cell as u8,
+            ..Root::undefined(s, theta, phi, af.alpha, af.beta)
+        };
         let mut out = SubsonicSolution {
             roots: [undefined(RootStatus::InvalidInput); 2],
             k_sigma: [f64::NAN; 2],
@@ -349,5 +429,68 @@ impl<'a> SubsonicSolver<'a> {
             out.roots.swap(0, 1);
         }
         out
+    }
+
+    /// The four roots of a model with engine angular momentum at (θ, φ) on a prepared airflow:
+    /// K over [1, V², VW, W², W] (eq 16 with the fifth column), its two conics intersected
+    /// ([`conic`]), then eq (27) for h with the fifth column. Real roots first, by ‖v‖
+    /// decreasing.
+    pub fn solve_conic_at(&mut self, af: &Airflow, theta: f64, phi: f64) -> [Root; 4] {
+        let undefined = |s| Root {
+            cell: af.cell as u8,
+            ..Root::undefined(s, theta, phi, af.alpha, af.beta)
+        };
+        if !(theta.is_finite() && phi.is_finite()) {
+            return [undefined(RootStatus::InvalidInput); 4];
+        }
+        if let Some(s) = af.forced {
+            return [undefined(s); 4];
+        }
+        let e3 = e3_from_euler(theta, phi);
+        let c4 = (self.j * e3).cross(&e3);
+        let (k1, k3, k4, k5) = (af.p1 * e3, af.p3 * e3, af.p4 * c4, af.p5 * e3);
+        let k = [0, 1].map(|i| [k1[i], af.p2[i], k3[i], k4[i], k5[i]]);
+        let roots = match conic_roots(&k, self.params.k_rank_tol, &mut self.ws) {
+            ConicRoots::Roots(r) => r,
+            ConicRoots::RankDeficient => return [undefined(RootStatus::RankDeficientK); 4],
+            ConicRoots::Continuum => return [undefined(RootStatus::Continuum); 4],
+            ConicRoots::NoConvergence => return [undefined(RootStatus::NoConvergence); 4],
+        };
+        roots.map(|r| match r {
+            ConicRoot::Complex => undefined(RootStatus::Complex),
+            ConicRoot::AtInfinity => undefined(RootStatus::AtInfinity),
+            ConicRoot::Real { v, w, near_double } => {
+                let mut root = undefined(RootStatus::NegativeSpeed);
+                root.near_double_root = near_double;
+                root.speed_ratio_sq = v * v;
+                // ‖v‖/v_c at rounding level is a hover (as in eqs 25–26 above).
+                let hover = v * v <= HOVER_TOL * (1.0 + w * w);
+                let v = if hover { 0.0 } else { v };
+                if v < 0.0 {
+                    // The velocity points against v̂(α, β): the coefficients at (α, β) are not
+                    // the aircraft's there, so this is no trim.
+                    return root;
+                }
+                let n = [1.0, v * v, v * w, w * w, w];
+                let mut hn = Vector6::zeros();
+                hn.fixed_rows_mut::<3>(0).copy_from(&e3);
+                hn += af.h2 * n[1] + af.m3 * e3 * n[2];
+                let t = af.t4.component_mul(&c4) * n[3] + af.t5 * e3 * n[4];
+                for q in 0..3 {
+                    hn[3 + q] += t[q];
+                }
+                let h = -(af.g_pinv * hn);
+                // A hover that needs surface moments needs h = V²δ ≠ 0 at V = 0: infinite
+                // deflections, a root at infinity of the physical controls (the F-16's slow
+                // flat spins at W ≈ ±20 end here).
+                let surfaces = h[1].abs().max(h[2].abs()).max(h[3].abs());
+                if hover && surfaces > 1e-9 * (1.0 + h[0].abs()) {
+                    root.status = RootStatus::AtInfinity;
+                    return root;
+                }
+                finish_candidate(self.ac, &mut root, v, w, e3, h, self.params.residual_tol);
+                root
+            }
+        })
     }
 }
