@@ -62,6 +62,17 @@ fn estimate(mode: trim_sweep::spec::Mode, viz: bool, points: u64) -> (f64, f64) 
     (p * bytes_per_point, p / points_per_s)
 }
 
+/// How many times more bytes and time a subsonic point with `branches` candidate roots takes
+/// than the paper fighter's two (the rates of [`estimate`]), linear in the candidates between
+/// the two models measured on this project's machine: the paper fighter (2 candidates,
+/// 1/300 000 s and 240 B per point) and the F-16 (16: 4 cells × 4, 1/81 000 s and 343 B
+/// per point without stability, 1/40 000 s and 500 B with it; `generate` on a 462 024-point
+/// F-16 subsonic sweep, both cores).
+fn subsonic_candidates_factor(branches: usize) -> (f64, f64) {
+    let extra = branches.saturating_sub(2) as f64 / 14.0;
+    (1.0 + extra * (343.0 / 240.0 - 1.0), 1.0 + extra * (3.0e5 / 8.1e4 - 1.0))
+}
+
 /// Seconds per point the model's coefficients take (every control cell, at a spread of α
 /// and β), measured here: 32 evaluations per cell.
 fn coefficient_cost_s(ac: &trim_solver::Aircraft) -> f64 {
@@ -125,6 +136,11 @@ fn check_size(
         secs = secs.max(points as f64 * s);
     }
     secs *= model_cost_factor(ac, spec.mode);
+    if spec.mode == trim_sweep::spec::Mode::Subsonic {
+        let (b, t) = subsonic_candidates_factor(trim_sweep::branch_count(spec.mode, ac));
+        bytes *= b;
+        secs *= t;
+    }
     let dir = output
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
