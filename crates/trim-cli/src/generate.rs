@@ -70,7 +70,10 @@ fn estimate(mode: trim_sweep::spec::Mode, viz: bool, points: u64) -> (f64, f64) 
 /// F-16 subsonic sweep, both cores).
 fn subsonic_candidates_factor(branches: usize) -> (f64, f64) {
     let extra = branches.saturating_sub(2) as f64 / 14.0;
-    (1.0 + extra * (343.0 / 240.0 - 1.0), 1.0 + extra * (3.0e5 / 8.1e4 - 1.0))
+    (
+        1.0 + extra * (343.0 / 240.0 - 1.0),
+        1.0 + extra * (3.0e5 / 8.1e4 - 1.0),
+    )
 }
 
 /// Seconds per point the model's coefficients take (every control cell, at a spread of α

@@ -1,6 +1,7 @@
 //! Subsonic solve throughput on the paper fighter, one core: isolated points (each pays the
 //! (α, β) set-up: coefficients, G's SVD in faer) and a sweep that reuses the (α, β) part over
-//! a (θ, φ) grid. Also counts heap allocations in the steady state.
+//! a (θ, φ) grid; then the same sweep on the F-16 (four control cells, engine momentum: the
+//! conic pair, 16 candidates per point). Also counts heap allocations in the steady state.
 //!
 //! `cargo bench -p trim-solver --bench subsonic`
 mod common;
@@ -63,4 +64,52 @@ fn main() {
         n_sweep as f64 / sweep
     );
     println!("({real} real trims in the sweep; checksum {sink:.3})");
+    f16_sweep();
+}
+
+/// The F-16 sweep: 50 (α, β) × 60×60 (θ, φ), every cell's airflow prepared once per (α, β).
+fn f16_sweep() {
+    let ac = Aircraft::stevens_lewis_f16()
+        .with_cg(nalgebra::Vector3::new(0.1725168, 0.0, 0.0))
+        .unwrap();
+    let mut s = SubsonicSolver::new(&ac).unwrap();
+    let n = ac.cell_count() * s.roots_per_cell();
+    let mut afs = Vec::new();
+    let mut roots =
+        vec![
+            trim_solver::Root::undefined(trim_solver::RootStatus::InvalidInput, 0.0, 0.0, 0.0, 0.0);
+            n
+        ];
+    let (na, nt) = (50, 60);
+    let mut real = 0usize;
+    // One (α, β) first so that the buffers have their size before allocations are counted.
+    s.prepare_all(0.0, 0.0, &mut afs);
+    let a0 = common::allocations();
+    let t = Instant::now();
+    for ia in 0..na {
+        s.prepare_all(-0.1 + 0.8 * ia as f64 / na as f64, 0.02, &mut afs);
+        for it in 0..nt {
+            for ip in 0..nt {
+                let (theta, phi) = (
+                    -0.6 + 1.2 * it as f64 / nt as f64,
+                    -1.5 + 3.0 * ip as f64 / nt as f64,
+                );
+                s.solve_all_at(&afs, theta, phi, &mut roots);
+                real += roots.iter().filter(|r| r.is_real()).count();
+            }
+        }
+    }
+    let el = t.elapsed().as_secs_f64();
+    let allocs = common::allocations() - a0;
+    let pts = na * nt * nt;
+    println!();
+    println!("subsonic solve, stevens-lewis-f16 (4 cells × 4 candidates), one core");
+    println!("| case | points | time per point | points/s | heap allocations |");
+    println!("|---|---:|---:|---:|---:|");
+    println!(
+        "| sweep, (α, β) part reused | {pts} | {:.3} µs | {:.0} | {allocs} |",
+        el / pts as f64 * 1e6,
+        pts as f64 / el
+    );
+    println!("({real} real trims)");
 }

@@ -74,10 +74,13 @@ pub(crate) fn conic_roots(k: &[[f64; 5]; 2], rank_tol: f64, ws: &mut Workspace) 
     let mut from_pair = [false; 4];
     let mut second: [Option<(f64, f64)>; 4] = [None; 4];
     if degree > 0 {
-        let monic: Vec<f64> = (0..degree).map(|i| quartic[i] / quartic[degree]).collect();
+        let mut monic = [0.0; 4];
+        for i in 0..degree {
+            monic[i] = quartic[i] / quartic[degree];
+        }
         let (mut re, mut im) = ([0.0; 4], [0.0; 4]);
         if ws
-            .companion_eigenvalues(&monic, &mut re[..degree], &mut im[..degree])
+            .companion_eigenvalues(&monic[..degree], &mut re[..degree], &mut im[..degree])
             .is_err()
         {
             return ConicRoots::NoConvergence;
