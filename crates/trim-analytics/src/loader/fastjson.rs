@@ -270,8 +270,18 @@ impl<'a> P<'a> {
     /// A scalar for a column (null, and objects or arrays where a scalar is expected, leave
     /// it null, as on the serde path).
     fn leaf(&mut self, col: &mut ColData) -> R<()> {
-        if matches!(col, ColData::Skip) {
-            return self.skip(0);
+        // A left-out column is read too: its value's type is checked all the same. A number
+        // whose rules need only its type is not converted when it is surely a finite f64 (the
+        // grammar checked, well below 1e308); only the others are, to check their range.
+        if col.is_type_only_number() && matches!(self.peek()?, b'-' | b'0'..=b'9') {
+            let (start, float, neg) = self.scan_number()?;
+            let b = self.b;
+            let text = &b[start..self.i];
+            if !surely_finite(text) {
+                self.convert(text, float, neg)?;
+            }
+            col.mark_seen();
+            return Ok(());
         }
         match self.peek()? {
             b'"' => {
@@ -380,7 +390,8 @@ impl<'a> P<'a> {
                 loop {
                     match elems.get(k).copied().filter(|&c| c != usize::MAX) {
                         Some(c) => self.leaf(&mut cols[c])?,
-                        None => self.skip(depth + 1)?,
+                        // Longer than the schema's fixed length: the serde path reports it.
+                        None => return Err(GiveUp),
                     }
                     k += 1;
                     if !self.more(b']')? {
@@ -390,6 +401,31 @@ impl<'a> P<'a> {
             }
         }
     }
+}
+
+/// Whether a number of valid JSON grammar is surely below 1e300 in magnitude: its integer
+/// digits plus its exponent stay under 300 (a tiny value underflows to zero, which serde_json
+/// accepts too).
+fn surely_finite(text: &[u8]) -> bool {
+    let e = text.iter().position(|&c| c == b'e' || c == b'E');
+    let mantissa = &text[..e.unwrap_or(text.len())];
+    let int_digits = mantissa.iter().take_while(|&&c| c != b'.').count() as i64;
+    let exponent = match e {
+        None => 0,
+        Some(i) => {
+            let rest = &text[i + 1..];
+            let (sign, digits) = match rest.first() {
+                Some(b'-') => (-1, &rest[1..]),
+                Some(b'+') => (1, &rest[1..]),
+                _ => (1, rest),
+            };
+            if digits.len() > 6 {
+                return false;
+            }
+            sign * digits.iter().fold(0i64, |n, &c| n * 10 + (c - b'0') as i64)
+        }
+    };
+    int_digits + exponent < 300
 }
 
 /// The high bit of each byte of `w` (little-endian: the first byte lowest) that is not an
@@ -421,7 +457,35 @@ pub(super) fn read_row(bytes: &[u8], root: &Node, cols: &mut [ColData]) -> R<()>
 
 #[cfg(test)]
 mod tests {
-    use super::not_digits;
+    use super::{not_digits, surely_finite};
+
+    /// Against the conversion itself: surely finite only where f64 parsing is finite.
+    #[test]
+    fn surely_finite_never_passes_an_overflow() {
+        for t in [
+            "1",
+            "-0",
+            "1.5e-17",
+            "2.5E+10",
+            "1e299",
+            "9.99e298",
+            "1e-400",
+            "123.456e100",
+            "1e300",
+            "1e308",
+            "1e309",
+            "1e400",
+            "-1e999999",
+            "1e0000001",
+        ] {
+            let parsed: f64 = t.parse().unwrap();
+            if surely_finite(t.as_bytes()) {
+                assert!(parsed.is_finite() && parsed.abs() < 1e300, "{t}");
+            }
+        }
+        assert!(surely_finite(b"2.320606998362292e-17"));
+        assert!(!surely_finite(b"1e400"));
+    }
 
     /// Every byte value in every position, beside digits and beside every other byte value
     /// (a carry from one byte into the next would show there).

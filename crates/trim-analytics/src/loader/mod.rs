@@ -9,6 +9,10 @@
 //!   element's JSON text;
 //! - every frame also has `topic` (String), `log_time` (Int64, ns) and `sequence` (Int64).
 //!
+//! Every message is validated against its channel's schema whatever columns a run keeps
+//! (types, `required`, fixed lengths, `minimum`, `oneOf` constants: `validate.rs`); one that
+//! breaks a rule is left out of the frames and counted as a schema violation.
+//!
 //! Files are read linearly. Chunks are decompressed in parallel, a group of about 16 MB at a
 //! time, and each chunk's CRC is checked before any of its messages is used; messages are
 //! parsed in parallel into frames of about `batch_rows` rows, so memory is bounded whatever
@@ -33,8 +37,9 @@ mod records;
 mod report;
 mod route;
 mod serde_row;
+mod validate;
 
-pub use columns::{columns_from_schema, ColKind, ColSpec};
+pub use columns::{columns_from_schema, ColKind, ColSpec, Rules};
 pub use error::{BatchError, LoadError};
 pub use input::{Input, MAX_READ_BYTES};
 pub use options::LoadOptions;

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use super::columns::{ColData, ColKind, ColSpec, Node};
 use super::error::LoadError;
 use super::route::{MsgRef, Pending};
+use super::validate::{validate_row, Why};
 
 /// Parses a batch of pending messages into one frame per channel, handed to `out`.
 pub(super) fn parse_pending(
@@ -85,6 +86,19 @@ pub(super) fn read_message(
     super::serde_row::serde_row(data, tree, cols)
 }
 
+/// [`read_message`], then the schema's other rules ([`validate_row`]): the first broken rule.
+pub(super) fn read_valid_message(
+    data: &[u8],
+    specs: &[ColSpec],
+    tree: &Node,
+    cols: &mut [ColData],
+) -> Result<Option<(usize, Why)>, serde_json::Error> {
+    Ok(match read_message(data, tree, cols)? {
+        Some(col) => Some((col, Why::Type)),
+        None => validate_row(specs, cols),
+    })
+}
+
 /// Messages that violated their channel's schema (a value of the wrong JSON type): dropped
 /// from the frames, counted, the first one described.
 #[derive(Debug, Default)]
@@ -96,17 +110,28 @@ pub(super) struct Violations {
 }
 
 impl Violations {
-    fn add(&mut self, topic: &str, log_time: u64, field: &str, kind: ColKind) {
+    fn add(&mut self, topic: &str, log_time: u64, spec: &ColSpec, why: Why) {
         self.count += 1;
-        let want = match kind {
+        let field = &spec.name;
+        let want = match spec.kind {
             ColKind::F64 => "a number",
             ColKind::I64 => "an integer",
             ColKind::Bool => "a boolean",
             ColKind::Str => "a string",
-            ColKind::Json | ColKind::Skip => "JSON",
+            ColKind::Json if spec.rules.array => "an array",
+            ColKind::Json => "JSON",
+        };
+        let what = match why {
+            Why::Type => format!("is not {want} (of the schema's length)"),
+            Why::Missing => format!("is missing or null where the schema requires {want}"),
+            Why::BelowMinimum => format!(
+                "is below the schema's minimum {}",
+                spec.rules.minimum.unwrap_or(f64::NAN)
+            ),
+            Why::NotAllowed => "is none of the values the schema allows".to_string(),
         };
         self.first.get_or_insert_with(|| {
-            format!("topic {topic}, log_time {log_time}: field `{field}` is not {want} as its schema says")
+            format!("topic {topic}, log_time {log_time}: field `{field}` {what}")
         });
     }
 }
@@ -121,33 +146,32 @@ fn build<'b>(
     bytes: &(dyn Fn(&MsgRef) -> &'b [u8] + Sync),
     violations: &std::sync::Mutex<Violations>,
 ) -> Result<DataFrame, LoadError> {
-    let mut cols: Vec<ColData> = specs
-        .iter()
-        .map(|s| ColData::new(s.kind, chunk.len()))
-        .collect();
+    let mut cols: Vec<ColData> = specs.iter().map(|s| ColData::of(s, chunk.len())).collect();
     let mut times = Vec::with_capacity(chunk.len());
     let mut seqs = Vec::with_capacity(chunk.len());
     for m in chunk {
         for c in cols.iter_mut() {
             c.push_null();
         }
-        let mismatch =
-            read_message(bytes(m), tree, &mut cols).map_err(|e| LoadError::BadMessage {
+        let mismatch = read_valid_message(bytes(m), specs, tree, &mut cols).map_err(|e| {
+            LoadError::BadMessage {
                 path: path.to_string(),
                 topic: topic.to_string(),
                 log_time: m.log_time,
                 source: e,
-            })?;
-        if let Some(col) = mismatch {
+            }
+        })?;
+        if let Some((col, why)) = mismatch {
             // Never analysed as valid: the row goes, the report says why.
             for c in cols.iter_mut() {
                 c.pop_last();
             }
-            let spec = &specs[col];
-            violations
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .add(topic, m.log_time, &spec.name, spec.kind);
+            violations.lock().unwrap_or_else(|e| e.into_inner()).add(
+                topic,
+                m.log_time,
+                &specs[col],
+                why,
+            );
             continue;
         }
         times.push(m.log_time as i64);
@@ -163,7 +187,7 @@ fn build<'b>(
     columns.push(Series::new("log_time".into(), times).into());
     columns.push(Series::new("sequence".into(), seqs).into());
     for (c, s) in cols.into_iter().zip(specs.iter()) {
-        if s.kind != ColKind::Skip {
+        if s.keep {
             columns.push(c.into_column(&s.name));
         }
     }
@@ -237,7 +261,6 @@ mod tests {
             (r#"{"a":1,"a":2}"#, true),
             ("{}", true),
             (r#"{"a":0.1,"b":false,"n":-7,"o":{"x":1,"y":[]}}"#, true),
-            (r#"{"e":[1,2,3,4]}"#, true),
             (r#"{"s":"a\"b\\\u00e9","a":2}"#, false),
             (r#"{"s":"é","ключ":1,"a":3}"#, false),
             (r#"{"j":[1, 2,3],"a":4}"#, true),
@@ -290,6 +313,8 @@ mod tests {
             (r#"{"e":[1,"x",3]}"#, 5),
             (r#"{"a":{"x":1}}"#, 0),
             (r#"{"b":[true]}"#, 2),
+            // A fixed-length array longer than its schema says: its last column.
+            (r#"{"e":[1,2,3,4]}"#, 6),
         ] {
             assert!(
                 run(text, &fast).is_err(),

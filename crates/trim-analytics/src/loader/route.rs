@@ -9,7 +9,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde_json::Value;
 
-use super::columns::{columns_from_schema, tree, ColKind, ColSpec, Node};
+use super::columns::{columns_from_schema, tree, ColSpec, Node};
 use super::options::LoadOptions;
 use super::records::{decompress, split, ChunkMessage, Item, RawChunk, Records};
 use super::report::{FileReport, Loss, UnknownChannel, UnusableChannel};
@@ -433,7 +433,7 @@ pub(super) fn route(
                 if let Some(keep) = &opts.columns {
                     // Left in the tree (so keys still match in schema order) but not read.
                     for s in specs.iter_mut().filter(|s| !keep.contains(&s.name)) {
-                        s.kind = ColKind::Skip;
+                        s.keep = false;
                     }
                 }
                 let tree = tree(&specs);

@@ -95,16 +95,12 @@ impl<'de> serde::de::Visitor<'de> for LeafVisitor<'_, '_> {
             .next_entry::<serde::de::IgnoredAny, serde::de::IgnoredAny>()?
             .is_some()
         {}
-        if !matches!(self.row.cols[self.col], ColData::Skip) {
-            self.row.mismatch.get_or_insert(self.col);
-        }
+        self.row.mismatch.get_or_insert(self.col);
         Ok(())
     }
     fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut s: A) -> Result<(), A::Error> {
         while s.next_element::<serde::de::IgnoredAny>()?.is_some() {}
-        if !matches!(self.row.cols[self.col], ColData::Skip) {
-            self.row.mismatch.get_or_insert(self.col);
-        }
+        self.row.mismatch.get_or_insert(self.col);
         Ok(())
     }
 }
@@ -192,6 +188,10 @@ impl<'de> serde::de::Visitor<'de> for ArrVisitor<'_, '_, '_> {
                 None => {
                     if s.next_element::<serde::de::IgnoredAny>()?.is_none() {
                         break;
+                    }
+                    // Longer than the schema's fixed length (minItems = maxItems).
+                    if let Some(&last) = self.cols.last() {
+                        self.row.mismatch.get_or_insert(last);
                     }
                 }
             }

@@ -5,7 +5,7 @@ use std::path::Path;
 use crate::bin;
 use crate::generate::{gen, SMALL};
 
-fn stderr(o: &std::process::Output) -> String {
+pub(crate) fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
@@ -61,7 +61,10 @@ pub(crate) fn rewrite_with(
     w.finish().unwrap();
 }
 
-fn analyze_json(file: &Path, extra: &[&str]) -> (std::process::Output, serde_json::Value) {
+pub(crate) fn analyze_json(
+    file: &Path,
+    extra: &[&str],
+) -> (std::process::Output, serde_json::Value) {
     let o = bin()
         .arg("analyze")
         .arg(file)
@@ -73,7 +76,7 @@ fn analyze_json(file: &Path, extra: &[&str]) -> (std::process::Output, serde_jso
     (o, v)
 }
 
-fn trims(v: &serde_json::Value) -> u64 {
+pub(crate) fn trims(v: &serde_json::Value) -> u64 {
     v["branches"]
         .as_array()
         .unwrap()

@@ -9,6 +9,7 @@ mod generate;
 mod hostile;
 mod hostile_records;
 mod info;
+mod schema_rules;
 mod solve;
 
 /// The binary under test.

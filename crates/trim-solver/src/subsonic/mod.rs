@@ -1,6 +1,6 @@
 //! The subsonic closed form (Sections IV–V, eqs 13–27): given (θ, φ, α, β), all trims: at
 //! most two per control cell, or four with engine angular momentum (its term in ψ̇ alone turns
-//! eq (16) into two conics, [`conic`]).
+//! eq (16) into two conics, `subsonic/conic.rs`).
 //!
 //! Everything that depends only on the airflow direction (α, β) — the coefficients, G, G⊥, G's
 //! pseudo-inverse and the e3-independent parts of K = G⊥ᵀH — is computed once in
@@ -109,7 +109,7 @@ impl SubsonicSolution {
 }
 
 /// Candidate roots per control cell of `ac` in the subsonic closed form: two (eqs 13–27), or
-/// four with engine angular momentum (the conic pair of [`conic`]).
+/// four with engine angular momentum (the conic pair of `subsonic/conic.rs`).
 pub fn roots_per_cell(ac: &Aircraft) -> usize {
     if ac.engine_momentum_kgm2ps == Vector3::zeros() {
         2
@@ -151,7 +151,7 @@ impl<'a> SubsonicSolver<'a> {
     }
 
     /// Candidate roots per control cell: two (eqs 13–27), or four for a model with engine
-    /// angular momentum (the conic pair of [`conic`]).
+    /// angular momentum (the conic pair of `subsonic/conic.rs`).
     pub fn roots_per_cell(&self) -> usize {
         roots_per_cell(self.ac)
     }
@@ -433,7 +433,7 @@ impl<'a> SubsonicSolver<'a> {
 
     /// The four roots of a model with engine angular momentum at (θ, φ) on a prepared airflow:
     /// K over [1, V², VW, W², W] (eq 16 with the fifth column), its two conics intersected
-    /// ([`conic`]), then eq (27) for h with the fifth column. Real roots first, by ‖v‖
+    /// (`subsonic/conic.rs`), then eq (27) for h with the fifth column. Real roots first, by ‖v‖
     /// decreasing.
     pub fn solve_conic_at(&mut self, af: &Airflow, theta: f64, phi: f64) -> [Root; 4] {
         let undefined = |s| Root {
