@@ -25,8 +25,10 @@ pub struct BranchSummary {
     pub classes: BTreeMap<String, u64>,
     /// The class most of the branch's trims have.
     pub branch_class: String,
-    /// Fraction of the trims that saturate each actuator, and any of them.
-    pub saturated_fraction: BTreeMap<String, f64>,
+    /// Fraction of the trims that saturate each actuator, and any of them: of the trims
+    /// where the actuator is judged. `None` (JSON null, "not judged") where no trim is, e.g.
+    /// throttle limits on a model without an engine.
+    pub saturated_fraction: BTreeMap<String, Option<f64>>,
     /// Trims outside the α/β envelope, when one is given.
     pub outside_envelope: u64,
     /// The actuator that saturates first along the branch (earliest log_time), if any.
@@ -53,6 +55,9 @@ pub struct BranchSummary {
     pub mode_counts: BTreeMap<String, u64>,
     #[serde(skip)]
     saturated: [u64; 5],
+    /// Per actuator, the trims where it is judged (a margin exists).
+    #[serde(skip)]
+    judged: [u64; 4],
     #[serde(skip)]
     first: [Option<(i64, Option<i64>)>; 4],
 }
@@ -276,6 +281,7 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
         }
         let t = times.get(i).unwrap_or(0);
         for k in 0..4 {
+            b.judged[k] += d.margin[k][i].is_some() as u64;
             if d.saturated[k][i] {
                 b.saturated[k] += 1;
                 if b.first[k].is_none_or(|(t0, _)| t < t0) {
@@ -313,11 +319,14 @@ pub(crate) fn finish_branch(b: &mut BranchSummary, with_limits: bool) {
     }
     let n = b.real_trims.max(1) as f64;
     for k in 0..4 {
-        b.saturated_fraction
-            .insert(ACTUATORS[k].to_string(), b.saturated[k] as f64 / n);
+        let judged = b.judged[k];
+        b.saturated_fraction.insert(
+            ACTUATORS[k].to_string(),
+            (judged > 0 || b.real_trims == 0).then(|| b.saturated[k] as f64 / judged.max(1) as f64),
+        );
     }
     b.saturated_fraction
-        .insert("any".to_string(), b.saturated[4] as f64 / n);
+        .insert("any".to_string(), Some(b.saturated[4] as f64 / n));
     let firsts: Vec<(usize, i64, Option<i64>)> = (0..4)
         .filter_map(|k| b.first[k].map(|(t, g)| (k, t, g)))
         .collect();

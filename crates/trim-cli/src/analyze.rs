@@ -187,10 +187,15 @@ fn table(s: &Summary) -> String {
             };
         }
         if s.saturation {
+            let pct = |f: Option<f64>, w: usize| match f {
+                Some(f) => format!(" {:>w$.1}%", 100.0 * f, w = w),
+                None => format!(" {:>w$}", "not judged", w = w + 1),
+            };
             for a in ACTUATORS {
-                t += &format!(" {:>8.1}%", 100.0 * b.saturated_fraction[a]);
+                t += &pct(b.saturated_fraction[a], 8);
             }
-            t += &format!(" {:>7.1}%  ", 100.0 * b.saturated_fraction["any"]);
+            t += &pct(b.saturated_fraction["any"], 7);
+            t += "  ";
             t += &match &b.first_saturating {
                 Some(f) => format!(
                     "{} (grid index {})",

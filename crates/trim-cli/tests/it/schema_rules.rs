@@ -113,3 +113,32 @@ fn every_rule_of_the_schema_is_checked_on_every_path() {
         }
     }
 }
+
+/// Throttle limits on a model without an engine: the thrust is not judged, and the summary
+/// says so (JSON null, "not judged") instead of a saturation of 0 %.
+#[test]
+fn throttle_limits_without_an_engine_are_not_judged() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(gen(dir.path(), SMALL, "s.mcap", &["-q"]).status.success());
+    let limits = dir.path().join("limits.toml");
+    let mut text = String::from("[thrust]\nunit = \"throttle\"\nmin = 0.0\nmax = 1.0\n");
+    for s in ["aileron", "elevator", "rudder"] {
+        text += &format!("[{s}]\nunit = \"deg\"\nmin = -20.0\nmax = 20.0\n");
+    }
+    std::fs::write(&limits, text).unwrap();
+    let file = dir.path().join("s.mcap");
+    let (o, v) = analyze_json(&file, &["--saturation", limits.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for b in v["branches"].as_array().unwrap() {
+        let f = &b["saturated_fraction"];
+        assert!(f["thrust"].is_null(), "{f}");
+        assert!(f["elevator"].is_number() && f["any"].is_number(), "{f}");
+    }
+    let o = crate::bin()
+        .arg("analyze")
+        .arg(&file)
+        .args(["--saturation", limits.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&o.stdout).contains("not judged"));
+}

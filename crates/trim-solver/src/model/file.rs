@@ -330,6 +330,21 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         })?;
     }
     if let Some((e, h)) = engine {
+        // A rotor's momentum is its inertia times its spin: bounded by the aircraft's largest
+        // inertia times 1000 rad/s (the F-16's 216.93 kg·m²/s is 0.003 of that). Beyond, the
+        // gyroscopic moment swamps every other term and the linear model is noise (1e300 gave
+        // eigenvalues of 1e278 called stable).
+        let largest = ac.mass.inertia_kgm2.symmetric_eigenvalues().max();
+        let component = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if !(component <= 1e3 * largest) {
+            return Err(cx.err(
+                "engine.angular_momentum_kgm2ps",
+                format!(
+                    "components at most 1000 rad/s × the largest inertia ({:.3e} kg·m²/s); got {component:.3e}",
+                    1e3 * largest,
+                ),
+            ));
+        }
         ac.engine = Some(e);
         ac.engine_momentum_kgm2ps = h;
     }

@@ -390,3 +390,27 @@ fn regex_free_inertia(text: &str) -> String {
     }
     panic!("an unclosed inertia entry")
 }
+
+/// An engine momentum beyond 1000 rad/s times the largest inertia (1e300 gave eigenvalues of
+/// 1e278 called stable) is refused, naming the field; the F-16's own parses.
+#[test]
+fn absurd_engine_momentum_is_refused() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/aircraft/stevens-lewis-f16.toml"
+    ))
+    .unwrap();
+    assert!(parse_model(&text, "f16.toml").is_ok());
+    let at = text
+        .find("angular_momentum_kgm2ps = [")
+        .expect("a momentum entry");
+    let end = at + text[at..].find(']').unwrap() + 1;
+    for h in ["[1e300, 0, 0]", "[0, -1e12, 0]"] {
+        let bad = format!(
+            "{}angular_momentum_kgm2ps = {h}{}",
+            &text[..at],
+            &text[end..]
+        );
+        expect_field_error(&bad, "engine.angular_momentum_kgm2ps");
+    }
+}
