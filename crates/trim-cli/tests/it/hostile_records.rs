@@ -175,3 +175,61 @@ fn a_message_on_an_undefined_channel_inside_a_chunk_is_a_loss() {
     );
     assert!(stderr(&o).contains("unknown.mcap"), "{}", stderr(&o));
 }
+
+/// The fuzzing of the loader's own tests, through the binary and under the address-space
+/// limit: seeded damage (flipped bits, cuts, length fields set to huge values, zeroed ranges)
+/// to a real sweep, each damaged file read by `analyze` and `info`. Every run ends with a
+/// documented exit code (0 read, 1 unreadable, 3 something lost), never a panic (101) or an
+/// abort (134: an allocation the limit refused).
+#[test]
+fn seeded_damage_under_the_address_space_limit_never_aborts() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(gen(dir.path(), SMALL, "s.mcap", &["-q"]).status.success());
+    let good = std::fs::read(dir.path().join("s.mcap")).unwrap();
+    let mut rng = trim_solver::numeric::Rng::new(25);
+    let mut below = |n: usize| ((rng.uniform() * n as f64) as usize).min(n - 1);
+    let mut codes = std::collections::BTreeMap::<i32, u32>::new();
+    for k in 0..40 {
+        let mut b = good.clone();
+        let n = b.len();
+        let what = match below(4) {
+            0 => {
+                let at = below(n);
+                b[at] ^= 1 << below(8);
+                format!("bit flipped at {at}")
+            }
+            1 => {
+                let cut = below(n);
+                b.truncate(cut);
+                format!("cut at {cut}")
+            }
+            2 => {
+                let at = below(n - 8);
+                let v = [u64::MAX, u32::MAX as u64, 1 << 40][below(3)];
+                let w = [4, 8][below(2)];
+                b[at..at + w].copy_from_slice(&v.to_le_bytes()[..w]);
+                format!("{w} bytes at {at} set to {v:#x}")
+            }
+            _ => {
+                let at = below(n);
+                let len = below(64).min(n - at);
+                b[at..at + len].fill(0);
+                format!("{len} bytes zeroed at {at}")
+            }
+        };
+        let p = dir.path().join(format!("d{k}.mcap"));
+        std::fs::write(&p, &b).unwrap();
+        for cmd in [&["analyze", "--json"][..], &["info"][..]] {
+            let args: Vec<&str> = cmd.iter().copied().chain([p.to_str().unwrap()]).collect();
+            let o = limited(&args);
+            let code = o.status.code().unwrap_or(-1);
+            assert!(
+                matches!(code, 0 | 1 | 3),
+                "{cmd:?} on {what}: exit {code}: {}",
+                stderr(&o)
+            );
+            *codes.entry(code).or_default() += 1;
+        }
+    }
+    assert!(codes.len() >= 2, "the damage changed nothing: {codes:?}");
+}
