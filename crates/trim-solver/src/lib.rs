@@ -39,7 +39,9 @@ mod controls;
 pub mod eom;
 pub(crate) mod linalg;
 pub mod mach;
-pub mod model;
+/// The aircraft model: its own crate, `trim-model`, re-exported here so that
+/// `trim_solver::model::…` paths keep working.
+pub use trim_model as model;
 pub mod numeric;
 pub mod stability;
 pub mod subsonic;

@@ -16,7 +16,7 @@ fn fixture_is_in_step_with_the_generator() {
     let text = stevens_lewis_f16_toml(TABLES).unwrap();
     assert!(
         text == FIXTURE,
-        "fixtures/aircraft/stevens-lewis-f16.toml is stale: run `cargo run -p trim-solver --example write_f16_model`"
+        "fixtures/aircraft/stevens-lewis-f16.toml is stale: run `cargo run -p trim-model --example write_f16_model`"
     );
 }
 

@@ -17,7 +17,7 @@ fn committed_fixture_is_what_the_generator_writes() {
     assert!(
             committed == fixture_text(),
             "fixtures/aircraft/paper-fighter-tabular.toml drifted from tabulate_paper_fighter(); \
-             regenerate it with `cargo run -p trim-solver --example tabulate_paper_fighter > fixtures/aircraft/paper-fighter-tabular.toml`"
+             regenerate it with `cargo run -p trim-model --example tabulate_paper_fighter > fixtures/aircraft/paper-fighter-tabular.toml`"
         );
 }
 
@@ -211,7 +211,7 @@ fn unknown_keys_are_named() {
 /// Format 2's parts: each malformed one is an error naming its field.
 #[test]
 fn format_2_errors_name_the_field() {
-    let f16 = crate::model::STEVENS_LEWIS_F16_TOML;
+    let f16 = crate::STEVENS_LEWIS_F16_TOML;
     assert!(parse_model(f16, "f16.toml").is_ok());
     for (from, to, field) in [
         (

@@ -1,7 +1,7 @@
 //! Writes the Stevens & Lewis F-16 model file from the book's tables:
-//! `cargo run -p trim-solver --example write_f16_model` (run from the repository root) writes
+//! `cargo run -p trim-model --example write_f16_model` (run from the repository root) writes
 //! `fixtures/aircraft/stevens-lewis-f16.toml`.
-use trim_solver::model::f16::stevens_lewis_f16_toml;
+use trim_model::f16::stevens_lewis_f16_toml;
 
 fn main() {
     let src = "fixtures/aircraft/source/stevens-lewis-f16-tables.json";

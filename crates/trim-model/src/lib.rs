@@ -9,6 +9,10 @@
 //!
 //! Frames: body axes, x forward, y right, z down. α and β define the airflow direction
 //! v/‖v‖ = [cos α cos β, sin β, sin α cos β] ([`frames`]).
+//!
+//! A crate of its own, without the solvers' linear algebra, so that importers of other model
+//! formats depend on it alone; `trim_solver::model` re-exports it.
+#![deny(missing_docs)]
 
 pub mod aircraft;
 pub mod atmosphere;

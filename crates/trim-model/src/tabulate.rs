@@ -17,7 +17,7 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
     let _ = writeln!(
         s,
         "# The paper's Section VI fighter (eqs 28-37) tabulated over alpha and beta.\n\
-         # Written by trim_solver::model::tabulate_paper_fighter; format: docs/model-format.md.\n\
+         # Written by trim_model::tabulate_paper_fighter; format: docs/model-format.md.\n\
          format = 1\nname = \"paper-fighter-tabular\"\n"
     );
     let j = m.inertia_kgm2;

@@ -223,7 +223,7 @@ impl Engine {
 
 #[cfg(test)]
 mod tests {
-    use crate::model::Aircraft;
+    use crate::Aircraft;
 
     /// The throttle found for a thrust gives that thrust back through the forward maps
     /// (gearing, then the power levels), at several Mach numbers and altitudes, inside and
@@ -254,13 +254,13 @@ mod tests {
     /// tables; 85 % power needs throttle 1 and is inside.
     #[test]
     fn a_throttle_beyond_one_is_outside_the_engine() {
-        let text = crate::model::STEVENS_LEWIS_F16_TOML.replacen(
+        let text = crate::STEVENS_LEWIS_F16_TOML.replacen(
             "upto = [0.77, 1.0]\nslope = [64.94, 217.38]\noffset = [0.0, -117.38]",
             "upto = [1.0]\nslope = [85.0]\noffset = [0.0]",
             1,
         );
-        assert_ne!(text, crate::model::STEVENS_LEWIS_F16_TOML);
-        let ac = crate::model::parse_model(&text, "narrow.toml").unwrap();
+        assert_ne!(text, crate::STEVENS_LEWIS_F16_TOML);
+        let ac = crate::parse_model(&text, "narrow.toml").unwrap();
         let e = ac.engine.as_ref().unwrap();
         let (mach, h) = (0.45, 3000.0);
         let s = e

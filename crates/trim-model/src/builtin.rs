@@ -7,10 +7,10 @@ use super::mass::MassGeometry;
 /// Names of the built-in models.
 pub const BUILTIN_MODELS: [&str; 3] = ["paper-fighter", "paper-transonic", "stevens-lewis-f16"];
 
-/// The Stevens & Lewis F-16 model file, written by `cargo run -p trim-solver --example
+/// The Stevens & Lewis F-16 model file, written by `cargo run -p trim-model --example
 /// write_f16_model` from the book's tables (fixtures/aircraft/source/).
 pub const STEVENS_LEWIS_F16_TOML: &str =
-    include_str!("../../../../fixtures/aircraft/stevens-lewis-f16.toml");
+    include_str!("../../../fixtures/aircraft/stevens-lewis-f16.toml");
 
 impl Aircraft {
     /// The paper's Section VI subsonic fighter (`paper-fighter`).

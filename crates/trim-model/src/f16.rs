@@ -1,7 +1,7 @@
 //! The Stevens, Lewis & Johnson low-fidelity F-16 (*Aircraft Control and Simulation*,
 //! Appendix A; data from NASA TP-1538) as a format-2 model file, written from the book's tables
 //! in `fixtures/aircraft/source/stevens-lewis-f16-tables.json` (the `*_BOOK` variants) with
-//! exact unit conversions. `cargo run -p trim-solver --example write_f16_model` writes
+//! exact unit conversions. `cargo run -p trim-model --example write_f16_model` writes
 //! `fixtures/aircraft/stevens-lewis-f16.toml`; a test keeps the two in step.
 //!
 //! How the book's subroutine F maps onto eqs (1)–(3) (its tables take degrees, the file rad):
@@ -95,7 +95,7 @@ pub fn stevens_lewis_f16_toml(tables_json: &str) -> Result<String, String> {
     s.push_str(
         "# The Stevens, Lewis & Johnson low-fidelity F-16 (Aircraft Control and Simulation,\n\
          # Appendix A; data NASA TP-1538), converted exactly to SI. Written by\n\
-         # `cargo run -p trim-solver --example write_f16_model` from\n\
+         # `cargo run -p trim-model --example write_f16_model` from\n\
          # fixtures/aircraft/source/stevens-lewis-f16-tables.json (the *_BOOK variants): do not\n\
          # edit by hand. docs/model-format.md describes the format.\n\
          format = 2\nname = \"stevens-lewis-f16\"\n\n",
