@@ -12,9 +12,8 @@ use super::file_ctx::Ctx;
 pub use super::file_ctx::ModelFileError;
 use super::file_v2;
 use super::mass::MassGeometry;
-use super::table::{
-    Table1, TabularAero, Term, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FORMAT1_AXES, N_ELEMS,
-};
+use super::table::{TabularAero, BREAKPOINT_KEYS, FORMAT1_AXES};
+use super::table_builder::{Axis, CoeffArray, TableBuildError, TabularAeroBuilder};
 
 /// The newest model-file format this crate reads (it reads every older one too).
 pub const MODEL_FORMAT: i64 = 2;
@@ -124,201 +123,12 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         other => cx.err("mass", other.to_string()),
     })?;
 
-    // Breakpoints: strictly increasing finite lists.
-    let n_axes = if v2 { AXES.len() } else { FORMAT1_AXES + 2 };
-    let axis_ok = |ax: usize| v2 || ax < FORMAT1_AXES || ax == 3;
-    let mut breakpoints: [Option<Vec<f64>>; 7] = Default::default();
-    let mut extrapolate = false;
-    if let Some(bp_v) = root.get("breakpoints") {
-        let Value::Table(bp_t) = bp_v else {
-            return Err(cx.err("breakpoints", "a table"));
-        };
-        let keys: Vec<&str> = (0..AXES.len())
-            .filter(|&a| axis_ok(a))
-            .map(|a| BREAKPOINT_KEYS[a])
-            .chain(v2.then_some("extrapolate"))
-            .collect();
-        cx.known_keys(bp_t, "breakpoints", &keys)?;
-        if let Some(v) = bp_t.get("extrapolate") {
-            extrapolate = v
-                .as_bool()
-                .ok_or_else(|| cx.err("breakpoints.extrapolate", "true or false"))?;
-        }
-        let _ = n_axes;
-        for (ax, key) in BREAKPOINT_KEYS.iter().enumerate() {
-            let Some(v) = bp_t.get(*key) else { continue };
-            let field = format!("breakpoints.{key}");
-            let arr = cx.array(v, &field, None)?;
-            if arr.is_empty() {
-                return Err(cx.err(field, "a non-empty array"));
-            }
-            let mut xs = Vec::with_capacity(arr.len());
-            for (i, x) in arr.iter().enumerate() {
-                xs.push(cx.number(x, &format!("{field}[{i}]"))?);
-            }
-            if let Some(i) = xs.windows(2).position(|w| w[1] <= w[0]) {
-                return Err(cx.err(
-                    format!("{field}[{}]", i + 1),
-                    format!(
-                        "strictly increasing breakpoints ({} follows {})",
-                        xs[i + 1],
-                        xs[i]
-                    ),
-                ));
-            }
-            breakpoints[ax] = Some(xs);
-        }
-    }
-
-    // Tables.
-    let mut tables = Vec::new();
-    let mut table_index = std::collections::BTreeMap::new();
-    if let Some(tv) = root.get("tables") {
-        let Value::Table(tt) = tv else {
-            return Err(cx.err("tables", "a table of named tables"));
-        };
-        for (tname, body) in tt {
-            let path = format!("tables.{tname}");
-            let Value::Table(body) = body else {
-                return Err(cx.err(path, "a table with `axes` and `values`"));
-            };
-            let axes_v = body
-                .get("axes")
-                .ok_or_else(|| cx.err(format!("{path}.axes"), "a list of axis names (missing)"))?;
-            let axes_arr = cx.array(axes_v, &format!("{path}.axes"), None)?;
-            let names: Vec<String> = (0..AXES.len())
-                .filter(|&a| axis_ok(a))
-                .map(|a| format!("\"{}\"", AXES[a]))
-                .collect();
-            if axes_arr.is_empty() || axes_arr.len() > 3 {
-                return Err(cx.err(
-                    format!("{path}.axes"),
-                    format!("one to three of {}", names.join(", ")),
-                ));
-            }
-            let mut axes = Vec::new();
-            for (i, a) in axes_arr.iter().enumerate() {
-                let field = format!("{path}.axes[{i}]");
-                let ax = match a {
-                    Value::String(s) => AXES.iter().position(|n| n == s).filter(|&a| axis_ok(a)),
-                    _ => None,
-                }
-                .ok_or_else(|| cx.err(&field, format!("one of {}", names.join(", "))))?;
-                if axes.contains(&ax) {
-                    return Err(cx.err(field, "each axis at most once"));
-                }
-                if breakpoints[ax].is_none() {
-                    return Err(cx.err(
-                        field,
-                        format!(
-                            "an axis with breakpoints (add breakpoints.{})",
-                            BREAKPOINT_KEYS[ax]
-                        ),
-                    ));
-                }
-                axes.push(ax);
-            }
-            let shape: Vec<usize> = axes
-                .iter()
-                .map(|&ax| breakpoints[ax].as_ref().map_or(0, Vec::len))
-                .collect();
-            let values_v = body.get("values").ok_or_else(|| {
-                cx.err(
-                    format!("{path}.values"),
-                    "a nested array of numbers (missing)",
-                )
-            })?;
-            let mut values = Vec::with_capacity(shape.iter().product());
-            flatten(
-                &cx,
-                values_v,
-                &shape,
-                &axes,
-                &format!("{path}.values"),
-                &mut values,
-            )?;
-            table_index.insert(tname.clone(), tables.len());
-            tables.push(Table1 {
-                name: tname.clone(),
-                axes,
-                values,
-            });
-        }
-    }
-
-    // Coefficients.
-    let aero_t = cx.table(&root, "aero", "")?;
-    for key in aero_t.keys() {
-        if !COEFF_SHAPES.iter().any(|(k, _, _)| k == key) {
-            return Err(cx.err(format!("aero.{key}"), "one of cf0, ct0, cfw, ctw, cfh, cth"));
-        }
-    }
-    let mut elems: Vec<Vec<Term>> = Vec::with_capacity(N_ELEMS);
-    let mut used = vec![false; tables.len()];
-    let mut k = 0;
-    for (key, nr, nc) in COEFF_SHAPES {
-        let field = format!("aero.{key}");
-        let v = aero_t.get(key).ok_or_else(|| {
-            cx.err(
-                &field,
-                if nc == 1 {
-                    "an array of 3 entries (missing)".to_string()
-                } else {
-                    format!("a {nr}×{nc} array (missing)")
-                },
-            )
-        })?;
-        let rows = cx.array(v, &field, Some(nr))?;
-        for (r, row) in rows.iter().enumerate() {
-            let cells: Vec<(&Value, String)> = if nc == 1 {
-                vec![(row, format!("{field}[{r}]"))]
-            } else {
-                let f = format!("{field}[{r}]");
-                cx.array(row, &f, Some(nc))?
-                    .iter()
-                    .enumerate()
-                    .map(|(c, x)| (x, format!("{f}[{c}]")))
-                    .collect()
-            };
-            for (cell, cfield) in cells {
-                let terms = file_v2::element(&cx, cell, &cfield, &table_index)?;
-                for t in terms.iter().filter_map(|t| t.table) {
-                    used[t] = true;
-                    // A control axis makes the element affine per cell: its slope joins
-                    // C^{fh} / C^{τh}, so only the control-free arrays may hold one.
-                    if k >= 6 && tables[t].axes.iter().any(|&a| a >= 4) {
-                        return Err(cx.err(
-                            &cfield,
-                            format!("no table over a control axis here (table `{}`): control axes belong in cf0 and ct0", tables[t].name),
-                        ));
-                    }
-                }
-                elems.push(terms);
-                k += 1;
-            }
-        }
-    }
-    if let Some(t) = used.iter().position(|u| !u) {
-        return Err(cx.err(
-            format!("tables.{}", tables[t].name),
-            "a table that some aero coefficient uses",
-        ));
-    }
-    file_v2::check_control_axes(&cx, &tables, &breakpoints)?;
+    let aero = tabular_aero(&cx, &root, v2)?;
     let engine = match root.get("engine") {
         Some(v) => Some(file_v2::engine(&cx, v)?),
         None => None,
     };
-    let mut ac = Aircraft::new(
-        name,
-        mass,
-        Aero::Tabular(Box::new(TabularAero::new(
-            breakpoints,
-            elems,
-            tables,
-            extrapolate,
-        ))),
-    );
+    let mut ac = Aircraft::new(name, mass, Aero::Tabular(Box::new(aero)));
     ac.source_text = Some(text.to_string());
     ac.atmosphere = atmosphere;
     if let Some(v) = geo.get("cg_m") {
@@ -349,6 +159,166 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         ac.engine_momentum_kgm2ps = h;
     }
     Ok(ac)
+}
+
+/// The field of a model file a builder's error is about.
+fn field_of(e: &TableBuildError) -> String {
+    let idx = |i: &Option<usize>| i.map_or(String::new(), |i| format!("[{i}]"));
+    match e {
+        TableBuildError::Breakpoints { axis, index, .. } => {
+            format!("breakpoints.{}{}", axis.breakpoint_key(), idx(index))
+        }
+        TableBuildError::TableAxes { table, index, .. } => {
+            format!("tables.{table}.axes{}", idx(index))
+        }
+        TableBuildError::TableValues { table, .. } => format!("tables.{table}.values"),
+        TableBuildError::Term {
+            array, row, col, ..
+        } => {
+            if array.shape().1 == 1 {
+                format!("aero.{}[{row}]", array.name())
+            } else {
+                format!("aero.{}[{row}][{col}]", array.name())
+            }
+        }
+        TableBuildError::Unused { table } => format!("tables.{table}"),
+    }
+}
+
+/// The `[breakpoints]`, `[tables]` and `[aero]` sections read into the builder, which checks
+/// them; its errors are given the field they are about.
+fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, ModelFileError> {
+    let build_err = |e: TableBuildError| cx.err(field_of(&e), e.expected());
+    let axis_ok = |ax: Axis| v2 || (ax as usize) < FORMAT1_AXES || ax == Axis::Mach;
+    let mut b = TabularAeroBuilder::new();
+    if let Some(bp_v) = root.get("breakpoints") {
+        let Value::Table(bp_t) = bp_v else {
+            return Err(cx.err("breakpoints", "a table"));
+        };
+        let keys: Vec<&str> = Axis::ALL
+            .into_iter()
+            .filter(|&a| axis_ok(a))
+            .map(Axis::breakpoint_key)
+            .chain(v2.then_some("extrapolate"))
+            .collect();
+        cx.known_keys(bp_t, "breakpoints", &keys)?;
+        if let Some(v) = bp_t.get("extrapolate") {
+            let on = v
+                .as_bool()
+                .ok_or_else(|| cx.err("breakpoints.extrapolate", "true or false"))?;
+            b.extrapolate(on);
+        }
+        for axis in Axis::ALL {
+            let Some(v) = bp_t.get(axis.breakpoint_key()) else {
+                continue;
+            };
+            let field = format!("breakpoints.{}", axis.breakpoint_key());
+            let arr = cx.array(v, &field, None)?;
+            let mut xs = Vec::with_capacity(arr.len());
+            for (i, x) in arr.iter().enumerate() {
+                xs.push(cx.number(x, &format!("{field}[{i}]"))?);
+            }
+            b.breakpoints(axis, xs).map_err(build_err)?;
+        }
+    }
+    if let Some(tv) = root.get("tables") {
+        let Value::Table(tt) = tv else {
+            return Err(cx.err("tables", "a table of named tables"));
+        };
+        let names: Vec<String> = Axis::ALL
+            .into_iter()
+            .filter(|&a| axis_ok(a))
+            .map(|a| format!("\"{}\"", a.name()))
+            .collect();
+        for (tname, body) in tt {
+            let path = format!("tables.{tname}");
+            let Value::Table(body) = body else {
+                return Err(cx.err(path, "a table with `axes` and `values`"));
+            };
+            let axes_v = body
+                .get("axes")
+                .ok_or_else(|| cx.err(format!("{path}.axes"), "a list of axis names (missing)"))?;
+            let axes_arr = cx.array(axes_v, &format!("{path}.axes"), None)?;
+            if axes_arr.is_empty() || axes_arr.len() > 3 {
+                return Err(cx.err(
+                    format!("{path}.axes"),
+                    format!("one to three of {}", names.join(", ")),
+                ));
+            }
+            let mut axes = Vec::new();
+            for (i, a) in axes_arr.iter().enumerate() {
+                let ax = match a {
+                    Value::String(s) => Axis::from_name(s).filter(|&a| axis_ok(a)),
+                    _ => None,
+                }
+                .ok_or_else(|| {
+                    cx.err(
+                        format!("{path}.axes[{i}]"),
+                        format!("one of {}", names.join(", ")),
+                    )
+                })?;
+                axes.push(ax);
+            }
+            let shape = b.table_shape(tname, &axes).map_err(build_err)?;
+            let values_v = body.get("values").ok_or_else(|| {
+                cx.err(
+                    format!("{path}.values"),
+                    "a nested array of numbers (missing)",
+                )
+            })?;
+            let mut values = Vec::with_capacity(shape.iter().product());
+            let ax_idx: Vec<usize> = axes.iter().map(|&a| a as usize).collect();
+            flatten(
+                cx,
+                values_v,
+                &shape,
+                &ax_idx,
+                &format!("{path}.values"),
+                &mut values,
+            )?;
+            b.table(tname, &axes, values).map_err(build_err)?;
+        }
+    }
+    let aero_t = cx.table(root, "aero", "")?;
+    for key in aero_t.keys() {
+        if !CoeffArray::ALL.iter().any(|a| a.name() == key) {
+            return Err(cx.err(format!("aero.{key}"), "one of cf0, ct0, cfw, ctw, cfh, cth"));
+        }
+    }
+    for array in CoeffArray::ALL {
+        let (nr, nc) = array.shape();
+        let field = format!("aero.{}", array.name());
+        let v = aero_t.get(array.name()).ok_or_else(|| {
+            cx.err(
+                &field,
+                if nc == 1 {
+                    "an array of 3 entries (missing)".to_string()
+                } else {
+                    format!("a {nr}×{nc} array (missing)")
+                },
+            )
+        })?;
+        let rows = cx.array(v, &field, Some(nr))?;
+        for (r, row) in rows.iter().enumerate() {
+            let cells: Vec<(usize, &Value, String)> = if nc == 1 {
+                vec![(0, row, format!("{field}[{r}]"))]
+            } else {
+                let f = format!("{field}[{r}]");
+                cx.array(row, &f, Some(nc))?
+                    .iter()
+                    .enumerate()
+                    .map(|(c, x)| (c, x, format!("{f}[{c}]")))
+                    .collect()
+            };
+            for (c, cell, cfield) in cells {
+                for t in file_v2::element(cx, cell, &cfield, &b)? {
+                    b.term(array, r, c, t)
+                        .map_err(|e| cx.err(&cfield, e.expected()))?;
+                }
+            }
+        }
+    }
+    b.build().map_err(build_err)
 }
 
 fn flatten(

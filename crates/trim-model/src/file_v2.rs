@@ -1,15 +1,13 @@
 //! The parts of the model file that format 2 adds (docs/model-format.md): the atmosphere,
 //! coefficient elements as sums of terms, control axes, and the engine.
 
-use std::collections::BTreeMap;
-
 use nalgebra::Vector3;
 use toml::{Table, Value};
 
 use super::atmosphere::Atmosphere;
 use super::engine::{Engine, GearSegment};
 use super::file_ctx::{Ctx, ModelFileError};
-use super::table::{Table1, Term, AXES, BREAKPOINT_KEYS, FIRST_CONTROL_AXIS};
+use super::table_builder::{TableId, TabularAeroBuilder, TermSpec};
 
 /// `[environment]`: constant air (format 1's keys) or, in format 2, a named atmosphere.
 pub(super) fn atmosphere(cx: &Ctx<'_>, env: &Table) -> Result<Atmosphere, ModelFileError> {
@@ -62,13 +60,13 @@ pub(super) fn vector3(
 }
 
 /// One coefficient element: a number, a table's name, or (format 2) one term as an inline
-/// table or a sum of them as an array.
+/// table or a sum of them as an array; the tables are the builder's so far.
 pub(super) fn element(
     cx: &Ctx<'_>,
     v: &Value,
     field: &str,
-    tables: &BTreeMap<String, usize>,
-) -> Result<Vec<Term>, ModelFileError> {
+    tables: &TabularAeroBuilder,
+) -> Result<Vec<TermSpec>, ModelFileError> {
     let what = if cx.format >= 2 {
         "a number, the name of a table under [tables], a term {table, scale, beta_poly, odd_in_beta} or an array of terms"
     } else {
@@ -76,16 +74,12 @@ pub(super) fn element(
     };
     let lookup = |s: &str, f: &str| {
         tables
-            .get(s)
-            .copied()
+            .table_id(s)
             .ok_or_else(|| cx.err(f, format!("{what} (no table `{s}`)")))
     };
     match v {
-        Value::String(s) => Ok(vec![Term {
-            table: Some(lookup(s, field)?),
-            ..Term::constant(1.0)
-        }]),
-        Value::Integer(_) | Value::Float(_) => Ok(vec![Term::constant(cx.number(v, field)?)]),
+        Value::String(s) => Ok(vec![TermSpec::table(lookup(s, field)?)]),
+        Value::Integer(_) | Value::Float(_) => Ok(vec![TermSpec::constant(cx.number(v, field)?)]),
         Value::Table(t) if cx.format >= 2 => Ok(vec![term(cx, t, field, &lookup)?]),
         Value::Array(a) if cx.format >= 2 => a
             .iter()
@@ -106,8 +100,8 @@ fn term(
     cx: &Ctx<'_>,
     t: &Table,
     field: &str,
-    lookup: &dyn Fn(&str, &str) -> Result<usize, ModelFileError>,
-) -> Result<Term, ModelFileError> {
+    lookup: &dyn Fn(&str, &str) -> Result<TableId, ModelFileError>,
+) -> Result<TermSpec, ModelFileError> {
     cx.known_keys(t, field, &["table", "scale", "beta_poly", "odd_in_beta"])?;
     let table = match t.get("table") {
         Some(Value::String(s)) => Some(lookup(s, &format!("{field}.table"))?),
@@ -131,56 +125,12 @@ fn term(
             .ok_or_else(|| cx.err(format!("{field}.odd_in_beta"), "true or false"))?,
         None => false,
     };
-    Ok(Term {
+    Ok(TermSpec {
         table,
         scale,
         beta_poly,
         odd_in_beta,
     })
-}
-
-/// At most one control axis in a model (cells are its segments), with at least two
-/// breakpoints, and at most one per table (two would make a table bilinear in the controls).
-pub(super) fn check_control_axes(
-    cx: &Ctx<'_>,
-    tables: &[Table1],
-    breakpoints: &[Option<Vec<f64>>; 7],
-) -> Result<(), ModelFileError> {
-    let mut seen: Option<(usize, &str)> = None;
-    for t in tables {
-        let controls: Vec<usize> = t
-            .axes
-            .iter()
-            .copied()
-            .filter(|&a| a >= FIRST_CONTROL_AXIS)
-            .collect();
-        if controls.len() > 1 {
-            return Err(cx.err(
-                format!("tables.{}.axes", t.name),
-                "at most one control axis per table",
-            ));
-        }
-        let Some(&a) = controls.first() else { continue };
-        match seen {
-            Some((b, other)) if b != a => {
-                return Err(cx.err(
-                    format!("tables.{}.axes", t.name),
-                    format!(
-                        "the model's one control axis `{}` (table `{other}` uses it)",
-                        AXES[b]
-                    ),
-                ))
-            }
-            _ => seen = Some((a, &t.name)),
-        }
-        if breakpoints[a].as_ref().map_or(0, Vec::len) < 2 {
-            return Err(cx.err(
-                format!("breakpoints.{}", BREAKPOINT_KEYS[a]),
-                "at least two breakpoints on a control axis",
-            ));
-        }
-    }
-    Ok(())
 }
 
 fn numbers(cx: &Ctx<'_>, t: &Table, key: &str, path: &str) -> Result<Vec<f64>, ModelFileError> {

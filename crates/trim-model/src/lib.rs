@@ -27,6 +27,7 @@ pub mod frames;
 pub mod mass;
 pub mod paper;
 pub mod table;
+pub mod table_builder;
 pub mod tabulate;
 pub mod units;
 
@@ -40,6 +41,7 @@ pub use frames::{airflow_direction, angles_from_velocity, e3_from_euler, euler_f
 pub use mass::MassGeometry;
 pub use paper::{eq58_factor, paper_fighter_coeffs};
 pub use table::TabularAero;
+pub use table_builder::{Axis, CoeffArray, TableBuildError, TableId, TabularAeroBuilder, TermSpec};
 pub use tabulate::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter, PAPER_TABLE_STEP};
 
 #[cfg(test)]

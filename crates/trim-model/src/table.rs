@@ -58,15 +58,6 @@ pub(super) struct Term {
 }
 
 impl Term {
-    pub(super) fn constant(c: f64) -> Self {
-        Self {
-            table: None,
-            scale: c,
-            beta_poly: Vec::new(),
-            odd_in_beta: false,
-        }
-    }
-
     /// The factor and its derivative in β (sign(β) is constant away from 0).
     fn factor_and_slope(&self, beta: f64) -> (f64, f64) {
         let (mut f, mut df) = (self.scale, 0.0);
@@ -132,7 +123,8 @@ impl Layout {
     }
 }
 
-/// Coefficients given as sums of constants and tables over breakpoints.
+/// Coefficients given as sums of constants and tables over breakpoints. Made by
+/// [`crate::TabularAeroBuilder`], which checks every part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TabularAero {
     breakpoints: [Option<Vec<f64>>; 7],

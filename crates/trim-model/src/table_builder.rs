@@ -1,0 +1,504 @@
+//! The one way to make a [`TabularAero`]: a fallible builder that holds every check of a
+//! tabular model (breakpoints, tables, terms, control axes), so that the model file's parser
+//! is a thin layer that reads fields and calls it, and an importer of another format (JSBSim)
+//! gets the same checks. Errors say which part is wrong and what was expected; the parser adds
+//! the file and the field.
+
+use std::collections::BTreeMap;
+
+use super::table::{
+    Table1, TabularAero, Term, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS, N_ELEMS,
+};
+
+/// An independent variable of a table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Axis {
+    /// α, rad.
+    Alpha = 0,
+    /// β, rad.
+    Beta = 1,
+    /// |β|, rad (tables of functions even or odd in β).
+    AbsBeta = 2,
+    /// Mach number.
+    Mach = 3,
+    /// Aileron deflection, rad (a control axis).
+    Aileron = 4,
+    /// Elevator deflection, rad (a control axis).
+    Elevator = 5,
+    /// Rudder deflection, rad (a control axis).
+    Rudder = 6,
+}
+
+impl Axis {
+    /// Every axis, in index order.
+    pub const ALL: [Axis; 7] = [
+        Axis::Alpha,
+        Axis::Beta,
+        Axis::AbsBeta,
+        Axis::Mach,
+        Axis::Aileron,
+        Axis::Elevator,
+        Axis::Rudder,
+    ];
+
+    /// The axis's name in model files (`alpha`, `elevator`, ...).
+    pub fn name(self) -> &'static str {
+        AXES[self as usize]
+    }
+
+    /// The key of its breakpoints in model files (`alpha_rad`, `mach`, ...).
+    pub fn breakpoint_key(self) -> &'static str {
+        BREAKPOINT_KEYS[self as usize]
+    }
+
+    /// The axis named `name` in model files.
+    pub fn from_name(name: &str) -> Option<Axis> {
+        Axis::ALL.into_iter().find(|a| a.name() == name)
+    }
+
+    /// Whether it is a control deflection (aileron, elevator, rudder).
+    pub fn is_control(self) -> bool {
+        self as usize >= FIRST_CONTROL_AXIS
+    }
+}
+
+/// One of the six coefficient arrays of eqs (1)–(2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoeffArray {
+    /// C^{f0} (3).
+    Cf0,
+    /// C^{τ0} (3).
+    Ct0,
+    /// C^{fω} (3×3).
+    Cfw,
+    /// C^{τω} (3×3).
+    Ctw,
+    /// C^{fh} (3×4).
+    Cfh,
+    /// C^{τh} (3×4).
+    Cth,
+}
+
+impl CoeffArray {
+    /// Every array, in element order.
+    pub const ALL: [CoeffArray; 6] = [
+        CoeffArray::Cf0,
+        CoeffArray::Ct0,
+        CoeffArray::Cfw,
+        CoeffArray::Ctw,
+        CoeffArray::Cfh,
+        CoeffArray::Cth,
+    ];
+
+    /// Its name in model files (`cf0`, ...).
+    pub fn name(self) -> &'static str {
+        COEFF_SHAPES[self as usize].0
+    }
+
+    /// (rows, columns).
+    pub fn shape(self) -> (usize, usize) {
+        let (_, r, c) = COEFF_SHAPES[self as usize];
+        (r, c)
+    }
+
+    /// Index of its first element among the 48.
+    fn offset(self) -> usize {
+        COEFF_SHAPES[..self as usize]
+            .iter()
+            .map(|(_, r, c)| r * c)
+            .sum()
+    }
+}
+
+/// A table added to a builder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TableId(usize);
+
+/// One term of an element: `scale · table(…) · poly(β) · (sign β if odd)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TermSpec {
+    /// A table of the builder, or none (`scale · poly(β)`).
+    pub table: Option<TableId>,
+    /// A constant factor.
+    pub scale: f64,
+    /// A polynomial in β (rad), constant first; empty means 1.
+    pub beta_poly: Vec<f64>,
+    /// Times sign(β) (sign(0) = +1): tables over |β| of odd functions.
+    pub odd_in_beta: bool,
+}
+
+impl TermSpec {
+    /// The constant `c`.
+    pub fn constant(c: f64) -> Self {
+        Self {
+            table: None,
+            scale: c,
+            beta_poly: Vec::new(),
+            odd_in_beta: false,
+        }
+    }
+
+    /// The table `t`, times 1.
+    pub fn table(t: TableId) -> Self {
+        Self {
+            table: Some(t),
+            ..Self::constant(1.0)
+        }
+    }
+}
+
+/// What is wrong with a tabular model, part by part.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TableBuildError {
+    /// An axis's breakpoints (`index`: the offending one, if one is).
+    #[error("breakpoints of `{}`{}: expected {expected}", axis.name(), index.map_or(String::new(), |i| format!("[{i}]")))]
+    Breakpoints {
+        /// The axis.
+        axis: Axis,
+        /// The breakpoint at fault.
+        index: Option<usize>,
+        /// What was expected.
+        expected: String,
+    },
+    /// A table's axes (`index`: the offending one, if one is).
+    #[error("axes of table `{table}`{}: expected {expected}", index.map_or(String::new(), |i| format!("[{i}]")))]
+    TableAxes {
+        /// The table.
+        table: String,
+        /// The axis at fault.
+        index: Option<usize>,
+        /// What was expected.
+        expected: String,
+    },
+    /// A table's values.
+    #[error("values of table `{table}`: expected {expected}")]
+    TableValues {
+        /// The table.
+        table: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// A term of a coefficient element.
+    #[error("{array}[{row}][{col}]: expected {expected}", array = array.name())]
+    Term {
+        /// The element's array.
+        array: CoeffArray,
+        /// Its row.
+        row: usize,
+        /// Its column.
+        col: usize,
+        /// What was expected.
+        expected: String,
+    },
+    /// A table no element uses.
+    #[error("table `{table}`: expected a table that some aero coefficient uses")]
+    Unused {
+        /// The table.
+        table: String,
+    },
+}
+
+impl TableBuildError {
+    /// What was expected, without the part (the model file's errors name the field instead).
+    pub fn expected(&self) -> String {
+        match self {
+            TableBuildError::Breakpoints { expected, .. }
+            | TableBuildError::TableAxes { expected, .. }
+            | TableBuildError::TableValues { expected, .. }
+            | TableBuildError::Term { expected, .. } => expected.clone(),
+            TableBuildError::Unused { .. } => "a table that some aero coefficient uses".into(),
+        }
+    }
+}
+
+/// Builds a [`TabularAero`] part by part; every part is checked as it is added, and
+/// [`TabularAeroBuilder::build`] checks the whole.
+#[derive(Debug, Clone, Default)]
+pub struct TabularAeroBuilder {
+    breakpoints: [Option<Vec<f64>>; 7],
+    tables: Vec<Table1>,
+    names: BTreeMap<String, usize>,
+    used: Vec<bool>,
+    elems: Vec<Vec<Term>>,
+    extrapolate: bool,
+}
+
+impl TabularAeroBuilder {
+    /// An empty model: every element zero, no tables.
+    pub fn new() -> Self {
+        Self {
+            elems: vec![Vec::new(); N_ELEMS],
+            ..Default::default()
+        }
+    }
+
+    /// Whether tables extrapolate linearly beyond their end breakpoints (default: a query
+    /// outside is an error).
+    pub fn extrapolate(&mut self, on: bool) -> &mut Self {
+        self.extrapolate = on;
+        self
+    }
+
+    /// The breakpoints of `axis`: finite, strictly increasing, at least one.
+    pub fn breakpoints(&mut self, axis: Axis, xs: Vec<f64>) -> Result<&mut Self, TableBuildError> {
+        let err = |index, expected: String| TableBuildError::Breakpoints {
+            axis,
+            index,
+            expected,
+        };
+        if xs.is_empty() {
+            return Err(err(None, "a non-empty array".into()));
+        }
+        if let Some(i) = xs.iter().position(|x| !x.is_finite()) {
+            return Err(err(Some(i), "a finite number".into()));
+        }
+        if let Some(i) = xs.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(err(
+                Some(i + 1),
+                format!(
+                    "strictly increasing breakpoints ({} follows {})",
+                    xs[i + 1],
+                    xs[i]
+                ),
+            ));
+        }
+        self.breakpoints[axis as usize] = Some(xs);
+        Ok(self)
+    }
+
+    /// The number of breakpoints of `axis` (0 without any).
+    pub fn breakpoint_count(&self, axis: Axis) -> usize {
+        self.breakpoints[axis as usize].as_ref().map_or(0, Vec::len)
+    }
+
+    /// Checks a table's axes before its values are read: one to three, each at most once,
+    /// each with breakpoints, at most one control axis. Returns the shape of its values
+    /// (breakpoints per axis, first = outermost).
+    pub fn table_shape(&self, name: &str, axes: &[Axis]) -> Result<Vec<usize>, TableBuildError> {
+        let err = |index, expected: String| TableBuildError::TableAxes {
+            table: name.to_string(),
+            index,
+            expected,
+        };
+        if axes.is_empty() || axes.len() > 3 {
+            return Err(err(None, "one to three axes".into()));
+        }
+        for (i, a) in axes.iter().enumerate() {
+            if axes[..i].contains(a) {
+                return Err(err(Some(i), "each axis at most once".into()));
+            }
+            if self.breakpoint_count(*a) == 0 {
+                return Err(err(
+                    Some(i),
+                    format!(
+                        "an axis with breakpoints (add breakpoints.{})",
+                        a.breakpoint_key()
+                    ),
+                ));
+            }
+        }
+        if axes.iter().filter(|a| a.is_control()).count() > 1 {
+            return Err(err(None, "at most one control axis per table".into()));
+        }
+        Ok(axes.iter().map(|&a| self.breakpoint_count(a)).collect())
+    }
+
+    /// A table named `name` over `axes` (first = outermost) with row-major `values` (last
+    /// axis fastest), one per breakpoint combination, all finite.
+    pub fn table(
+        &mut self,
+        name: &str,
+        axes: &[Axis],
+        values: Vec<f64>,
+    ) -> Result<TableId, TableBuildError> {
+        let shape = self.table_shape(name, axes)?;
+        let values_err = |expected: String| TableBuildError::TableValues {
+            table: name.to_string(),
+            expected,
+        };
+        if self.names.contains_key(name) {
+            return Err(values_err("a name no other table has".into()));
+        }
+        let n: usize = shape.iter().product();
+        if values.len() != n {
+            return Err(values_err(format!(
+                "{n} values, one per breakpoint combination (found {})",
+                values.len()
+            )));
+        }
+        if let Some(i) = values.iter().position(|x| !x.is_finite()) {
+            return Err(values_err(format!("finite numbers (value {i} is not)")));
+        }
+        let id = self.tables.len();
+        self.tables.push(Table1 {
+            name: name.to_string(),
+            axes: axes.iter().map(|&a| a as usize).collect(),
+            values,
+        });
+        self.names.insert(name.to_string(), id);
+        self.used.push(false);
+        Ok(TableId(id))
+    }
+
+    /// The table named `name`, if one was added.
+    pub fn table_id(&self, name: &str) -> Option<TableId> {
+        self.names.get(name).map(|&i| TableId(i))
+    }
+
+    /// Adds a term to the element at (`row`, `col`) of `array` (col 0 for the vectors).
+    /// A table over a control axis may only enter C^{f0} and C^{τ0}: its slope in the
+    /// control joins C^{fh}/C^{τh} cell by cell, which a table already in those arrays
+    /// (or in the rotary ones) would multiply.
+    pub fn term(
+        &mut self,
+        array: CoeffArray,
+        row: usize,
+        col: usize,
+        term: TermSpec,
+    ) -> Result<&mut Self, TableBuildError> {
+        let err = |expected: String| TableBuildError::Term {
+            array,
+            row,
+            col,
+            expected,
+        };
+        let (nr, nc) = array.shape();
+        if row >= nr || col >= nc {
+            return Err(err(format!("an element of the {nr}×{nc} array")));
+        }
+        if !term.scale.is_finite() || term.beta_poly.iter().any(|c| !c.is_finite()) {
+            return Err(err("finite scale and beta_poly".into()));
+        }
+        let table = match term.table {
+            Some(TableId(t)) if t < self.tables.len() => {
+                let on_control = self.tables[t].axes.iter().any(|&a| a >= FIRST_CONTROL_AXIS);
+                if on_control && !matches!(array, CoeffArray::Cf0 | CoeffArray::Ct0) {
+                    return Err(err(format!(
+                        "no table over a control axis here (table `{}`): control axes belong in cf0 and ct0",
+                        self.tables[t].name
+                    )));
+                }
+                self.used[t] = true;
+                Some(t)
+            }
+            Some(_) => return Err(err("a table of this builder".into())),
+            None => None,
+        };
+        self.elems[array.offset() + row * nc + col].push(Term {
+            table,
+            scale: term.scale,
+            beta_poly: term.beta_poly,
+            odd_in_beta: term.odd_in_beta,
+        });
+        Ok(self)
+    }
+
+    /// The model: every table used by some element, at most one control axis in the model
+    /// (its cells are the segments between its breakpoints, at least two of them).
+    pub fn build(self) -> Result<TabularAero, TableBuildError> {
+        if let Some(t) = self.used.iter().position(|u| !u) {
+            return Err(TableBuildError::Unused {
+                table: self.tables[t].name.clone(),
+            });
+        }
+        let mut seen: Option<(usize, &str)> = None;
+        for t in &self.tables {
+            let Some(&a) = t.axes.iter().find(|&&a| a >= FIRST_CONTROL_AXIS) else {
+                continue;
+            };
+            match seen {
+                Some((b, other)) if b != a => {
+                    return Err(TableBuildError::TableAxes {
+                        table: t.name.clone(),
+                        index: None,
+                        expected: format!(
+                            "the model's one control axis `{}` (table `{other}` uses it)",
+                            AXES[b]
+                        ),
+                    })
+                }
+                _ => seen = Some((a, &t.name)),
+            }
+            if self.breakpoints[a].as_ref().map_or(0, Vec::len) < 2 {
+                return Err(TableBuildError::Breakpoints {
+                    axis: Axis::ALL[a],
+                    index: None,
+                    expected: "at least two breakpoints on a control axis".into(),
+                });
+            }
+        }
+        Ok(TabularAero::new(
+            self.breakpoints,
+            self.elems,
+            self.tables,
+            self.extrapolate,
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small model built without any file: a CL table over α and an elevator table.
+    #[test]
+    fn builds_and_evaluates_a_model_without_a_file() {
+        let mut b = TabularAeroBuilder::new();
+        b.breakpoints(Axis::Alpha, vec![0.0, 0.2]).unwrap();
+        b.breakpoints(Axis::Elevator, vec![-0.4, 0.0, 0.4]).unwrap();
+        let cl = b.table("cl", &[Axis::Alpha], vec![0.1, 1.1]).unwrap();
+        let cm = b
+            .table(
+                "cm",
+                &[Axis::Alpha, Axis::Elevator],
+                vec![0.2, 0.0, -0.2, 0.1, -0.1, -0.3],
+            )
+            .unwrap();
+        b.term(
+            CoeffArray::Cf0,
+            2,
+            0,
+            TermSpec {
+                scale: -1.0,
+                ..TermSpec::table(cl)
+            },
+        )
+        .unwrap();
+        b.term(CoeffArray::Ct0, 1, 0, TermSpec::table(cm)).unwrap();
+        b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))
+            .unwrap();
+        let t = b.build().unwrap();
+        assert_eq!(t.cell_count(), 2);
+        let c = t.coeffs(0.1, 0.0, 0.0, 1).unwrap();
+        assert!((c.cf0[2] + 0.6).abs() < 1e-12, "{}", c.cf0[2]);
+    }
+
+    /// Each check names its part.
+    #[test]
+    fn every_check_names_its_part() {
+        let mut b = TabularAeroBuilder::new();
+        assert!(matches!(
+            b.breakpoints(Axis::Alpha, vec![0.0, 0.0]),
+            Err(TableBuildError::Breakpoints { index: Some(1), .. })
+        ));
+        b.breakpoints(Axis::Alpha, vec![0.0, 0.1]).unwrap();
+        assert!(matches!(
+            b.table("t", &[Axis::Beta], vec![1.0]),
+            Err(TableBuildError::TableAxes { index: Some(0), .. })
+        ));
+        assert!(matches!(
+            b.table("t", &[Axis::Alpha], vec![1.0]),
+            Err(TableBuildError::TableValues { .. })
+        ));
+        let t = b.table("t", &[Axis::Alpha], vec![1.0, f64::NAN]);
+        assert!(matches!(t, Err(TableBuildError::TableValues { .. })));
+        b.table("u", &[Axis::Alpha], vec![1.0, 2.0]).unwrap();
+        let e = b.clone().build().unwrap_err();
+        assert_eq!(e, TableBuildError::Unused { table: "u".into() });
+        assert!(e.to_string().contains("`u`"));
+        assert!(matches!(
+            b.term(CoeffArray::Cfw, 3, 0, TermSpec::constant(1.0)),
+            Err(TableBuildError::Term { .. })
+        ));
+    }
+}
