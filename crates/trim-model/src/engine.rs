@@ -24,19 +24,83 @@ pub struct GearSegment {
     pub offset: f64,
 }
 
-/// Thrust tables and gearing.
+/// Thrust tables and gearing. Made by [`Engine::new`], which checks every part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Engine {
     /// Mach breakpoints (strictly increasing).
-    pub mach: Vec<f64>,
+    mach: Vec<f64>,
     /// Altitude breakpoints, m (strictly increasing).
-    pub altitude_m: Vec<f64>,
+    altitude_m: Vec<f64>,
     /// Power levels of the tables, increasing (the F-16: 0, 50, 100).
-    pub power_levels: Vec<f64>,
+    power_levels: Vec<f64>,
     /// Per power level, thrust in N over (Mach, altitude), row-major (Mach outer).
-    pub thrust_n: Vec<Vec<f64>>,
+    thrust_n: Vec<Vec<f64>>,
     /// Throttle → power, segments in increasing throttle; throttle 0 to the last `upto`.
-    pub gearing: Vec<GearSegment>,
+    gearing: Vec<GearSegment>,
+}
+
+/// Which part of an engine is wrong, and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// A list of breakpoints or levels (`mach`, `altitude_m`, `power_levels`), at `index` if
+    /// one entry is at fault.
+    #[error("engine {list}{}: expected {expected}", index.map_or(String::new(), |i| format!("[{i}]")))]
+    List {
+        /// `mach`, `altitude_m` or `power_levels`.
+        list: &'static str,
+        /// The entry at fault.
+        index: Option<usize>,
+        /// What was expected.
+        expected: String,
+    },
+    /// The thrust table of one power level.
+    #[error("engine thrust table {level}: expected {expected}")]
+    Thrust {
+        /// The power level's index.
+        level: usize,
+        /// What was expected.
+        expected: String,
+    },
+    /// The gearing (`upto`, `slope`, `offset`), at segment `index` if one is at fault.
+    #[error("engine gearing {part}{}: expected {expected}", index.map_or(String::new(), |i| format!("[{i}]")))]
+    Gearing {
+        /// `upto`, `slope` or `offset`, or `segments` for the whole.
+        part: &'static str,
+        /// The segment at fault.
+        index: Option<usize>,
+        /// What was expected.
+        expected: String,
+    },
+}
+
+impl EngineError {
+    /// What was expected, without the part (the model file names the field instead).
+    pub fn expected(&self) -> &str {
+        match self {
+            EngineError::List { expected, .. }
+            | EngineError::Thrust { expected, .. }
+            | EngineError::Gearing { expected, .. } => expected,
+        }
+    }
+}
+
+/// Strictly increasing finite values, at least one.
+fn check_list(list: &'static str, xs: &[f64]) -> Result<(), EngineError> {
+    let err = |index, expected: &str| EngineError::List {
+        list,
+        index,
+        expected: expected.to_string(),
+    };
+    if xs.is_empty() {
+        return Err(err(None, "a non-empty array of numbers"));
+    }
+    if let Some(i) = xs.iter().position(|x| !x.is_finite()) {
+        return Err(err(Some(i), "a finite number"));
+    }
+    match xs.windows(2).position(|w| w[1] <= w[0]) {
+        Some(i) => Err(err(Some(i + 1), "strictly increasing values")),
+        None => Ok(()),
+    }
 }
 
 /// What a thrust needs of the engine at one Mach and altitude.
@@ -64,6 +128,99 @@ fn segment(bp: &[f64], x: f64) -> (usize, f64) {
 }
 
 impl Engine {
+    /// An engine from its thrust tables, one per power level over (Mach, altitude) with
+    /// Mach outer, and its throttle → power gearing. Checks: every list finite and strictly
+    /// increasing, one to [`MAX_POWER_LEVELS`] levels, each table `mach × altitude` finite
+    /// thrusts, the gearing's segments increasing in throttle with positive slopes (power
+    /// rises with throttle) and finite offsets.
+    pub fn new(
+        mach: Vec<f64>,
+        altitude_m: Vec<f64>,
+        power_levels: Vec<f64>,
+        thrust_n: Vec<Vec<f64>>,
+        gearing: Vec<GearSegment>,
+    ) -> Result<Engine, EngineError> {
+        check_list("mach", &mach)?;
+        check_list("altitude_m", &altitude_m)?;
+        check_list("power_levels", &power_levels)?;
+        if power_levels.len() > MAX_POWER_LEVELS {
+            return Err(EngineError::List {
+                list: "power_levels",
+                index: None,
+                expected: format!("at most {MAX_POWER_LEVELS} power levels"),
+            });
+        }
+        if thrust_n.len() != power_levels.len() {
+            return Err(EngineError::Thrust {
+                level: thrust_n.len().min(power_levels.len()),
+                expected: format!("one table per power level ({})", power_levels.len()),
+            });
+        }
+        let n = mach.len() * altitude_m.len();
+        for (level, t) in thrust_n.iter().enumerate() {
+            if t.len() != n || t.iter().any(|x| !x.is_finite()) {
+                return Err(EngineError::Thrust {
+                    level,
+                    expected: format!(
+                        "{} × {} finite thrusts in N (Mach outer)",
+                        mach.len(),
+                        altitude_m.len()
+                    ),
+                });
+            }
+        }
+        let gear = |part, index, expected: &str| EngineError::Gearing {
+            part,
+            index,
+            expected: expected.to_string(),
+        };
+        if gearing.is_empty() {
+            return Err(gear("segments", None, "at least one segment"));
+        }
+        for (i, g) in gearing.iter().enumerate() {
+            if !g.upto.is_finite() || (i > 0 && g.upto <= gearing[i - 1].upto) {
+                return Err(gear("upto", Some(i), "strictly increasing values"));
+            }
+            if !(g.slope > 0.0 && g.slope.is_finite()) {
+                return Err(gear(
+                    "slope",
+                    Some(i),
+                    "a positive number (power rises with throttle)",
+                ));
+            }
+            if !g.offset.is_finite() {
+                return Err(gear("offset", Some(i), "a finite number"));
+            }
+        }
+        Ok(Engine {
+            mach,
+            altitude_m,
+            power_levels,
+            thrust_n,
+            gearing,
+        })
+    }
+
+    /// Mach breakpoints of the thrust tables.
+    pub fn mach(&self) -> &[f64] {
+        &self.mach
+    }
+
+    /// Altitude breakpoints of the thrust tables, m.
+    pub fn altitude_m(&self) -> &[f64] {
+        &self.altitude_m
+    }
+
+    /// The power levels of the tables.
+    pub fn power_levels(&self) -> &[f64] {
+        &self.power_levels
+    }
+
+    /// The throttle → power gearing.
+    pub fn gearing(&self) -> &[GearSegment] {
+        &self.gearing
+    }
+
     /// Thrust at power level `k`, bilinear in (Mach, altitude), extrapolating.
     fn level_thrust(&self, k: usize, mach: f64, altitude_m: f64) -> f64 {
         let (i, fi) = segment(&self.mach, mach);
@@ -223,6 +380,61 @@ impl Engine {
 
 #[cfg(test)]
 mod tests {
+    use super::{Engine, EngineError, GearSegment};
+
+    /// `Engine::new` holds the checks: each part named, a valid engine accepted.
+    #[test]
+    fn engine_new_checks_every_part() {
+        let g = |upto, slope| GearSegment {
+            upto,
+            slope,
+            offset: 0.0,
+        };
+        let ok = || {
+            (
+                vec![0.0, 0.5],
+                vec![0.0],
+                vec![0.0, 100.0],
+                vec![vec![1000.0, 1000.0], vec![5000.0, 6000.0]],
+                vec![g(1.0, 100.0)],
+            )
+        };
+        let (m, a, p, t, gear) = ok();
+        assert!(Engine::new(m, a, p, t, gear).is_ok());
+        let (m, a, _, t, gear) = ok();
+        let e = Engine::new(m, a, vec![100.0, 0.0], t, gear).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                EngineError::List {
+                    list: "power_levels",
+                    index: Some(1),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let (m, a, p, _, gear) = ok();
+        let e = Engine::new(m, a, p, vec![vec![1.0, 2.0]], gear).unwrap_err();
+        assert!(matches!(e, EngineError::Thrust { .. }), "{e}");
+        let (m, a, p, t, _) = ok();
+        let e = Engine::new(m, a, p, t, vec![g(1.0, -1.0)]).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                EngineError::Gearing {
+                    part: "slope",
+                    index: Some(0),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let (m, a, p, mut t, gear) = ok();
+        t[1][0] = f64::NAN;
+        assert!(Engine::new(m, a, p, t, gear).is_err());
+    }
+
     use crate::Aircraft;
 
     /// The throttle found for a thrust gives that thrust back through the forward maps

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use toml::{Table, Value};
 
 use super::atmosphere::Atmosphere;
-use super::engine::{Engine, GearSegment};
+use super::engine::{Engine, EngineError, GearSegment};
 use super::file_ctx::{Ctx, ModelFileError};
 use super::table_builder::{TableId, TabularAeroBuilder, TermSpec};
 
@@ -148,13 +148,6 @@ fn numbers(cx: &Ctx<'_>, t: &Table, key: &str, path: &str) -> Result<Vec<f64>, M
         .collect()
 }
 
-fn increasing(cx: &Ctx<'_>, xs: &[f64], field: &str) -> Result<(), ModelFileError> {
-    match xs.windows(2).position(|w| w[1] <= w[0]) {
-        Some(i) => Err(cx.err(format!("{field}[{}]", i + 1), "strictly increasing values")),
-        None => Ok(()),
-    }
-}
-
 /// `[engine]`: thrust tables per power level over (mach, altitude_m), the gearing and the
 /// engine's angular momentum.
 pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), ModelFileError> {
@@ -184,28 +177,17 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
     let mach = numbers(cx, t, "mach", p)?;
     let altitude_m = numbers(cx, t, "altitude_m", p)?;
     let power_levels = numbers(cx, t, "power_levels", p)?;
-    if power_levels.len() > super::engine::MAX_POWER_LEVELS {
-        return Err(cx.err(
-            "engine.power_levels",
-            format!("at most {} power levels", super::engine::MAX_POWER_LEVELS),
-        ));
-    }
-    for (xs, k) in [
-        (&mach, "mach"),
-        (&altitude_m, "altitude_m"),
-        (&power_levels, "power_levels"),
-    ] {
-        increasing(cx, xs, &format!("{p}.{k}"))?;
-    }
+    // The nesting is the file's; every check of the values is `Engine::new`'s.
+    let levels = power_levels.len().min(super::engine::MAX_POWER_LEVELS + 1);
     let tv = t.get("thrust_n").ok_or_else(|| {
         cx.err(
             "engine.thrust_n",
             "one Mach × altitude table per power level (missing)",
         )
     })?;
-    let levels = cx.array(tv, "engine.thrust_n", Some(power_levels.len()))?;
+    let tables = cx.array(tv, "engine.thrust_n", Some(levels))?;
     let mut thrust_n = Vec::new();
-    for (k, lv) in levels.iter().enumerate() {
+    for (k, lv) in tables.iter().enumerate() {
         let f = format!("engine.thrust_n[{k}]");
         let mut vals = Vec::with_capacity(mach.len() * altitude_m.len());
         for (i, row) in cx.array(lv, &f, Some(mach.len()))?.iter().enumerate() {
@@ -226,15 +208,8 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
     let upto = numbers(cx, g, "upto", gp)?;
     let slope = numbers(cx, g, "slope", gp)?;
     let offset = numbers(cx, g, "offset", gp)?;
-    increasing(cx, &upto, &format!("{gp}.upto"))?;
     if slope.len() != upto.len() || offset.len() != upto.len() {
         return Err(cx.err(gp, "`upto`, `slope` and `offset` of the same length"));
-    }
-    if let Some(i) = slope.iter().position(|s| !(*s > 0.0)) {
-        return Err(cx.err(
-            format!("{gp}.slope[{i}]"),
-            "a positive number (power rises with throttle)",
-        ));
     }
     let gearing = (0..upto.len())
         .map(|i| GearSegment {
@@ -243,14 +218,17 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
             offset: offset[i],
         })
         .collect();
-    Ok((
-        Engine {
-            mach,
-            altitude_m,
-            power_levels,
-            thrust_n,
-            gearing,
-        },
-        momentum,
-    ))
+    let engine = Engine::new(mach, altitude_m, power_levels, thrust_n, gearing).map_err(|e| {
+        let idx = |i: &Option<usize>| i.map_or(String::new(), |i| format!("[{i}]"));
+        let field = match &e {
+            EngineError::List { list, index, .. } => format!("{p}.{list}{}", idx(index)),
+            EngineError::Thrust { level, .. } => format!("{p}.thrust_n[{level}]"),
+            EngineError::Gearing {
+                part: "segments", ..
+            } => gp.to_string(),
+            EngineError::Gearing { part, index, .. } => format!("{gp}.{part}{}", idx(index)),
+        };
+        cx.err(field, e.expected())
+    })?;
+    Ok((engine, momentum))
 }
