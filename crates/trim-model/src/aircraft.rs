@@ -46,7 +46,65 @@ pub struct Aircraft {
     pub altitude_m: f64,
 }
 
+/// Everything an aircraft is made of, for [`Aircraft::from_parts`], which checks it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AircraftParts {
+    /// Name shown in outputs.
+    pub name: String,
+    /// Mass, inertia and geometry; its air is replaced by the atmosphere's at sea level.
+    pub mass: MassGeometry,
+    /// How the air follows altitude.
+    pub atmosphere: Atmosphere,
+    /// The coefficient functions, about the data's reference point.
+    pub aero: Aero,
+    /// CG from the data's reference point, body axes, m.
+    pub cg_m: Vector3<f64>,
+    /// Thrust tables and gearing, if any.
+    pub engine: Option<Engine>,
+    /// Engine angular momentum, body axes, kg·m²/s (zero without a rotor).
+    pub engine_momentum_kgm2ps: Vector3<f64>,
+}
+
 impl Aircraft {
+    /// An aircraft from its parts, with every check of the whole: the mass properties
+    /// ([`MassGeometry::validate`], with the atmosphere's sea-level air), the CG (as
+    /// [`Aircraft::with_cg`]) and the engine momentum (components at most 1000 rad/s times
+    /// the largest inertia). Errors name the field (`mass_kg`, `cg_m`,
+    /// `engine_momentum_kgm2ps`, `atmosphere`, ...).
+    pub fn from_parts(p: AircraftParts) -> Result<Aircraft, ModelError> {
+        let air = p.atmosphere.air(0.0).map_err(|e| ModelError::Invalid {
+            field: "atmosphere".into(),
+            expected: e.to_string(),
+        })?;
+        let mass = MassGeometry {
+            air_density_kgpm3: air.density_kgpm3,
+            speed_of_sound_mps: air.speed_of_sound_mps,
+            ..p.mass
+        };
+        mass.validate()?;
+        // A rotor's momentum is its inertia times its spin: bounded by the aircraft's largest
+        // inertia times 1000 rad/s (the F-16's 216.93 kg·m²/s is 0.003 of that). Beyond, the
+        // gyroscopic moment swamps every other term and the linear model is noise (1e300 gave
+        // eigenvalues of 1e278 called stable).
+        let largest = mass.inertia_kgm2.symmetric_eigenvalues().max();
+        let h = p.engine_momentum_kgm2ps;
+        let component = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if !(component <= 1e3 * largest) {
+            return Err(ModelError::Invalid {
+                field: "engine_momentum_kgm2ps".into(),
+                expected: format!(
+                    "components at most 1000 rad/s × the largest inertia ({:.3e} kg·m²/s); got {component:.3e}",
+                    1e3 * largest,
+                ),
+            });
+        }
+        let mut ac = Aircraft::new(p.name, mass, p.aero);
+        ac.atmosphere = p.atmosphere;
+        ac.engine = p.engine;
+        ac.engine_momentum_kgm2ps = h;
+        ac.with_cg(p.cg_m)
+    }
+
     /// A model with its CG at the reference point, no engine, constant air.
     pub fn new(name: String, mass: MassGeometry, aero: Aero) -> Self {
         let atmosphere = Atmosphere::Constant {

@@ -6,7 +6,7 @@
 use nalgebra::Matrix3;
 use toml::{Table, Value};
 
-use super::aircraft::{Aero, Aircraft};
+use super::aircraft::{Aero, Aircraft, AircraftParts};
 use super::coeffs::ModelError;
 use super::file_ctx::Ctx;
 pub use super::file_ctx::ModelFileError;
@@ -102,62 +102,45 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         gravity_mps2: cx.num_field(env, "gravity_mps2", "environment")?,
         speed_of_sound_mps: 0.0,
     };
-    // The run's air: sea level until `Aircraft::at_altitude` says otherwise.
-    let air = atmosphere
-        .air(0.0)
-        .map_err(|e| cx.err("environment.atmosphere", e.to_string()))?;
-    let mass = MassGeometry {
-        air_density_kgpm3: air.density_kgpm3,
-        speed_of_sound_mps: air.speed_of_sound_mps,
-        ..mass
+    let aero = tabular_aero(&cx, &root, v2)?;
+    let engine = match root.get("engine") {
+        Some(v) => Some(file_v2::engine(&cx, v)?),
+        None => None,
     };
-    mass.validate().map_err(|e| match e {
+    let cg_m = match geo.get("cg_m") {
+        Some(v) => file_v2::vector3(&cx, v, "geometry.cg_m")?,
+        None => nalgebra::Vector3::zeros(),
+    };
+    let (engine, engine_momentum_kgm2ps) = match engine {
+        Some((e, h)) => (Some(e), h),
+        None => (None, nalgebra::Vector3::zeros()),
+    };
+    let mut ac = Aircraft::from_parts(AircraftParts {
+        name,
+        mass,
+        atmosphere,
+        aero: Aero::Tabular(Box::new(aero)),
+        cg_m,
+        engine,
+        engine_momentum_kgm2ps,
+    })
+    .map_err(|e| match e {
         ModelError::Invalid { field, expected } => {
             let section = match field.as_str() {
                 "mass_kg" | "inertia_kgm2" => "mass",
-                "air_density_kgpm3" | "gravity_mps2" | "speed_of_sound_mps" => "environment",
+                "air_density_kgpm3" | "gravity_mps2" | "speed_of_sound_mps" | "atmosphere" => {
+                    "environment"
+                }
+                "engine_momentum_kgm2ps" => {
+                    return cx.err("engine.angular_momentum_kgm2ps", expected)
+                }
                 _ => "geometry",
             };
             cx.err(format!("{section}.{field}"), expected)
         }
         other => cx.err("mass", other.to_string()),
     })?;
-
-    let aero = tabular_aero(&cx, &root, v2)?;
-    let engine = match root.get("engine") {
-        Some(v) => Some(file_v2::engine(&cx, v)?),
-        None => None,
-    };
-    let mut ac = Aircraft::new(name, mass, Aero::Tabular(Box::new(aero)));
     ac.source_text = Some(text.to_string());
-    ac.atmosphere = atmosphere;
-    if let Some(v) = geo.get("cg_m") {
-        // The same rule as `--cg-m` (Aircraft::with_cg): finite, within the span.
-        let cg = file_v2::vector3(&cx, v, "geometry.cg_m")?;
-        ac = ac.with_cg(cg).map_err(|e| match e {
-            ModelError::Invalid { expected, .. } => cx.err("geometry.cg_m", expected),
-            other => cx.err("geometry.cg_m", other.to_string()),
-        })?;
-    }
-    if let Some((e, h)) = engine {
-        // A rotor's momentum is its inertia times its spin: bounded by the aircraft's largest
-        // inertia times 1000 rad/s (the F-16's 216.93 kg·m²/s is 0.003 of that). Beyond, the
-        // gyroscopic moment swamps every other term and the linear model is noise (1e300 gave
-        // eigenvalues of 1e278 called stable).
-        let largest = ac.mass.inertia_kgm2.symmetric_eigenvalues().max();
-        let component = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        if !(component <= 1e3 * largest) {
-            return Err(cx.err(
-                "engine.angular_momentum_kgm2ps",
-                format!(
-                    "components at most 1000 rad/s × the largest inertia ({:.3e} kg·m²/s); got {component:.3e}",
-                    1e3 * largest,
-                ),
-            ));
-        }
-        ac.engine = Some(e);
-        ac.engine_momentum_kgm2ps = h;
-    }
     Ok(ac)
 }
 

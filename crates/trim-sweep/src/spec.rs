@@ -344,7 +344,11 @@ impl SweepSpec {
                 return Err(err(&path, "non-negative speeds"));
             }
             if i == 4 {
-                let k = if unit == "ft" { trim_solver::model::units::FT_M } else { 1.0 };
+                let k = if unit == "ft" {
+                    trim_solver::model::units::FT_M
+                } else {
+                    1.0
+                };
                 altitudes_m = Some(values.iter().map(|h| h * k).collect());
                 continue;
             }
