@@ -45,6 +45,8 @@ pub use table_builder::{Axis, CoeffArray, TableBuildError, TableId, TabularAeroB
 pub use tabulate::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter, PAPER_TABLE_STEP};
 
 #[cfg(test)]
+mod build_tests;
+#[cfg(test)]
 mod file_tests;
 
 #[cfg(test)]
