@@ -222,122 +222,7 @@ impl SweepSpec {
             let Some(Value::Table(t)) = axes.get(*name) else {
                 return Err(err(&path, "a table (missing)"));
             };
-            let allowed: &[&str] = match *name {
-                "speed" => &["mps", "speed_ratio"],
-                "turn_rate" => &["radps", "turn_rate_ratio"],
-                "altitude" => &["m", "ft"],
-                _ => &["rad", "deg"],
-            };
-            let unit = match t.get("unit") {
-                Some(Value::String(u)) if allowed.contains(&u.as_str()) => u.clone(),
-                Some(Value::String(u)) => {
-                    return Err(err(
-                        &format!("{path}.unit"),
-                        &format!("one of {} (got \"{u}\")", allowed.join(", ")),
-                    ))
-                }
-                _ => {
-                    return Err(err(
-                        &format!("{path}.unit"),
-                        &format!("one of {} (missing)", allowed.join(", ")),
-                    ))
-                }
-            };
-            for key in t.keys() {
-                if !["unit", "values", "start", "stop", "count", "step"].contains(&key.as_str()) {
-                    return Err(err(
-                        &format!("{path}.{key}"),
-                        "one of unit, values, start, stop, count, step",
-                    ));
-                }
-            }
-            let num = |key: &str| -> Result<Option<f64>, SpecError> {
-                match t.get(key) {
-                    None => Ok(None),
-                    Some(Value::Float(f)) if f.is_finite() => Ok(Some(*f)),
-                    Some(Value::Integer(n)) => Ok(Some(*n as f64)),
-                    Some(_) => Err(err(&format!("{path}.{key}"), "a finite number")),
-                }
-            };
-            let values = if let Some(v) = t.get("values") {
-                if t.contains_key("start")
-                    || t.contains_key("stop")
-                    || t.contains_key("count")
-                    || t.contains_key("step")
-                {
-                    return Err(err(
-                        &path,
-                        "either `values` or a range (`start`, `stop`, `count` or `step`), not both",
-                    ));
-                }
-                let Value::Array(a) = v else {
-                    return Err(err(&format!("{path}.values"), "an array of numbers"));
-                };
-                let mut out = Vec::with_capacity(a.len());
-                for (k, x) in a.iter().enumerate() {
-                    match x {
-                        Value::Float(f) if f.is_finite() => out.push(*f),
-                        Value::Integer(n) => out.push(*n as f64),
-                        _ => return Err(err(&format!("{path}.values[{k}]"), "a finite number")),
-                    }
-                }
-                if out.is_empty() {
-                    return Err(err(&format!("{path}.values"), "a non-empty array"));
-                }
-                out
-            } else {
-                let start = num("start")?
-                    .ok_or_else(|| err(&format!("{path}.start"), "a number (or give `values`)"))?;
-                let stop = num("stop")?.ok_or_else(|| err(&format!("{path}.stop"), "a number"))?;
-                if !(stop - start).is_finite() {
-                    return Err(err(&path, "start and stop whose difference is finite"));
-                }
-                let count = match (t.get("count"), num("step")?) {
-                    (Some(Value::Integer(n)), None) if *n >= 1 => *n as u64,
-                    (Some(Value::Integer(_)), None) => {
-                        return Err(err(&format!("{path}.count"), "an integer ≥ 1"))
-                    }
-                    (Some(_), None) => return Err(err(&format!("{path}.count"), "an integer ≥ 1")),
-                    (None, Some(step)) => {
-                        if !(step > 0.0) || stop < start {
-                            return Err(err(
-                                &format!("{path}.step"),
-                                "a positive step with stop ≥ start",
-                            ));
-                        }
-                        // In f64 first: a tiny step (1e-300) or a span that overflows must be
-                        // refused, not wrapped into an empty or NaN axis by the cast.
-                        let n = ((stop - start) / step + 1e-9).floor() + 1.0;
-                        if !(n.is_finite() && n <= MAX_POINTS as f64) {
-                            return Err(err(
-                                &format!("{path}.step"),
-                                &format!("a step that gives at most 2^40 values (gives {n:e})"),
-                            ));
-                        }
-                        n as u64
-                    }
-                    (Some(_), Some(_)) => return Err(err(&path, "`count` or `step`, not both")),
-                    (None, None) => {
-                        return Err(err(&format!("{path}.count"), "an integer ≥ 1 (or `step`)"))
-                    }
-                };
-                if count > MAX_POINTS {
-                    return Err(err(&format!("{path}.count"), "at most 2^40 values"));
-                }
-                if count == 1 {
-                    if start != stop && t.contains_key("count") {
-                        return Err(err(&format!("{path}.count"), "count ≥ 2 when start ≠ stop"));
-                    }
-                    vec![start]
-                } else if t.contains_key("step") {
-                    let step = num("step")?.unwrap_or(0.0);
-                    (0..count).map(|k| start + step * k as f64).collect()
-                } else {
-                    (0..count)
-                        .map(|k| start + (stop - start) * k as f64 / (count - 1) as f64)
-                        .collect()
-                }
-            };
+            let (unit, values) = axis(name, &path, t, &err)?;
             if unit == "mps" && values.iter().any(|&v| v < 0.0)
                 || unit == "speed_ratio" && values.iter().any(|&v| v < 0.0)
             {
@@ -409,6 +294,141 @@ impl SweepSpec {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+}
+
+/// One `[axes.NAME]` table at `path`: its unit (one the axis allows) and its values, given as
+/// `values` or as a range (`start`, `stop` and `count` or `step`), at most 2^40 of them.
+fn axis(
+    name: &str,
+    path: &str,
+    t: &Table,
+    err: &dyn Fn(&str, &str) -> SpecError,
+) -> Result<(String, Vec<f64>), SpecError> {
+    let allowed: &[&str] = match name {
+        "speed" => &["mps", "speed_ratio"],
+        "turn_rate" => &["radps", "turn_rate_ratio"],
+        "altitude" => &["m", "ft"],
+        _ => &["rad", "deg"],
+    };
+    let unit = match t.get("unit") {
+        Some(Value::String(u)) if allowed.contains(&u.as_str()) => u.clone(),
+        Some(Value::String(u)) => {
+            return Err(err(
+                &format!("{path}.unit"),
+                &format!("one of {} (got \"{u}\")", allowed.join(", ")),
+            ))
+        }
+        _ => {
+            return Err(err(
+                &format!("{path}.unit"),
+                &format!("one of {} (missing)", allowed.join(", ")),
+            ))
+        }
+    };
+    for key in t.keys() {
+        if !["unit", "values", "start", "stop", "count", "step"].contains(&key.as_str()) {
+            return Err(err(
+                &format!("{path}.{key}"),
+                "one of unit, values, start, stop, count, step",
+            ));
+        }
+    }
+    let values = if let Some(v) = t.get("values") {
+        if t.contains_key("start")
+            || t.contains_key("stop")
+            || t.contains_key("count")
+            || t.contains_key("step")
+        {
+            return Err(err(
+                path,
+                "either `values` or a range (`start`, `stop`, `count` or `step`), not both",
+            ));
+        }
+        let Value::Array(a) = v else {
+            return Err(err(&format!("{path}.values"), "an array of numbers"));
+        };
+        let mut out = Vec::with_capacity(a.len());
+        for (k, x) in a.iter().enumerate() {
+            match x {
+                Value::Float(f) if f.is_finite() => out.push(*f),
+                Value::Integer(n) => out.push(*n as f64),
+                _ => return Err(err(&format!("{path}.values[{k}]"), "a finite number")),
+            }
+        }
+        if out.is_empty() {
+            return Err(err(&format!("{path}.values"), "a non-empty array"));
+        }
+        out
+    } else {
+        range_values(path, t, err)?
+    };
+    Ok((unit, values))
+}
+
+/// An axis given as a range: `start`, `stop` and `count` (evenly spaced, both ends included)
+/// or `step` (from `start`, while ≤ `stop`), at most 2^40 values.
+fn range_values(
+    path: &str,
+    t: &Table,
+    err: &dyn Fn(&str, &str) -> SpecError,
+) -> Result<Vec<f64>, SpecError> {
+    let num = |key: &str| -> Result<Option<f64>, SpecError> {
+        match t.get(key) {
+            None => Ok(None),
+            Some(Value::Float(f)) if f.is_finite() => Ok(Some(*f)),
+            Some(Value::Integer(n)) => Ok(Some(*n as f64)),
+            Some(_) => Err(err(&format!("{path}.{key}"), "a finite number")),
+        }
+    };
+    let start = num("start")?
+        .ok_or_else(|| err(&format!("{path}.start"), "a number (or give `values`)"))?;
+    let stop = num("stop")?.ok_or_else(|| err(&format!("{path}.stop"), "a number"))?;
+    if !(stop - start).is_finite() {
+        return Err(err(path, "start and stop whose difference is finite"));
+    }
+    let count = match (t.get("count"), num("step")?) {
+        (Some(Value::Integer(n)), None) if *n >= 1 => *n as u64,
+        (Some(Value::Integer(_)), None) => {
+            return Err(err(&format!("{path}.count"), "an integer ≥ 1"))
+        }
+        (Some(_), None) => return Err(err(&format!("{path}.count"), "an integer ≥ 1")),
+        (None, Some(step)) => {
+            if !(step > 0.0) || stop < start {
+                return Err(err(
+                    &format!("{path}.step"),
+                    "a positive step with stop ≥ start",
+                ));
+            }
+            // In f64 first: a tiny step (1e-300) or a span that overflows must be
+            // refused, not wrapped into an empty or NaN axis by the cast.
+            let n = ((stop - start) / step + 1e-9).floor() + 1.0;
+            if !(n.is_finite() && n <= MAX_POINTS as f64) {
+                return Err(err(
+                    &format!("{path}.step"),
+                    &format!("a step that gives at most 2^40 values (gives {n:e})"),
+                ));
+            }
+            n as u64
+        }
+        (Some(_), Some(_)) => return Err(err(path, "`count` or `step`, not both")),
+        (None, None) => return Err(err(&format!("{path}.count"), "an integer ≥ 1 (or `step`)")),
+    };
+    if count > MAX_POINTS {
+        return Err(err(&format!("{path}.count"), "at most 2^40 values"));
+    }
+    Ok(if count == 1 {
+        if start != stop && t.contains_key("count") {
+            return Err(err(&format!("{path}.count"), "count ≥ 2 when start ≠ stop"));
+        }
+        vec![start]
+    } else if t.contains_key("step") {
+        let step = num("step")?.unwrap_or(0.0);
+        (0..count).map(|k| start + step * k as f64).collect()
+    } else {
+        (0..count)
+            .map(|k| start + (stop - start) * k as f64 / (count - 1) as f64)
+            .collect()
+    })
 }
 
 #[cfg(test)]
