@@ -1,7 +1,8 @@
 //! # trim-cli
 //!
 //! The `trim-mcap` command line: `solve` (one point, every trim), `generate` (a sweep into
-//! MCAP), `info` (what an MCAP file holds). The binary is thin: `main` calls [`run`], which
+//! MCAP), `analyze` (sweep files into a summary, Parquet, plots and an annotated copy),
+//! `info` (what an MCAP file holds). The binary is thin: `main` calls [`run`], which
 //! parses arguments, resolves them into validated settings, does the work and maps the outcome
 //! to one of the documented exit codes.
 //!
@@ -10,7 +11,8 @@
 //! | 0 | success |
 //! | 1 | error: bad input file, unwritable output, I/O failure |
 //! | 2 | usage: bad command-line arguments |
-//! | 3 | finished, but something was lost (a sweep with failed points, a truncated file read as far as it could be trusted) |
+//! | 3 | finished, but something was lost (a sweep with failed points, a truncated file read as far as it could be trusted, messages that violate their schema) |
+//! | 128 + n | interrupted by signal n: temporary files removed, no output written |
 
 #![deny(missing_docs)]
 

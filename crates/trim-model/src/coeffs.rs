@@ -82,7 +82,8 @@ impl AeroCoeffs {
 /// Why the model could not give coefficients.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
-    /// A query outside a table's breakpoints; tables never extrapolate.
+    /// A query outside a table's breakpoints, in a model whose tables do not extrapolate
+    /// (format 1, or format 2 without `extrapolate = true`).
     #[error("{axis} = {value} is outside the range [{min}, {max}] of table `{table}`")]
     OutOfRange {
         /// The table's name in the model file.

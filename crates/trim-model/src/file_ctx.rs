@@ -3,6 +3,19 @@
 
 use toml::{Table, Value};
 
+/// The keys format 2 adds (docs/model-format.md): in a format-1 file each is refused with
+/// the format it needs.
+const FORMAT2_KEYS: [&str; 8] = [
+    "engine",
+    "cg_m",
+    "atmosphere",
+    "extrapolate",
+    "aileron_rad",
+    "elevator_rad",
+    "rudder_rad",
+    "abs_beta_rad",
+];
+
 /// A model file that could not be read; names the file, the field and what was expected.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelFileError {
@@ -42,6 +55,7 @@ pub(super) struct Ctx<'a> {
 
 impl Ctx<'_> {
     /// An error naming the first key of `t` that is not in `allowed`.
+    /// Refuses a key of `t` (at `path`) that `allowed` does not list, naming it.
     pub(super) fn known_keys(
         &self,
         t: &Table,
@@ -49,6 +63,11 @@ impl Ctx<'_> {
         allowed: &[&str],
     ) -> Result<(), ModelFileError> {
         match t.keys().find(|k| !allowed.contains(&k.as_str())) {
+            // A key that format 2 knows, in a format-1 file: say so, not just "unknown".
+            Some(k) if self.format < 2 && FORMAT2_KEYS.contains(&k.as_str()) => Err(self.err(
+                join(path, k),
+                format!("one of {} (`{k}` needs `format = 2`)", allowed.join(", ")),
+            )),
             Some(k) => Err(self.err(
                 join(path, k),
                 format!("one of {} (unknown key)", allowed.join(", ")),

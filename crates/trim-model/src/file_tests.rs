@@ -265,9 +265,10 @@ fn format_2_errors_name_the_field() {
         assert_ne!(t, f16, "{from}");
         expect_field_error(&t, field);
     }
-    // Format 1 knows none of it.
+    // Format 1 knows none of it, and says which format the key needs.
     let t = f16.replacen("format = 2", "format = 1", 1);
-    assert!(parse_model(&t, "f.toml").is_err());
+    let e = parse_model(&t, "f.toml").unwrap_err().to_string();
+    assert!(e.contains("needs `format = 2`"), "{e}");
     // A second control axis, and a table over two control axes.
     let t = f16
         .replacen(

@@ -4,11 +4,16 @@
 //! after Elgersma & Morton, "Nonlinear Six-Degree-of-Freedom Aircraft Trim" (2000). A trim is
 //! steady flight along a vertical helix; the trim set is four-dimensional.
 //!
-//! - [`subsonic`]: given (θ, φ, α, β), the at most two trims of eqs (13)–(27).
-//! - [`mach`]: given (‖v‖, α, β, ψ̇), the at most eight trims of eqs (38)–(57), for models whose
-//!   coefficients vary with Mach number (and any other).
-//! - [`model`]: the aircraft (mass properties, geometry, aero coefficient functions), the
-//!   built-in `paper-fighter` and `paper-transonic`, and model files ([`model::file`]).
+//! - [`subsonic`]: given (θ, φ, α, β), the at most two trims of eqs (13)–(27) per control
+//!   cell, four with engine angular momentum.
+//! - [`mach`]: given (‖v‖, α, β, ψ̇), the at most eight trims of eqs (38)–(57) per control
+//!   cell, for models whose coefficients vary with Mach number (and any other).
+//! - [`condition`]: given a flight condition (‖v‖, altitude, climb angle, ψ̇, β), every trim,
+//!   as the zeros in α of one resultant per cell (docs/paper-notes.md).
+//! - [`stability`]: the linearised reduced dynamics at a trim, its eigenvalues and named modes.
+//! - [`model`]: the aircraft (the `trim-model` crate: mass properties, geometry, aero
+//!   coefficient functions, engines, atmospheres), the built-in `paper-fighter`,
+//!   `paper-transonic` and `stevens-lewis-f16`, and model files ([`model::file`]).
 //! - [`eom`]: the full 6-DOF dynamics of eq (4), independent of the trim algebra; every
 //!   returned trim carries its residual on them.
 //! - [`numeric`]: a Levenberg–Marquardt multi-start trim on the same equations, the
