@@ -1,7 +1,7 @@
 //! Aircraft model files (TOML, formats 1 and 2, documented in docs/model-format.md): mass
 //! properties, geometry, environment and the coefficient elements, each a constant, a named
 //! table or (format 2) a sum of terms; format 2 adds the CG, an atmosphere, an engine, control
-//! axes and extrapolation (`file_v2.rs`). Errors name the file, the field and what was expected.
+//! axes and extrapolation (`file_parts.rs`). Errors name the file, the field and what was expected.
 
 use nalgebra::Matrix3;
 use toml::{Table, Value};
@@ -10,7 +10,7 @@ use super::aircraft::{Aero, Aircraft, AircraftParts};
 use super::coeffs::ModelError;
 use super::file_ctx::Ctx;
 pub use super::file_ctx::ModelFileError;
-use super::file_v2;
+use super::file_parts;
 use super::mass::MassGeometry;
 use super::table::{TabularAero, BREAKPOINT_KEYS, FORMAT1_AXES};
 use super::table_builder::{Axis, CoeffArray, TableBuildError, TabularAeroBuilder};
@@ -80,7 +80,7 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
         "geometry",
         &["wing_area_m2", "span_m", "chord_m", "cg_m"][..if v2 { 4 } else { 3 }],
     )?;
-    let atmosphere = file_v2::atmosphere(&cx, env)?;
+    let atmosphere = file_parts::atmosphere(&cx, env)?;
     let inertia_v = mass_t
         .get("inertia_kgm2")
         .ok_or_else(|| cx.err("mass.inertia_kgm2", "a 3×3 array of numbers (missing)"))?;
@@ -104,11 +104,11 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     };
     let aero = tabular_aero(&cx, &root, v2)?;
     let engine = match root.get("engine") {
-        Some(v) => Some(file_v2::engine(&cx, v)?),
+        Some(v) => Some(file_parts::engine(&cx, v)?),
         None => None,
     };
     let cg_m = match geo.get("cg_m") {
-        Some(v) => file_v2::vector3(&cx, v, "geometry.cg_m")?,
+        Some(v) => file_parts::vector3(&cx, v, "geometry.cg_m")?,
         None => nalgebra::Vector3::zeros(),
     };
     let (engine, engine_momentum_kgm2ps) = match engine {
@@ -283,7 +283,7 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
         })?;
         let rows = cx.array(v, &field, Some(nr))?;
         for (r, row) in rows.iter().enumerate() {
-            let cells: Vec<(usize, &Value, String)> = if nc == 1 {
+            let entries: Vec<(usize, &Value, String)> = if nc == 1 {
                 vec![(0, row, format!("{field}[{r}]"))]
             } else {
                 let f = format!("{field}[{r}]");
@@ -293,8 +293,8 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
                     .map(|(c, x)| (c, x, format!("{f}[{c}]")))
                     .collect()
             };
-            for (c, cell, cfield) in cells {
-                for t in file_v2::element(cx, cell, &cfield, &b)? {
+            for (c, entry, cfield) in entries {
+                for t in file_parts::element(cx, entry, &cfield, &b)? {
                     b.term(array, r, c, t)
                         .map_err(|e| cx.err(&cfield, e.expected()))?;
                 }

@@ -22,7 +22,7 @@ pub mod engine;
 pub mod f16;
 pub mod file;
 mod file_ctx;
-mod file_v2;
+mod file_parts;
 pub mod frames;
 pub mod mass;
 pub mod paper;

@@ -78,9 +78,9 @@ impl Term {
     }
 }
 
-/// One named table.
+/// One named table over one to three axes.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct Table1 {
+pub(super) struct NamedTable {
     pub(super) name: String,
     /// Indices into [`AXES`], in the order of `values`' nesting (first = outermost).
     pub(super) axes: Vec<usize>,
@@ -100,7 +100,11 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(t: &Table1, breakpoints: &[Option<Vec<f64>>; 7], control_axis: Option<usize>) -> Self {
+    fn new(
+        t: &NamedTable,
+        breakpoints: &[Option<Vec<f64>>; 7],
+        control_axis: Option<usize>,
+    ) -> Self {
         let mut stride = 1;
         let mut free = Vec::new();
         let mut control_stride = 0;
@@ -131,7 +135,7 @@ pub struct TabularAero {
     /// Per element, the range of its terms in `terms`.
     elems: [(usize, usize); N_ELEMS],
     terms: Vec<Term>,
-    tables: Vec<Table1>,
+    tables: Vec<NamedTable>,
     /// Per table, where its values lie (precomputed: interpolation runs per trim).
     layouts: Vec<Layout>,
     /// The sum of each element's terms when all are plain constants (no table, no β factor);
@@ -150,7 +154,7 @@ impl TabularAero {
     pub(super) fn new(
         breakpoints: [Option<Vec<f64>>; 7],
         elem_terms: Vec<Vec<Term>>,
-        tables: Vec<Table1>,
+        tables: Vec<NamedTable>,
         extrapolate: bool,
     ) -> Self {
         let mut axis_user = [None; 7];

@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use super::table::{
-    Table1, TabularAero, Term, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS, N_ELEMS,
+    NamedTable, TabularAero, Term, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS, N_ELEMS,
 };
 
 /// An independent variable of a table.
@@ -216,7 +216,7 @@ impl TableBuildError {
 #[derive(Debug, Clone, Default)]
 pub struct TabularAeroBuilder {
     breakpoints: [Option<Vec<f64>>; 7],
-    tables: Vec<Table1>,
+    tables: Vec<NamedTable>,
     names: BTreeMap<String, usize>,
     used: Vec<bool>,
     elems: Vec<Vec<Term>>,
@@ -330,7 +330,7 @@ impl TabularAeroBuilder {
             return Err(values_err(format!("finite numbers (value {i} is not)")));
         }
         let id = self.tables.len();
-        self.tables.push(Table1 {
+        self.tables.push(NamedTable {
             name: name.to_string(),
             axes: axes.iter().map(|&a| a as usize).collect(),
             values,

@@ -22,9 +22,12 @@ pub(crate) struct Encoded {
     pub(crate) chunks: Vec<ChunkBuilder>,
     pub(crate) messages: u64,
     pub(crate) points: u64,
-    pub(crate) real: u64,
-    pub(crate) without: u64,
-    pub(crate) failed: u64,
+    /// Real trims written to branch channels.
+    pub(crate) real_trims: u64,
+    /// Points with no real trim.
+    pub(crate) points_without_trim: u64,
+    /// Points where some root failed its check.
+    pub(crate) failed_points: u64,
     /// Real trims whose stability could not be computed.
     pub(crate) stability_failures: u64,
     pub(crate) events: u64,
@@ -243,9 +246,9 @@ impl Layout<'_> {
             let full = std::mem::replace(&mut self.chunk, ChunkBuilder::new(ids, self.spare));
             self.enc.chunks.push(full);
         }
-        self.enc.real += real as u64;
-        self.enc.without += (real == 0) as u64;
-        self.enc.failed += roots.iter().any(|r| is_failure(r.status)) as u64;
+        self.enc.real_trims += real as u64;
+        self.enc.points_without_trim += (real == 0) as u64;
+        self.enc.failed_points += roots.iter().any(|r| is_failure(r.status)) as u64;
     }
 
     /// Branch `k`'s eigenvalue events between its previous point and this one (`now`: this

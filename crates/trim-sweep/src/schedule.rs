@@ -227,9 +227,9 @@ impl<W: Write + Send, F: Fn(Range<u64>, &Spare) -> Encoded + Sync> Shared<'_, '_
             st.sequenced += 1;
             let report = GenerateReport {
                 points: enc.points,
-                real_trims: enc.real,
-                points_without_trim: enc.without,
-                failed_points: enc.failed,
+                real_trims: enc.real_trims,
+                points_without_trim: enc.points_without_trim,
+                failed_points: enc.failed_points,
                 messages: enc.messages,
                 bytes: 0,
                 events: enc.events,
@@ -343,9 +343,9 @@ mod tests {
             chunks,
             messages,
             points: lines.end - lines.start,
-            real: 0,
-            without: 0,
-            failed: 0,
+            real_trims: 0,
+            points_without_trim: 0,
+            failed_points: 0,
             stability_failures: 0,
             events: 0,
         }

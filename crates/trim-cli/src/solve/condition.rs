@@ -7,7 +7,7 @@ use clap::Args;
 use serde_json::json;
 use trim_solver::condition::{Condition, ConditionParams, ConditionRoot, ConditionSolver};
 
-use super::inputs::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
+use super::checks::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
 use super::output::{model_json, solution_json, stabilities, table};
 use crate::exit::{CliError, EXIT_OK};
 use crate::model_arg::ModelArgs;

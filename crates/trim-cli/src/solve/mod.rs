@@ -10,11 +10,11 @@ use trim_solver::subsonic::SubsonicSolver;
 use crate::exit::CliError;
 use crate::model_arg::ModelArgs;
 
+mod checks;
 mod condition;
-mod inputs;
 mod output;
 
-use inputs::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
+use checks::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
 use output::{emit, Print};
 
 #[derive(Debug, Args)]

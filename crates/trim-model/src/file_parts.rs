@@ -1,5 +1,6 @@
-//! The parts of the model file that format 2 adds (docs/model-format.md): the atmosphere,
-//! coefficient elements as sums of terms, control axes, and the engine.
+//! The parts of the model file beyond the mass and the tables (docs/model-format.md), for
+//! both formats: coefficient elements and their terms; and what format 2 adds: the atmosphere,
+//! elements as sums of terms, vectors, and the engine.
 
 use nalgebra::Vector3;
 use toml::{Table, Value};
