@@ -22,7 +22,7 @@ mod reduced;
 
 use serde::ser::{Serialize, SerializeMap, SerializeStruct, Serializer};
 
-pub use modes::{dominant_names, Mode, ModeName};
+pub use modes::{dominant_names, EigenMode, ModeName};
 pub use reduced::STATE_NAMES;
 
 use crate::linalg::{LinalgError, Workspace};
@@ -41,7 +41,7 @@ pub struct Stability {
     /// The largest real part, 1/s.
     pub max_real_part: f64,
     /// One entry per real eigenvalue or complex pair.
-    pub modes: Vec<Mode>,
+    pub modes: Vec<EigenMode>,
     /// The Jacobian (row i: d ẋ_i / d x_j, [`STATE_NAMES`] order).
     pub jacobian: [[f64; 8]; 8],
     /// ‖ẋ‖∞ of the reduced dynamics at the trim (rounding level for a real trim).
@@ -192,9 +192,9 @@ impl Serialize for Participation<'_> {
     }
 }
 
-impl Serialize for Mode {
+impl Serialize for EigenMode {
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        let mut st = ser.serialize_struct("Mode", 8)?;
+        let mut st = ser.serialize_struct("EigenMode", 8)?;
         st.serialize_field("name", self.name.name())?;
         st.serialize_field("eigenvalue", &self.eigenvalue)?;
         st.serialize_field("damping_ratio", &self.damping_ratio)?;

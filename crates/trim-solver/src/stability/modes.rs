@@ -57,7 +57,7 @@ impl ModeName {
 
 /// One mode: a real eigenvalue or a complex pair (given with Im > 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mode {
+pub struct EigenMode {
     /// Its name.
     pub name: ModeName,
     /// [Re, Im] (Im ≥ 0).
@@ -89,7 +89,7 @@ const REDUCTION_START: usize = 2;
 pub(crate) fn modes(
     jac: &[[f64; 8]; 8],
     ws: &mut Workspace,
-    out: &mut Vec<Mode>,
+    out: &mut Vec<EigenMode>,
 ) -> Result<[[f64; 2]; 8], LinalgError> {
     finish(eigen_participations(jac, REDUCTION_START), jac, ws, out)
 }
@@ -99,7 +99,7 @@ pub(crate) fn modes(
 pub(crate) fn modes_pair(
     [a, b]: [&[[f64; 8]; 8]; 2],
     ws: &mut Workspace,
-    [out_a, out_b]: [&mut Vec<Mode>; 2],
+    [out_a, out_b]: [&mut Vec<EigenMode>; 2],
 ) -> [Result<[[f64; 2]; 8], LinalgError>; 2] {
     let [ta, tb] = eigen_participations_pair([a, b], REDUCTION_START);
     [finish(ta, a, ws, out_a), finish(tb, b, ws, out_b)]
@@ -111,7 +111,7 @@ fn finish(
     fast: Result<[EigenParticipation; 8], LinalgError>,
     jac: &[[f64; 8]; 8],
     ws: &mut Workspace,
-    out: &mut Vec<Mode>,
+    out: &mut Vec<EigenMode>,
 ) -> Result<[[f64; 2]; 8], LinalgError> {
     let t = match fast {
         Ok(t) => t,
@@ -123,7 +123,7 @@ fn finish(
 /// Eigenvalues (in decreasing real part) and modes from the eigenvalues' participations.
 fn modes_of(
     t: &[EigenParticipation; 8],
-    out: &mut Vec<Mode>,
+    out: &mut Vec<EigenMode>,
 ) -> Result<[[f64; 2]; 8], LinalgError> {
     let scale = t
         .iter()
@@ -158,7 +158,7 @@ fn modes_of(
         }
         let part = t[i].participation;
         let n = lam.norm_sqr().sqrt();
-        out.push(Mode {
+        out.push(EigenMode {
             name: name(&part, complex),
             eigenvalue: [lam.re, if complex { lam.im.abs() } else { 0.0 }],
             damping_ratio: if n > 0.0 { -lam.re / n } else { f64::NAN },
@@ -235,7 +235,7 @@ fn name(p: &[f64; 8], complex: bool) -> ModeName {
 }
 
 /// The state names of a mode's two dominant states.
-pub fn dominant_names(m: &Mode) -> [&'static str; 2] {
+pub fn dominant_names(m: &EigenMode) -> [&'static str; 2] {
     [STATE_NAMES[m.dominant[0]], STATE_NAMES[m.dominant[1]]]
 }
 
