@@ -113,95 +113,173 @@ pub struct LimitsError {
     pub expected: String,
 }
 
+/// The field readers of a limits file: each error names the file and the key.
+struct Fields<'f> {
+    file: &'f str,
+}
+
+impl Fields<'_> {
+    fn err(&self, key: &str, expected: &str) -> LimitsError {
+        LimitsError {
+            file: self.file.into(),
+            key: key.into(),
+            expected: expected.into(),
+        }
+    }
+
+    fn num(&self, t: &Table, sect: &str, key: &str) -> Result<f64, LimitsError> {
+        match t.get(key) {
+            Some(Value::Float(f)) if f.is_finite() => Ok(*f),
+            Some(Value::Integer(i)) => Ok(*i as f64),
+            Some(_) => Err(self.err(&format!("{sect}.{key}"), "a finite number")),
+            None => Err(self.err(&format!("{sect}.{key}"), "a number (missing)")),
+        }
+    }
+
+    fn range(&self, t: &Table, sect: &str, lo: &str, hi: &str) -> Result<Range, LimitsError> {
+        let (a, b) = (self.num(t, sect, lo)?, self.num(t, sect, hi)?);
+        if a > b {
+            return Err(self.err(
+                &format!("{sect}.{lo}"),
+                &format!("{lo} ≤ {hi} (got {a} > {b})"),
+            ));
+        }
+        Ok(Range { min: a, max: b })
+    }
+
+    fn section<'t>(&self, root: &'t Table, name: &str) -> Result<&'t Table, LimitsError> {
+        match root.get(name) {
+            Some(Value::Table(t)) => Ok(t),
+            Some(_) => Err(self.err(name, "a table")),
+            None => Err(self.err(name, "a table with unit, min and max (missing)")),
+        }
+    }
+
+    fn check_keys(&self, t: &Table, sect: &str, allowed: &[&str]) -> Result<(), LimitsError> {
+        match t.keys().find(|k| !allowed.contains(&k.as_str())) {
+            Some(k) => Err(self.err(
+                &format!("{sect}.{k}"),
+                &format!("one of {}", allowed.join(", ")),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn unit(&self, t: &Table, sect: &str, allowed: &[&str]) -> Result<String, LimitsError> {
+        match t.get("unit") {
+            Some(Value::String(u)) if allowed.contains(&u.as_str()) => Ok(u.clone()),
+            Some(Value::String(u)) => Err(self.err(
+                &format!("{sect}.unit"),
+                &format!("one of {} (got \"{u}\")", allowed.join(", ")),
+            )),
+            Some(_) => Err(self.err(&format!("{sect}.unit"), "a string")),
+            None => Err(self.err(
+                &format!("{sect}.unit"),
+                &format!("one of {} (missing)", allowed.join(", ")),
+            )),
+        }
+    }
+
+    /// The factor from an angle `unit` (`deg` or `rad`) to rad.
+    fn angle_unit(&self, t: &Table, sect: &str) -> Result<f64, LimitsError> {
+        Ok(if self.unit(t, sect, &["deg", "rad"])? == "deg" {
+            std::f64::consts::PI / 180.0
+        } else {
+            1.0
+        })
+    }
+
+    /// `[envelope]`: α and β ranges.
+    fn envelope(&self, t: &Table) -> Result<Envelope, LimitsError> {
+        let keys = ["unit", "alpha_min", "alpha_max", "beta_min", "beta_max"];
+        self.check_keys(t, "envelope", &keys)?;
+        let k = self.angle_unit(t, "envelope")?;
+        let a = self.range(t, "envelope", "alpha_min", "alpha_max")?;
+        let b = self.range(t, "envelope", "beta_min", "beta_max")?;
+        Ok(Envelope {
+            alpha: Range {
+                min: a.min * k,
+                max: a.max * k,
+            },
+            beta: Range {
+                min: b.min * k,
+                max: b.max * k,
+            },
+        })
+    }
+
+    /// `[classify]`: the class thresholds, each defaulting to [`Classify::default`]'s.
+    fn classify(&self, c: &Table) -> Result<Classify, LimitsError> {
+        let keys = [
+            "cruise_min_speed_ratio",
+            "cruise_max_load_factor",
+            "cruise_max_alpha_deg",
+            "spin_max_speed_ratio",
+            "spin_min_turn_rate_ratio",
+            "spin_min_alpha_deg",
+        ];
+        self.check_keys(c, "classify", &keys)?;
+        let get = |k: &str, d: f64| -> Result<f64, LimitsError> {
+            if c.contains_key(k) {
+                self.num(c, "classify", k)
+            } else {
+                Ok(d)
+            }
+        };
+        let d = Classify::default();
+        let classify = Classify {
+            cruise_min_speed_ratio: get("cruise_min_speed_ratio", d.cruise_min_speed_ratio)?,
+            cruise_max_load_factor: get("cruise_max_load_factor", d.cruise_max_load_factor)?,
+            cruise_max_alpha_rad: get("cruise_max_alpha_deg", d.cruise_max_alpha_rad.to_degrees())?
+                .to_radians(),
+            spin_max_speed_ratio: get("spin_max_speed_ratio", d.spin_max_speed_ratio)?,
+            spin_min_turn_rate_ratio: get("spin_min_turn_rate_ratio", d.spin_min_turn_rate_ratio)?,
+            spin_min_alpha_rad: get("spin_min_alpha_deg", d.spin_min_alpha_rad.to_degrees())?
+                .to_radians(),
+        };
+        if classify.cruise_max_load_factor < 1.0 {
+            return Err(self.err("classify.cruise_max_load_factor", "a load factor ≥ 1"));
+        }
+        Ok(classify)
+    }
+}
+
 impl Limits {
     /// Parses a limits file's text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, LimitsError> {
-        let err = |key: &str, expected: &str| LimitsError {
-            file: file.into(),
-            key: key.into(),
-            expected: expected.into(),
-        };
-        let root: Table = text.parse().map_err(|e: toml::de::Error| LimitsError {
-            file: file.into(),
-            key: "(file)".into(),
-            expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
+        let f = Fields { file };
+        let root: Table = text.parse().map_err(|e: toml::de::Error| {
+            f.err(
+                "(file)",
+                &format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
+            )
         })?;
-        for k in root.keys() {
-            if !(ACTUATORS.contains(&k.as_str()) || k == "envelope" || k == "classify") {
-                return Err(err(
-                    k,
-                    "one of thrust, aileron, elevator, rudder, envelope, classify",
-                ));
-            }
+        if let Some(k) = root
+            .keys()
+            .find(|k| !(ACTUATORS.contains(&k.as_str()) || *k == "envelope" || *k == "classify"))
+        {
+            return Err(f.err(
+                k,
+                "one of thrust, aileron, elevator, rudder, envelope, classify",
+            ));
         }
-        let num = |t: &Table, sect: &str, key: &str| -> Result<f64, LimitsError> {
-            match t.get(key) {
-                Some(Value::Float(f)) if f.is_finite() => Ok(*f),
-                Some(Value::Integer(i)) => Ok(*i as f64),
-                Some(_) => Err(err(&format!("{sect}.{key}"), "a finite number")),
-                None => Err(err(&format!("{sect}.{key}"), "a number (missing)")),
-            }
-        };
-        let range = |t: &Table, sect: &str, lo: &str, hi: &str| -> Result<Range, LimitsError> {
-            let (a, b) = (num(t, sect, lo)?, num(t, sect, hi)?);
-            if a > b {
-                return Err(err(
-                    &format!("{sect}.{lo}"),
-                    &format!("{lo} ≤ {hi} (got {a} > {b})"),
-                ));
-            }
-            Ok(Range { min: a, max: b })
-        };
-        let section = |name: &str| -> Result<&Table, LimitsError> {
-            match root.get(name) {
-                Some(Value::Table(t)) => Ok(t),
-                Some(_) => Err(err(name, "a table")),
-                None => Err(err(name, "a table with unit, min and max (missing)")),
-            }
-        };
-        let check_keys = |t: &Table, sect: &str, allowed: &[&str]| -> Result<(), LimitsError> {
-            for k in t.keys() {
-                if !allowed.contains(&k.as_str()) {
-                    return Err(err(
-                        &format!("{sect}.{k}"),
-                        &format!("one of {}", allowed.join(", ")),
-                    ));
-                }
-            }
-            Ok(())
-        };
-        let unit = |t: &Table, sect: &str, allowed: &[&str]| -> Result<String, LimitsError> {
-            match t.get("unit") {
-                Some(Value::String(u)) if allowed.contains(&u.as_str()) => Ok(u.clone()),
-                Some(Value::String(u)) => Err(err(
-                    &format!("{sect}.unit"),
-                    &format!("one of {} (got \"{u}\")", allowed.join(", ")),
-                )),
-                Some(_) => Err(err(&format!("{sect}.unit"), "a string")),
-                None => Err(err(
-                    &format!("{sect}.unit"),
-                    &format!("one of {} (missing)", allowed.join(", ")),
-                )),
-            }
-        };
-        let t = section("thrust")?;
-        check_keys(t, "thrust", &["unit", "min", "max"])?;
-        let tu = match unit(t, "thrust", &["thrust_over_weight", "n", "throttle"])?.as_str() {
+        let t = f.section(&root, "thrust")?;
+        f.check_keys(t, "thrust", &["unit", "min", "max"])?;
+        let tu = match f
+            .unit(t, "thrust", &["thrust_over_weight", "n", "throttle"])?
+            .as_str()
+        {
             "n" => ThrustUnit::Newton,
             "throttle" => ThrustUnit::Throttle,
             _ => ThrustUnit::OverWeight,
         };
-        let thrust = (range(t, "thrust", "min", "max")?, tu);
+        let thrust = (f.range(t, "thrust", "min", "max")?, tu);
         let mut deflections = [Range { min: 0.0, max: 0.0 }; 3];
         for (i, name) in ACTUATORS[1..].iter().enumerate() {
-            let t = section(name)?;
-            check_keys(t, name, &["unit", "min", "max"])?;
-            let k = if unit(t, name, &["deg", "rad"])? == "deg" {
-                std::f64::consts::PI / 180.0
-            } else {
-                1.0
-            };
-            let r = range(t, name, "min", "max")?;
+            let t = f.section(&root, name)?;
+            f.check_keys(t, name, &["unit", "min", "max"])?;
+            let k = f.angle_unit(t, name)?;
+            let r = f.range(t, name, "min", "max")?;
             deflections[i] = Range {
                 min: r.min * k,
                 max: r.max * k,
@@ -209,74 +287,14 @@ impl Limits {
         }
         let envelope = match root.get("envelope") {
             None => None,
-            Some(Value::Table(t)) => {
-                check_keys(
-                    t,
-                    "envelope",
-                    &["unit", "alpha_min", "alpha_max", "beta_min", "beta_max"],
-                )?;
-                let k = if unit(t, "envelope", &["deg", "rad"])? == "deg" {
-                    std::f64::consts::PI / 180.0
-                } else {
-                    1.0
-                };
-                let a = range(t, "envelope", "alpha_min", "alpha_max")?;
-                let b = range(t, "envelope", "beta_min", "beta_max")?;
-                Some(Envelope {
-                    alpha: Range {
-                        min: a.min * k,
-                        max: a.max * k,
-                    },
-                    beta: Range {
-                        min: b.min * k,
-                        max: b.max * k,
-                    },
-                })
-            }
-            Some(_) => return Err(err("envelope", "a table")),
+            Some(Value::Table(t)) => Some(f.envelope(t)?),
+            Some(_) => return Err(f.err("envelope", "a table")),
         };
-        let mut classify = Classify::default();
-        if let Some(c) = root.get("classify") {
-            let Value::Table(c) = c else {
-                return Err(err("classify", "a table"));
-            };
-            let keys = [
-                "cruise_min_speed_ratio",
-                "cruise_max_load_factor",
-                "cruise_max_alpha_deg",
-                "spin_max_speed_ratio",
-                "spin_min_turn_rate_ratio",
-                "spin_min_alpha_deg",
-            ];
-            check_keys(c, "classify", &keys)?;
-            let get = |k: &str, d: f64| -> Result<f64, LimitsError> {
-                if c.contains_key(k) {
-                    num(c, "classify", k)
-                } else {
-                    Ok(d)
-                }
-            };
-            let d = Classify::default();
-            classify = Classify {
-                cruise_min_speed_ratio: get("cruise_min_speed_ratio", d.cruise_min_speed_ratio)?,
-                cruise_max_load_factor: get("cruise_max_load_factor", d.cruise_max_load_factor)?,
-                cruise_max_alpha_rad: get(
-                    "cruise_max_alpha_deg",
-                    d.cruise_max_alpha_rad.to_degrees(),
-                )?
-                .to_radians(),
-                spin_max_speed_ratio: get("spin_max_speed_ratio", d.spin_max_speed_ratio)?,
-                spin_min_turn_rate_ratio: get(
-                    "spin_min_turn_rate_ratio",
-                    d.spin_min_turn_rate_ratio,
-                )?,
-                spin_min_alpha_rad: get("spin_min_alpha_deg", d.spin_min_alpha_rad.to_degrees())?
-                    .to_radians(),
-            };
-            if classify.cruise_max_load_factor < 1.0 {
-                return Err(err("classify.cruise_max_load_factor", "a load factor ≥ 1"));
-            }
-        }
+        let classify = match root.get("classify") {
+            None => Classify::default(),
+            Some(Value::Table(c)) => f.classify(c)?,
+            Some(_) => return Err(f.err("classify", "a table")),
+        };
         Ok(Self {
             thrust,
             deflections,
