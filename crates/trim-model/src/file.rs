@@ -74,34 +74,8 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
             "engine",
         ][..if v2 { 9 } else { 8 }],
     )?;
-    cx.known_keys(mass_t, "mass", &["mass_kg", "inertia_kgm2"])?;
-    cx.known_keys(
-        geo,
-        "geometry",
-        &["wing_area_m2", "span_m", "chord_m", "cg_m"][..if v2 { 4 } else { 3 }],
-    )?;
     let atmosphere = file_parts::atmosphere(&cx, env)?;
-    let inertia_v = mass_t
-        .get("inertia_kgm2")
-        .ok_or_else(|| cx.err("mass.inertia_kgm2", "a 3×3 array of numbers (missing)"))?;
-    let rows = cx.array(inertia_v, "mass.inertia_kgm2", Some(3))?;
-    let mut j = Matrix3::zeros();
-    for (r, row) in rows.iter().enumerate() {
-        let field = format!("mass.inertia_kgm2[{r}]");
-        for (c, v) in cx.array(row, &field, Some(3))?.iter().enumerate() {
-            j[(r, c)] = cx.number(v, &format!("{field}[{c}]"))?;
-        }
-    }
-    let mass = MassGeometry {
-        mass_kg: cx.num_field(mass_t, "mass_kg", "mass")?,
-        inertia_kgm2: j,
-        wing_area_m2: cx.num_field(geo, "wing_area_m2", "geometry")?,
-        span_m: cx.num_field(geo, "span_m", "geometry")?,
-        chord_m: cx.num_field(geo, "chord_m", "geometry")?,
-        air_density_kgpm3: 0.0,
-        gravity_mps2: cx.num_field(env, "gravity_mps2", "environment")?,
-        speed_of_sound_mps: 0.0,
-    };
+    let mass = mass_geometry(&cx, mass_t, geo, env)?;
     let aero = tabular_aero(&cx, &root, v2)?;
     let engine = match root.get("engine") {
         Some(v) => Some(file_parts::engine(&cx, v)?),
@@ -144,6 +118,43 @@ pub fn parse_model(text: &str, file: &str) -> Result<Aircraft, ModelFileError> {
     Ok(ac)
 }
 
+/// `[mass]`, and the numbers of `[geometry]` and `[environment]` (the air comes from the
+/// atmosphere, in [`Aircraft::from_parts`]).
+fn mass_geometry(
+    cx: &Ctx<'_>,
+    mass_t: &Table,
+    geo: &Table,
+    env: &Table,
+) -> Result<MassGeometry, ModelFileError> {
+    cx.known_keys(mass_t, "mass", &["mass_kg", "inertia_kgm2"])?;
+    cx.known_keys(
+        geo,
+        "geometry",
+        &["wing_area_m2", "span_m", "chord_m", "cg_m"][..if cx.format >= 2 { 4 } else { 3 }],
+    )?;
+    let inertia_v = mass_t
+        .get("inertia_kgm2")
+        .ok_or_else(|| cx.err("mass.inertia_kgm2", "a 3×3 array of numbers (missing)"))?;
+    let rows = cx.array(inertia_v, "mass.inertia_kgm2", Some(3))?;
+    let mut j = Matrix3::zeros();
+    for (r, row) in rows.iter().enumerate() {
+        let field = format!("mass.inertia_kgm2[{r}]");
+        for (c, v) in cx.array(row, &field, Some(3))?.iter().enumerate() {
+            j[(r, c)] = cx.number(v, &format!("{field}[{c}]"))?;
+        }
+    }
+    Ok(MassGeometry {
+        mass_kg: cx.num_field(mass_t, "mass_kg", "mass")?,
+        inertia_kgm2: j,
+        wing_area_m2: cx.num_field(geo, "wing_area_m2", "geometry")?,
+        span_m: cx.num_field(geo, "span_m", "geometry")?,
+        chord_m: cx.num_field(geo, "chord_m", "geometry")?,
+        air_density_kgpm3: 0.0,
+        gravity_mps2: cx.num_field(env, "gravity_mps2", "environment")?,
+        speed_of_sound_mps: 0.0,
+    })
+}
+
 /// The field of a model file a builder's error is about.
 fn field_of(e: &TableBuildError) -> String {
     let idx = |i: &Option<usize>| i.map_or(String::new(), |i| format!("[{i}]"));
@@ -174,6 +185,20 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
     let build_err = |e: TableBuildError| cx.err(field_of(&e), e.expected());
     let axis_ok = |ax: Axis| v2 || (ax as usize) < FORMAT1_AXES || ax == Axis::Mach;
     let mut b = TabularAeroBuilder::new();
+    breakpoints(cx, root, &mut b, &axis_ok, &build_err)?;
+    tables(cx, root, &mut b, &axis_ok, &build_err)?;
+    aero(cx, root, &mut b)?;
+    b.build().map_err(build_err)
+}
+
+/// `[breakpoints]` into the builder (the axes the file's format knows).
+fn breakpoints(
+    cx: &Ctx<'_>,
+    root: &Table,
+    b: &mut TabularAeroBuilder,
+    axis_ok: &dyn Fn(Axis) -> bool,
+    build_err: &dyn Fn(TableBuildError) -> ModelFileError,
+) -> Result<(), ModelFileError> {
     if let Some(bp_v) = root.get("breakpoints") {
         let Value::Table(bp_t) = bp_v else {
             return Err(cx.err("breakpoints", "a table"));
@@ -182,7 +207,7 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
             .into_iter()
             .filter(|&a| axis_ok(a))
             .map(Axis::breakpoint_key)
-            .chain(v2.then_some("extrapolate"))
+            .chain((cx.format >= 2).then_some("extrapolate"))
             .collect();
         cx.known_keys(bp_t, "breakpoints", &keys)?;
         if let Some(v) = bp_t.get("extrapolate") {
@@ -204,6 +229,17 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
             b.breakpoints(axis, xs).map_err(build_err)?;
         }
     }
+    Ok(())
+}
+
+/// `[tables]` into the builder: each table's axes checked, its nested values read.
+fn tables(
+    cx: &Ctx<'_>,
+    root: &Table,
+    b: &mut TabularAeroBuilder,
+    axis_ok: &dyn Fn(Axis) -> bool,
+    build_err: &dyn Fn(TableBuildError) -> ModelFileError,
+) -> Result<(), ModelFileError> {
     if let Some(tv) = root.get("tables") {
         let Value::Table(tt) = tv else {
             return Err(cx.err("tables", "a table of named tables"));
@@ -262,6 +298,11 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
             b.table(tname, &axes, values).map_err(build_err)?;
         }
     }
+    Ok(())
+}
+
+/// `[aero]`: every element of the six arrays, each a sum of terms, into the builder.
+fn aero(cx: &Ctx<'_>, root: &Table, b: &mut TabularAeroBuilder) -> Result<(), ModelFileError> {
     let aero_t = cx.table(root, "aero", "")?;
     for key in aero_t.keys() {
         if !CoeffArray::ALL.iter().any(|a| a.name() == key) {
@@ -294,14 +335,14 @@ fn tabular_aero(cx: &Ctx<'_>, root: &Table, v2: bool) -> Result<TabularAero, Mod
                     .collect()
             };
             for (c, entry, cfield) in entries {
-                for t in file_parts::element(cx, entry, &cfield, &b)? {
+                for t in file_parts::element(cx, entry, &cfield, b)? {
                     b.term(array, r, c, t)
                         .map_err(|e| cx.err(&cfield, e.expected()))?;
                 }
             }
         }
     }
-    b.build().map_err(build_err)
+    Ok(())
 }
 
 fn flatten(
