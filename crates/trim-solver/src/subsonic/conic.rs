@@ -104,10 +104,29 @@ pub(crate) fn conic_roots(k: &[[f64; 5]; 2], rank_tol: f64, ws: &mut Workspace) 
             };
         }
     }
-    // Two roots of the quartic on one intersection: the second takes its other intersection
-    // if it has one (the double root W = 0 of symmetric flight holds V and −V); a near-real
-    // complex pair without one is one real root and a complex one; a real double root (a
-    // tangency of the conics) stays twice, flagged, as the paper's eq (24) does.
+    resolve_duplicates(&mut roots, &from_pair, &second);
+    // Real first, by V decreasing; then complex; then at infinity.
+    let key = |r: &ConicRoot| match *r {
+        ConicRoot::Real { v, .. } => (0, -v),
+        ConicRoot::Complex => (1, 0.0),
+        ConicRoot::AtInfinity => (2, 0.0),
+    };
+    roots.sort_by(|a, b| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+    });
+    ConicRoots::Roots(roots)
+}
+
+/// Two roots of the quartic on one intersection: the second takes its other intersection
+/// if it has one (the double root W = 0 of symmetric flight holds V and −V); a near-real
+/// complex pair without one is one real root and a complex one; a real double root (a
+/// tangency of the conics) stays twice, flagged, as the paper's eq (24) does.
+fn resolve_duplicates(
+    roots: &mut [ConicRoot; 4],
+    from_pair: &[bool; 4],
+    second: &[Option<(f64, f64)>; 4],
+) {
     for i in 0..4 {
         for j in 0..i {
             let (ConicRoot::Real { v: v1, w: w1, .. }, ConicRoot::Real { v: v2, w: w2, .. }) =
@@ -148,17 +167,6 @@ pub(crate) fn conic_roots(k: &[[f64; 5]; 2], rank_tol: f64, ws: &mut Workspace) 
             }
         }
     }
-    // Real first, by V decreasing; then complex; then at infinity.
-    let key = |r: &ConicRoot| match *r {
-        ConicRoot::Real { v, .. } => (0, -v),
-        ConicRoot::Complex => (1, 0.0),
-        ConicRoot::AtInfinity => (2, 0.0),
-    };
-    roots.sort_by(|a, b| {
-        let (ka, kb) = (key(a), key(b));
-        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
-    });
-    ConicRoots::Roots(roots)
 }
 
 /// Whether root `i` of the quartic lies within 1e-6 (relative) of another one.
