@@ -346,22 +346,26 @@ fn polish_on_quartic(q: &[f64; 5], w0: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// Two generic conics: every real root of the quartic is on both, and there are as many
-    /// as a brute-force scan of one conic's curve finds sign changes of the other.
-    #[test]
-    fn finds_every_real_intersection_of_two_conics() {
-        let k = [[0.3, -1.0, 0.7, 0.4, -0.9], [-2.0, 0.5, 1.1, -0.8, 0.6]];
-        let mut ws = Workspace::new();
-        let ConicRoots::Roots(roots) = conic_roots(&k, 1e-12, &mut ws) else {
+    /// The real intersections `conic_roots` finds for `k`.
+    fn real_intersections(k: &[[f64; 5]; 2]) -> Vec<(f64, f64)> {
+        let ConicRoots::Roots(roots) = conic_roots(k, 1e-12, &mut Workspace::new()) else {
             panic!("generic conics have roots");
         };
-        let real: Vec<(f64, f64)> = roots
+        roots
             .iter()
             .filter_map(|r| match *r {
                 ConicRoot::Real { v, w, .. } => Some((v, w)),
                 _ => None,
             })
-            .collect();
+            .collect()
+    }
+
+    /// Two generic conics: every real root of the quartic is on both, and there are as many
+    /// as a brute-force scan of one conic's curve finds sign changes of the other.
+    #[test]
+    fn finds_every_real_intersection_of_two_conics() {
+        let k = [[0.3, -1.0, 0.7, 0.4, -0.9], [-2.0, 0.5, 1.1, -0.8, 0.6]];
+        let real = real_intersections(&k);
         for &(v, w) in &real {
             for row in &k {
                 assert!(row_at(row, v, w).0.abs() < 1e-12, "{v} {w}");
@@ -407,17 +411,7 @@ mod tests {
     #[test]
     fn without_the_w_term_roots_come_in_mirror_pairs() {
         let k = [[0.3, -1.0, 0.7, 0.4, 0.0], [-2.0, 0.5, 1.1, -0.8, 0.0]];
-        let mut ws = Workspace::new();
-        let ConicRoots::Roots(roots) = conic_roots(&k, 1e-12, &mut ws) else {
-            panic!("roots");
-        };
-        let real: Vec<(f64, f64)> = roots
-            .iter()
-            .filter_map(|r| match *r {
-                ConicRoot::Real { v, w, .. } => Some((v, w)),
-                _ => None,
-            })
-            .collect();
+        let real = real_intersections(&k);
         assert!(!real.is_empty());
         for &(v, w) in &real {
             assert!(

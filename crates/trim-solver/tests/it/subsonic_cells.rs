@@ -73,6 +73,7 @@ fn every_condition_trim_is_a_subsonic_root() {
     }
     assert_eq!(conditions, 150);
     assert!(trims >= 150, "only {trims} trims on the grid");
+    eprintln!("{trims} condition trims at {conditions} conditions, each a subsonic root");
 }
 
 /// Random (θ, φ, α, β) over the F-16's tables: no candidate fails (residual too large, no
@@ -192,6 +193,7 @@ fn numeric_multistart_finds_no_trim_the_closed_form_lacks() {
         }
     }
     assert!(numeric > 5, "the multi-start found only {numeric} trims");
+    eprintln!("multi-start: {numeric} trims, closed form: {closed} at 25 points");
     assert!(
         closed >= numeric,
         "closed form {closed} < numeric {numeric}"
@@ -241,4 +243,5 @@ fn conic_path_reproduces_the_paper_formulas() {
         }
     }
     assert!(compared > 1000, "compared only {compared}");
+    eprintln!("{compared} paper-formula roots reproduced by the conic path");
 }
