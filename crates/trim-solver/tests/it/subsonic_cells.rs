@@ -160,6 +160,11 @@ fn hidden_points_real_roots_are_exact_and_mach_agrees() {
         "{skipped} of {} not compared with solve mach ({slow} slower than 5 m/s)",
         real - slow
     );
+    eprintln!(
+        "{real} real trims at {points_with} of 3000 points: {} compared with solve mach, \
+         {slow} slower than 5 m/s, {skipped} near a fold or a non-converged Mach root",
+        real - slow - skipped
+    );
 }
 
 /// The numerical multi-start (Levenberg–Marquardt on the full EOM from random starts, what
