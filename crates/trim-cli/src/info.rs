@@ -51,7 +51,20 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
     let name = a.file.display().to_string();
     let map = trim_analytics::loader::Input::open(&a.file)
         .with_context(|| format!("{name}: cannot read"))?;
-    let buf: &[u8] = &map;
+    let doc = describe(&name, &map)?;
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        serde_json::to_writer_pretty(&mut out, &doc)?;
+        writeln!(out)?;
+    } else {
+        print_text(&mut out, &doc)?;
+    }
+    Ok(EXIT_OK)
+}
+
+/// What the file `name` (its bytes `buf`) holds, from its header and summary section: the
+/// JSON document of `info --json`.
+fn describe(name: &str, buf: &[u8]) -> Result<serde_json::Value, CliError> {
     let bad = |what: String| CliError::error(anyhow!("{name}: not a complete MCAP file ({what})"));
     if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
         return Err(bad("no MCAP magic at the start".into()));
@@ -77,22 +90,24 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
         .as_ref()
         .map(|s| s.channel_message_counts.clone())
         .unwrap_or_default();
-    let mut channels: Vec<serde_json::Value> = Vec::new();
     let mut ids: Vec<_> = summary.channels.keys().copied().collect();
     ids.sort_unstable();
-    for id in ids {
-        let c = &summary.channels[&id];
-        let (sname, senc) = c
-            .schema
-            .as_ref()
-            .map(|s| (s.name.clone(), s.encoding.clone()))
-            .unwrap_or_default();
-        channels.push(json!({
-            "id": id, "topic": c.topic, "message_encoding": c.message_encoding,
-            "schema_name": sname, "schema_encoding": senc,
-            "message_count": counts.get(&id).copied().unwrap_or(0),
-        }));
-    }
+    let channels: Vec<serde_json::Value> = ids
+        .iter()
+        .map(|id| {
+            let c = &summary.channels[id];
+            let (sname, senc) = c
+                .schema
+                .as_ref()
+                .map(|s| (s.name.clone(), s.encoding.clone()))
+                .unwrap_or_default();
+            json!({
+                "id": id, "topic": c.topic, "message_encoding": c.message_encoding,
+                "schema_name": sname, "schema_encoding": senc,
+                "message_count": counts.get(id).copied().unwrap_or(0),
+            })
+        })
+        .collect();
     let mut compression: BTreeMap<String, (u64, u64, u64)> = BTreeMap::new();
     for ci in &summary.chunk_indexes {
         let e = compression
@@ -120,7 +135,7 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
     let (start, end) = stats
         .as_ref()
         .map_or((0, 0), |s| (s.message_start_time, s.message_end_time));
-    let doc = json!({
+    Ok(json!({
         "file": name,
         "size_bytes": buf.len(),
         "profile": header.0,
@@ -135,28 +150,29 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
         "channels": channels,
         "metadata": metadata,
         "attachments": attachments,
-    });
-    let mut out = std::io::stdout().lock();
-    if a.json {
-        serde_json::to_writer_pretty(&mut out, &doc)?;
-        writeln!(out)?;
-        return Ok(EXIT_OK);
-    }
+    }))
+}
+
+/// The text form of [`describe`]'s document.
+fn print_text(out: &mut impl Write, doc: &serde_json::Value) -> std::io::Result<()> {
+    let s = |v: &serde_json::Value| v.as_str().unwrap_or("").to_string();
+    let n = |v: &serde_json::Value| v.as_u64().unwrap_or(0);
+    let list = |k: &str| doc[k].as_array().cloned().unwrap_or_default();
+    let (start, end) = (n(&doc["start_time_ns"]), n(&doc["end_time_ns"]));
     writeln!(
         out,
-        "file:        {name} ({:.1} MB)",
-        buf.len() as f64 / 1e6
+        "file:        {} ({:.1} MB)",
+        s(&doc["file"]),
+        n(&doc["size_bytes"]) as f64 / 1e6
     )?;
-    writeln!(out, "library:     {}", header.1)?;
-    writeln!(
-        out,
-        "profile:     {}",
-        if header.0.is_empty() {
-            "(none)"
-        } else {
-            &header.0
-        }
-    )?;
+    writeln!(out, "library:     {}", s(&doc["library"]))?;
+    let profile = s(&doc["profile"]);
+    let profile = if profile.is_empty() {
+        "(none)".to_string()
+    } else {
+        profile
+    };
+    writeln!(out, "profile:     {profile}")?;
     writeln!(out, "messages:    {}", doc["message_count"])?;
     writeln!(
         out,
@@ -165,21 +181,23 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
         time_s(end),
         time_s(end.saturating_sub(start))
     )?;
-    writeln!(out, "chunks:      {}", summary.chunk_indexes.len())?;
-    for (k, (n, c, u)) in &compression {
-        let ratio = if *c > 0 { *u as f64 / *c as f64 } else { 1.0 };
+    writeln!(out, "chunks:      {}", doc["chunk_count"])?;
+    for c in list("compression") {
+        let (k, chunks) = (s(&c["compression"]), n(&c["chunks"]));
+        let (cz, u) = (n(&c["compressed_bytes"]), n(&c["uncompressed_bytes"]));
+        let ratio = if cz > 0 { u as f64 / cz as f64 } else { 1.0 };
         writeln!(
             out,
-            "  {k}: {n} chunks, {:.1} MB → {:.1} MB ({ratio:.1}×)",
-            *u as f64 / 1e6,
-            *c as f64 / 1e6
+            "  {k}: {chunks} chunks, {:.1} MB → {:.1} MB ({ratio:.1}×)",
+            u as f64 / 1e6,
+            cz as f64 / 1e6
         )?;
     }
     writeln!(out, "channels:")?;
+    let channels = list("channels");
     let width = channels
         .iter()
-        .filter_map(|c| c["topic"].as_str())
-        .map(str::len)
+        .map(|c| s(&c["topic"]).len())
         .max()
         .unwrap_or(0);
     for c in &channels {
@@ -187,34 +205,34 @@ pub fn run(a: InfoArgs) -> Result<u8, CliError> {
             out,
             "  ({:>2}) {:<width$}  {:>10} msgs  {} [{}] / {}",
             c["id"],
-            c["topic"].as_str().unwrap_or(""),
+            s(&c["topic"]),
             c["message_count"],
-            c["schema_name"].as_str().unwrap_or(""),
-            c["schema_encoding"].as_str().unwrap_or(""),
-            c["message_encoding"].as_str().unwrap_or("")
+            s(&c["schema_name"]),
+            s(&c["schema_encoding"]),
+            s(&c["message_encoding"])
         )?;
     }
+    let attachments = list("attachments");
     writeln!(out, "attachments: {}", attachments.len())?;
     for at in &attachments {
         writeln!(
             out,
             "  {} ({}, {} bytes)",
-            at["name"].as_str().unwrap_or(""),
-            at["media_type"].as_str().unwrap_or(""),
+            s(&at["name"]),
+            s(&at["media_type"]),
             at["size_bytes"]
         )?;
     }
+    let metadata = doc["metadata"].as_object().cloned().unwrap_or_default();
     writeln!(out, "metadata:    {}", metadata.len())?;
     for (k, v) in &metadata {
         writeln!(out, "  {k}:")?;
-        if let Some(m) = v.as_object() {
-            for (mk, mv) in m {
-                let text = mv.as_str().unwrap_or("");
-                let one_line = text.lines().next().unwrap_or("");
-                let more = if text.lines().count() > 1 { " …" } else { "" };
-                writeln!(out, "    {mk}: {one_line}{more}")?;
-            }
+        for (mk, mv) in v.as_object().into_iter().flatten() {
+            let text = mv.as_str().unwrap_or("");
+            let one_line = text.lines().next().unwrap_or("");
+            let more = if text.lines().count() > 1 { " …" } else { "" };
+            writeln!(out, "    {mk}: {one_line}{more}")?;
         }
     }
-    Ok(EXIT_OK)
+    Ok(())
 }
