@@ -174,6 +174,47 @@ fn parse_shard(s: &str) -> Result<(u64, u64), String> {
 }
 
 pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
+    let (mut spec, ac, model_arg) = sweep_and_model(&a)?;
+    // Checked before the sweep is solved: the output is neither an input nor a folder or a
+    // device, and its folder can be written in.
+    let mut inputs: Vec<&Path> = Vec::new();
+    if let Some(p) = &a.sweep {
+        inputs.push(p);
+    }
+    let model_path = Path::new(&model_arg);
+    if model_path.is_file() {
+        inputs.push(model_path);
+    }
+    let output = check_output(&a.output, "-o", &inputs)?;
+    spec.stability |= a.stability;
+    let shard = a.shard.unwrap_or((0, 1));
+    check_size(&spec, &ac, a.viz, shard, &output, a.force)?;
+    crate::cleanup::watch_all(std::slice::from_ref(&output));
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let bar = show.then(|| progress_bar(spec.len() / shard.1.max(1)));
+    let opts = GenerateOptions {
+        shard,
+        viz: a.viz,
+        stability: a.stability,
+        progress: bar
+            .clone()
+            .map(|pb| Box::new(move |n: u64| pb.set_position(n)) as Box<dyn Fn(u64) + Sync>),
+        ..GenerateOptions::default()
+    };
+    let t = std::time::Instant::now();
+    let report = generate(&spec, &ac, &output, &opts)?;
+    if let Some(pb) = bar {
+        pb.finish_and_clear();
+    }
+    Ok(say_outcome(&a.output, &report, t.elapsed().as_secs_f64()))
+}
+
+/// The sweep file (or the embedded default) parsed, its model resolved (a path relative to
+/// the sweep file) and placed (CG, every altitude checked against its atmosphere), and the
+/// model argument as resolved.
+fn sweep_and_model(
+    a: &GenerateArgs,
+) -> Result<(SweepSpec, trim_solver::Aircraft, String), CliError> {
     let (text, name, base) = match &a.sweep {
         Some(p) => {
             let text = crate::inputs::read_text(p, "sweep file")?;
@@ -225,58 +266,24 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
             ac.name
         )));
     }
-    // Checked before the sweep is solved: the output is neither an input nor a folder or a
-    // device, and its folder can be written in.
-    let mut inputs: Vec<&Path> = Vec::new();
-    if let Some(p) = &a.sweep {
-        inputs.push(p);
-    }
-    let model_path = Path::new(&model_arg);
-    if model_path.is_file() {
-        inputs.push(model_path);
-    }
-    let output = check_output(&a.output, "-o", &inputs)?;
-    spec.stability |= a.stability;
-    check_size(
-        &spec,
-        &ac,
-        a.viz,
-        a.shard.unwrap_or((0, 1)),
-        &output,
-        a.force,
-    )?;
-    crate::cleanup::watch_all(std::slice::from_ref(&output));
-    let shard = a.shard.unwrap_or((0, 1));
-    let total = spec.len();
-    let show = !a.quiet && std::io::stderr().is_terminal();
-    let bar = show.then(|| {
-        let pb = indicatif::ProgressBar::new(total / shard.1.max(1));
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} points {per_sec} eta {eta}",
-            )
+    Ok((spec, ac, model_arg))
+}
+
+/// The progress bar of a run of `points` points (on a terminal only).
+fn progress_bar(points: u64) -> indicatif::ProgressBar {
+    let pb = indicatif::ProgressBar::new(points);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} points {per_sec} eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        pb
-    });
-    let opts = GenerateOptions {
-        shard,
-        viz: a.viz,
-        stability: a.stability,
-        progress: bar
-            .clone()
-            .map(|pb| Box::new(move |n: u64| pb.set_position(n)) as Box<dyn Fn(u64) + Sync>),
-        ..GenerateOptions::default()
-    };
-    let t = std::time::Instant::now();
-    let report = generate(&spec, &ac, &output, &opts)?;
-    if let Some(pb) = bar {
-        pb.finish_and_clear();
-    }
-    let secs = t.elapsed().as_secs_f64();
+    );
+    pb
+}
+
+/// The run's one-line summary and its warnings on stderr; the exit code they mean.
+fn say_outcome(output: &Path, report: &trim_sweep::GenerateReport, secs: f64) -> u8 {
     eprintln!(
         "{}: {} points, {} real trims, {} points without a trim, {} messages, {:.1} MB in {:.2} s ({:.0} messages/s)",
-        a.output.display(),
+        output.display(),
         report.points,
         report.real_trims,
         report.points_without_trim,
@@ -301,5 +308,5 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
         );
         code = EXIT_LOSSES;
     }
-    Ok(code)
+    code
 }
