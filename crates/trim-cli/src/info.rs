@@ -108,19 +108,7 @@ fn describe(name: &str, buf: &[u8]) -> Result<serde_json::Value, CliError> {
             })
         })
         .collect();
-    let mut compression: BTreeMap<String, (u64, u64, u64)> = BTreeMap::new();
-    for ci in &summary.chunk_indexes {
-        let e = compression
-            .entry(if ci.compression.is_empty() {
-                "none".into()
-            } else {
-                ci.compression.clone()
-            })
-            .or_default();
-        e.0 += 1;
-        e.1 += ci.compressed_size;
-        e.2 += ci.uncompressed_size;
-    }
+    let compression = compression_of(&summary);
     let mut metadata = serde_json::Map::new();
     for mi in &summary.metadata_indexes {
         let m = mcap::read::metadata(buf, mi)
@@ -151,6 +139,48 @@ fn describe(name: &str, buf: &[u8]) -> Result<serde_json::Value, CliError> {
         "metadata": metadata,
         "attachments": attachments,
     }))
+}
+
+/// Per compression, (chunks, compressed bytes, uncompressed bytes).
+fn compression_of(summary: &mcap::Summary) -> BTreeMap<String, (u64, u64, u64)> {
+    let mut compression: BTreeMap<String, (u64, u64, u64)> = BTreeMap::new();
+    for ci in &summary.chunk_indexes {
+        let e = compression
+            .entry(if ci.compression.is_empty() {
+                "none".into()
+            } else {
+                ci.compression.clone()
+            })
+            .or_default();
+        e.0 += 1;
+        e.1 += ci.compressed_size;
+        e.2 += ci.uncompressed_size;
+    }
+    compression
+}
+
+/// The channel table of the text form: id, topic, messages, schema and encodings.
+fn print_channels(out: &mut impl Write, channels: &[serde_json::Value]) -> std::io::Result<()> {
+    let s = |v: &serde_json::Value| v.as_str().unwrap_or("").to_string();
+    writeln!(out, "channels:")?;
+    let width = channels
+        .iter()
+        .map(|c| s(&c["topic"]).len())
+        .max()
+        .unwrap_or(0);
+    for c in channels {
+        writeln!(
+            out,
+            "  ({:>2}) {:<width$}  {:>10} msgs  {} [{}] / {}",
+            c["id"],
+            s(&c["topic"]),
+            c["message_count"],
+            s(&c["schema_name"]),
+            s(&c["schema_encoding"]),
+            s(&c["message_encoding"])
+        )?;
+    }
+    Ok(())
 }
 
 /// The text form of [`describe`]'s document.
@@ -193,25 +223,7 @@ fn print_text(out: &mut impl Write, doc: &serde_json::Value) -> std::io::Result<
             cz as f64 / 1e6
         )?;
     }
-    writeln!(out, "channels:")?;
-    let channels = list("channels");
-    let width = channels
-        .iter()
-        .map(|c| s(&c["topic"]).len())
-        .max()
-        .unwrap_or(0);
-    for c in &channels {
-        writeln!(
-            out,
-            "  ({:>2}) {:<width$}  {:>10} msgs  {} [{}] / {}",
-            c["id"],
-            s(&c["topic"]),
-            c["message_count"],
-            s(&c["schema_name"]),
-            s(&c["schema_encoding"]),
-            s(&c["message_encoding"])
-        )?;
-    }
+    print_channels(out, &list("channels"))?;
     let attachments = list("attachments");
     writeln!(out, "attachments: {}", attachments.len())?;
     for at in &attachments {
