@@ -44,7 +44,8 @@ pub(super) struct ConditionArgs {
     stability: bool,
 }
 
-pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
+/// The condition of the arguments, each number checked (finite, physical, within range).
+fn condition_of(a: &ConditionArgs) -> Result<Condition, CliError> {
     let k = if a.deg { 1f64.to_radians() } else { 1.0 };
     let angle = |name: &str, x: f64| within(name, finite(name, x)? * k, MAX_ANGLE_RAD, "rad");
     let gamma = angle("climb-angle", a.climb_angle)?;
@@ -73,6 +74,23 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         MAX_TURN_RATE_RADPS,
         "rad/s",
     )?;
+    Ok(Condition {
+        airspeed_mps: airspeed,
+        climb_angle_rad: gamma,
+        turn_rate_radps: turn,
+        beta_rad: beta,
+    })
+}
+
+pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
+    let c = condition_of(&a)?;
+    let k = if a.deg { 1f64.to_radians() } else { 1.0 };
+    let (airspeed, gamma, turn, beta) = (
+        c.airspeed_mps,
+        c.climb_angle_rad,
+        c.turn_rate_radps,
+        c.beta_rad,
+    );
     let ac = a.model.resolve()?;
     let mut params = ConditionParams::for_model(&ac);
     if let Some(s) = a.alpha_piece {
@@ -85,12 +103,6 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         }
         params.piece_rad = s;
     }
-    let c = Condition {
-        airspeed_mps: airspeed,
-        climb_angle_rad: gamma,
-        turn_rate_radps: turn,
-        beta_rad: beta,
-    };
     let sol = ConditionSolver::new(&ac).solve(&c, &params);
     let inputs = json!({
         "airspeed_mps": airspeed, "altitude_m": ac.altitude_m, "climb_angle_rad": gamma,
@@ -146,6 +158,17 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         "{}",
         table(&ac, "condition", &inputs, &roots, &all_stab)
     )?;
+    print_search(&mut out, &params, &sol)?;
+    Ok(EXIT_OK)
+}
+
+/// The lines after the table: where α was searched, what the search could not resolve, and
+/// the tangencies.
+fn print_search(
+    out: &mut impl Write,
+    params: &ConditionParams,
+    sol: &trim_solver::condition::ConditionSolution,
+) -> std::io::Result<()> {
     writeln!(
         out,
         "alpha searched over [{:.4}, {:.4}] rad in pieces of at most {:.4} rad ({} closed-form evaluations)",
@@ -168,5 +191,5 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
             if f.in_cell { "" } else { ", outside the cell" }
         )?;
     }
-    Ok(EXIT_OK)
+    Ok(())
 }
