@@ -147,53 +147,8 @@ pub fn table(
         "d_e deg",
         "d_r deg"
     );
-    let f = |x: f64, w: usize, p: usize| {
-        if x.is_finite() {
-            format!("{x:>w$.p$}")
-        } else {
-            format!("{:>w$}", "-")
-        }
-    };
-    let deg = 180.0 / std::f64::consts::PI;
     for (i, r) in roots.iter().enumerate() {
-        s += &format!(
-            "{:>2}  {:<26} {:>4} {} {} {} {} {} {} {} {} {} {} {} {}",
-            i,
-            r.status.name(),
-            r.cell,
-            f(r.speed_ratio, 9, 4),
-            f(r.airspeed_mps, 9, 2),
-            f(r.turn_rate_ratio, 10, 4),
-            f(r.turn_rate_radps, 9, 4),
-            f(r.alpha_rad, 8, 4),
-            f(r.theta_rad, 8, 4),
-            f(r.phi_rad, 8, 4),
-            f(r.thrust_over_weight, 9, 4),
-            f(r.throttle, 6, 3),
-            f(r.aileron_rad * deg, 9, 3),
-            f(r.elevator_rad * deg, 9, 3),
-            f(r.rudder_rad * deg, 9, 3),
-        );
-        if r.is_real() {
-            s += &format!("  residual {:.1e}", r.residual);
-            if r.thrust_outside_engine {
-                s += "  thrust outside the engine's range";
-            }
-            match stab.get(i) {
-                Some(Some(Ok(st))) if st.stable => {
-                    s += &format!("  stable (max Re {:.4})", st.max_real_part)
-                }
-                Some(Some(Ok(st))) => {
-                    s += &format!(
-                        "  UNSTABLE: {} (max Re {:+.4})",
-                        st.unstable_count, st.max_real_part
-                    )
-                }
-                Some(Some(Err(e))) => s += &format!("  stability: {e}"),
-                _ => {}
-            }
-        }
-        s.push('\n');
+        s += &row(i, r, stab.get(i));
     }
     for (i, st) in stab.iter().enumerate() {
         if let Some(Ok(st)) = st {
@@ -221,5 +176,57 @@ pub fn table(
     }
     s += "\nangles in rad, deflections in deg; thtl: throttle (models with an engine); cell: the \
           control cell solved on; '-' where the status leaves a value undefined\n";
+    s
+}
+
+/// One row of [`table`]: root `i`, and for a real trim its residual, engine range and
+/// stability.
+fn row(i: usize, r: &Root, stab: Option<&Option<Result<Stability, String>>>) -> String {
+    let f = |x: f64, w: usize, p: usize| {
+        if x.is_finite() {
+            format!("{x:>w$.p$}")
+        } else {
+            format!("{:>w$}", "-")
+        }
+    };
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut s = format!(
+        "{:>2}  {:<26} {:>4} {} {} {} {} {} {} {} {} {} {} {} {}",
+        i,
+        r.status.name(),
+        r.cell,
+        f(r.speed_ratio, 9, 4),
+        f(r.airspeed_mps, 9, 2),
+        f(r.turn_rate_ratio, 10, 4),
+        f(r.turn_rate_radps, 9, 4),
+        f(r.alpha_rad, 8, 4),
+        f(r.theta_rad, 8, 4),
+        f(r.phi_rad, 8, 4),
+        f(r.thrust_over_weight, 9, 4),
+        f(r.throttle, 6, 3),
+        f(r.aileron_rad * deg, 9, 3),
+        f(r.elevator_rad * deg, 9, 3),
+        f(r.rudder_rad * deg, 9, 3),
+    );
+    if r.is_real() {
+        s += &format!("  residual {:.1e}", r.residual);
+        if r.thrust_outside_engine {
+            s += "  thrust outside the engine's range";
+        }
+        match stab {
+            Some(Some(Ok(st))) if st.stable => {
+                s += &format!("  stable (max Re {:.4})", st.max_real_part)
+            }
+            Some(Some(Ok(st))) => {
+                s += &format!(
+                    "  UNSTABLE: {} (max Re {:+.4})",
+                    st.unstable_count, st.max_real_part
+                )
+            }
+            Some(Some(Err(e))) => s += &format!("  stability: {e}"),
+            _ => {}
+        }
+    }
+    s.push('\n');
     s
 }
