@@ -171,41 +171,7 @@ fn table(s: &Summary) -> String {
     }
     t.push('\n');
     for b in &s.branches {
-        t += &format!(
-            "{:<28} {:>10} {:>9} {:>9} {:>9}  {:<7}",
-            b.topic,
-            b.real_trims,
-            b.classes["cruise"],
-            b.classes["spin"],
-            b.classes["other"],
-            b.branch_class
-        );
-        if stability {
-            t += &match b.stable_fraction {
-                Some(f) => format!(" {:>6.1}%", 100.0 * f),
-                None => format!(" {:>7}", "-"),
-            };
-        }
-        if s.saturation {
-            let pct = |f: Option<f64>, w: usize| match f {
-                Some(f) => format!(" {:>w$.1}%", 100.0 * f, w = w),
-                None => format!(" {:>w$}", "not judged", w = w + 1),
-            };
-            for a in ACTUATORS {
-                t += &pct(b.saturated_fraction[a], 8);
-            }
-            t += &pct(b.saturated_fraction["any"], 7);
-            t += "  ";
-            t += &match &b.first_saturating {
-                Some(f) => format!(
-                    "{} (grid index {})",
-                    f.actuator,
-                    f.grid_index.map_or("?".to_string(), |g| g.to_string())
-                ),
-                None => "none".to_string(),
-            };
-        }
-        t.push('\n');
+        t += &branch_row(b, stability, s.saturation);
     }
     if stability {
         t += "\nstable trims by class:";
@@ -248,6 +214,50 @@ fn table(s: &Summary) -> String {
             );
         }
     }
+    t
+}
+
+/// One branch's row of the summary table.
+fn branch_row(
+    b: &trim_analytics::summary::BranchSummary,
+    stability: bool,
+    saturation: bool,
+) -> String {
+    let mut t = format!(
+        "{:<28} {:>10} {:>9} {:>9} {:>9}  {:<7}",
+        b.topic,
+        b.real_trims,
+        b.classes["cruise"],
+        b.classes["spin"],
+        b.classes["other"],
+        b.branch_class
+    );
+    if stability {
+        t += &match b.stable_fraction {
+            Some(f) => format!(" {:>6.1}%", 100.0 * f),
+            None => format!(" {:>7}", "-"),
+        };
+    }
+    if saturation {
+        let pct = |f: Option<f64>, w: usize| match f {
+            Some(f) => format!(" {:>w$.1}%", 100.0 * f, w = w),
+            None => format!(" {:>w$}", "not judged", w = w + 1),
+        };
+        for a in ACTUATORS {
+            t += &pct(b.saturated_fraction[a], 8);
+        }
+        t += &pct(b.saturated_fraction["any"], 7);
+        t += "  ";
+        t += &match &b.first_saturating {
+            Some(f) => format!(
+                "{} (grid index {})",
+                f.actuator,
+                f.grid_index.map_or("?".to_string(), |g| g.to_string())
+            ),
+            None => "none".to_string(),
+        };
+    }
+    t.push('\n');
     t
 }
 
