@@ -204,21 +204,7 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
         thrust_n.push(vals);
     }
     let gp = "engine.throttle_to_power";
-    let g = cx.table(t, "throttle_to_power", p)?;
-    cx.known_keys(g, gp, &["upto", "slope", "offset"])?;
-    let upto = numbers(cx, g, "upto", gp)?;
-    let slope = numbers(cx, g, "slope", gp)?;
-    let offset = numbers(cx, g, "offset", gp)?;
-    if slope.len() != upto.len() || offset.len() != upto.len() {
-        return Err(cx.err(gp, "`upto`, `slope` and `offset` of the same length"));
-    }
-    let gearing = (0..upto.len())
-        .map(|i| GearSegment {
-            upto: upto[i],
-            slope: slope[i],
-            offset: offset[i],
-        })
-        .collect();
+    let gearing = gearing(cx, t)?;
     let engine = Engine::new(mach, altitude_m, power_levels, thrust_n, gearing).map_err(|e| {
         let idx = |i: &Option<usize>| i.map_or(String::new(), |i| format!("[{i}]"));
         let field = match &e {
@@ -232,4 +218,25 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
         cx.err(field, e.expected())
     })?;
     Ok((engine, momentum))
+}
+
+/// `[engine.throttle_to_power]`: the gearing's segments, as the file gives them (their
+/// values are checked by `Engine::new`).
+fn gearing(cx: &Ctx<'_>, t: &Table) -> Result<Vec<GearSegment>, ModelFileError> {
+    let gp = "engine.throttle_to_power";
+    let g = cx.table(t, "throttle_to_power", "engine")?;
+    cx.known_keys(g, gp, &["upto", "slope", "offset"])?;
+    let upto = numbers(cx, g, "upto", gp)?;
+    let slope = numbers(cx, g, "slope", gp)?;
+    let offset = numbers(cx, g, "offset", gp)?;
+    if slope.len() != upto.len() || offset.len() != upto.len() {
+        return Err(cx.err(gp, "`upto`, `slope` and `offset` of the same length"));
+    }
+    Ok((0..upto.len())
+        .map(|i| GearSegment {
+            upto: upto[i],
+            slope: slope[i],
+            offset: offset[i],
+        })
+        .collect())
 }
