@@ -75,18 +75,7 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
     }
     crate::cleanup::watch_all(&outputs);
     if let Some(dir) = &a.out {
-        if dir.exists() && !dir.is_dir() {
-            return Err(CliError::usage(anyhow::anyhow!(
-                "--out {}: is not a folder",
-                dir.display()
-            )));
-        }
-        for name in ["trims.parquet", "trims.csv", "summary.json"] {
-            let p = dir.join(name);
-            if p.exists() {
-                check_output(&p, "--out", &inputs)?;
-            }
-        }
+        check_out_dir(dir, &inputs)?;
     }
     // One run at a time per folder: two runs into one folder would mix their outputs (each
     // file is renamed into place whole, but the set would come from two inputs). The lock is
@@ -109,6 +98,35 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
     } else {
         write!(out, "{}", table(&summary))?;
     }
+    warn_losses(&summary);
+    Ok(if summary.has_losses() {
+        EXIT_LOSSES
+    } else {
+        EXIT_OK
+    })
+}
+
+/// `--out DIR` is a folder (or does not exist yet), and none of the files it would replace is
+/// an input.
+fn check_out_dir(dir: &std::path::Path, inputs: &[&std::path::Path]) -> Result<(), CliError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(CliError::usage(anyhow::anyhow!(
+            "--out {}: is not a folder",
+            dir.display()
+        )));
+    }
+    for name in ["trims.parquet", "trims.csv", "summary.json"] {
+        let p = dir.join(name);
+        if p.exists() {
+            check_output(&p, "--out", inputs)?;
+        }
+    }
+    Ok(())
+}
+
+/// What a run lost or could not use, on stderr: unusable channels, schema violations, a
+/// damaged file, an annotation not written, no branch channel.
+fn warn_losses(summary: &Summary) {
     for f in &summary.files {
         for u in &f.unusable_channels {
             eprintln!("warning: {}: channel not loaded: {u}", f.path);
@@ -134,11 +152,6 @@ pub fn run(a: AnalyzeArgs) -> Result<u8, CliError> {
     if summary.branches.is_empty() {
         eprintln!("warning: no trim branch channels (/…/branch_K) in the input");
     }
-    Ok(if summary.has_losses() {
-        EXIT_LOSSES
-    } else {
-        EXIT_OK
-    })
 }
 
 fn table(s: &Summary) -> String {
