@@ -185,28 +185,7 @@ impl ChannelIds {
             None
         };
         let viz = if viz {
-            let mut add = |name: &str| w.add_schema(name, "jsonschema", &json(&viz::schema(name)));
-            let (tf, sc, lg) = (
-                add("foxglove.FrameTransform")?,
-                add("foxglove.SceneUpdate")?,
-                add("foxglove.Log")?,
-            );
-            let mut per_branch = |schema: u16, what: &str| {
-                (0..n)
-                    .map(|b| {
-                        let topic = format!("/viz/branch_{b}/{what}");
-                        w.add_channel(schema, &topic, "json", BTreeMap::new())
-                    })
-                    .collect::<std::io::Result<Vec<u16>>>()
-            };
-            let attitude = per_branch(tf, "attitude")?;
-            let helix = per_branch(sc, "helix")?;
-            let log = w.add_channel(lg, "/viz/log", "json", BTreeMap::new())?;
-            Some(VizChannels {
-                attitude,
-                helix,
-                log,
-            })
+            Some(VizChannels::register(w, n)?)
         } else {
             None
         };
@@ -216,6 +195,36 @@ impl ChannelIds {
             viz,
             stability,
             events,
+        })
+    }
+}
+
+impl VizChannels {
+    /// The Foxglove schemas and, per branch of `n`, its attitude and helix channels, and
+    /// `/viz/log`.
+    fn register<W: std::io::Write>(w: &mut McapFile<W>, n: usize) -> std::io::Result<Self> {
+        let json = |v: &serde_json::Value| serde_json::to_vec(v).expect("schema JSON");
+        let mut add = |name: &str| w.add_schema(name, "jsonschema", &json(&viz::schema(name)));
+        let (tf, sc, lg) = (
+            add("foxglove.FrameTransform")?,
+            add("foxglove.SceneUpdate")?,
+            add("foxglove.Log")?,
+        );
+        let mut per_branch = |schema: u16, what: &str| {
+            (0..n)
+                .map(|b| {
+                    let topic = format!("/viz/branch_{b}/{what}");
+                    w.add_channel(schema, &topic, "json", BTreeMap::new())
+                })
+                .collect::<std::io::Result<Vec<u16>>>()
+        };
+        let attitude = per_branch(tf, "attitude")?;
+        let helix = per_branch(sc, "helix")?;
+        let log = w.add_channel(lg, "/viz/log", "json", BTreeMap::new())?;
+        Ok(VizChannels {
+            attitude,
+            helix,
+            log,
         })
     }
 }
