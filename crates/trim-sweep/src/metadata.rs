@@ -21,6 +21,54 @@ pub fn model_hash(ac: &Aircraft) -> String {
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// The grid's axes, shape, order and altitudes.
+fn insert_grid(
+    meta: &mut BTreeMap<String, String>,
+    spec: &SweepSpec,
+    ac: &Aircraft,
+    axes: &[Vec<f64>; 4],
+) {
+    let mode = spec.mode;
+    // A swept altitude is the outermost axis.
+    let altitudes = spec.altitudes_m.as_ref().filter(|a| a.len() > 1);
+    let mut grid_axes: Vec<&str> = altitudes.map(|_| "altitude_m").into_iter().collect();
+    grid_axes.extend(mode.param_fields());
+    meta.insert("grid_axes".to_string(), grid_axes.join(","));
+    let mut shape: Vec<String> = altitudes.map(|a| a.len().to_string()).into_iter().collect();
+    shape.extend(axes.iter().map(|a| a.len().to_string()));
+    meta.insert("grid_shape".to_string(), shape.join("x"));
+    meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3 (with an altitude axis, one more index in front)".into());
+    meta.insert(
+        "altitudes_m".to_string(),
+        match &spec.altitudes_m {
+            Some(a) => a
+                .iter()
+                .map(|h| format!("{h:?}"))
+                .collect::<Vec<_>>()
+                .join(","),
+            None => format!("{:?}", ac.altitude_m),
+        },
+    );
+}
+
+/// What the file's numbers mean: the frames, the time base, the units and the branch rule.
+fn insert_conventions(meta: &mut BTreeMap<String, String>, mode: Mode) {
+    meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at the origin with heading 0".into());
+    meta.insert(
+        "time_base".to_string(),
+        format!("log_time = publish_time = grid_index * {NS_PER_POINT} ns; not wall-clock time"),
+    );
+    meta.insert(
+        "units".to_string(),
+        "SI, units in field names: _rad, _mps, _radps, _n; *_ratio are ‖v‖/v_c and ψ̇v_c/g".into(),
+    );
+    meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
+    meta.insert("branch_rule".to_string(), match mode {
+        Mode::Subsonic => "two roots per control cell: branch 2c is cell c's root with the larger (‖v‖/v_c)² (high-speed sheet), branch 2c+1 the smaller (low-speed sheet); with engine angular momentum, four per cell (branches 4c..4c+3), each line starting real roots first by ‖v‖ decreasing and following the previous point's roots by nearest (‖v‖/v_c, ψ̇v_c/g) along the fastest axis (phi)".into(),
+        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0]); with control cells, branches 8k..8k+7 are cell k's roots".to_string(),
+    });
+}
+
 /// Writes the metadata records and the attachments. They come first: each closes the current
 /// chunk.
 pub(crate) fn write_file_records<W: Write>(
@@ -52,26 +100,7 @@ pub(crate) fn write_file_records<W: Write>(
         },
     );
     meta.insert("vc_mps".to_string(), format!("{:?}", ac.vc_mps()));
-    // A swept altitude is the outermost axis.
-    let altitudes = spec.altitudes_m.as_ref().filter(|a| a.len() > 1);
-    let mut grid_axes: Vec<&str> = altitudes.map(|_| "altitude_m").into_iter().collect();
-    grid_axes.extend(mode.param_fields());
-    meta.insert("grid_axes".to_string(), grid_axes.join(","));
-    let mut shape: Vec<String> = altitudes.map(|a| a.len().to_string()).into_iter().collect();
-    shape.extend(axes.iter().map(|a| a.len().to_string()));
-    meta.insert("grid_shape".to_string(), shape.join("x"));
-    meta.insert("grid_order".to_string(), "row-major: the first axis slowest, the last fastest; grid_index = ((i0*n1 + i1)*n2 + i2)*n3 + i3 (with an altitude axis, one more index in front)".into());
-    meta.insert(
-        "altitudes_m".to_string(),
-        match &spec.altitudes_m {
-            Some(a) => a
-                .iter()
-                .map(|h| format!("{h:?}"))
-                .collect::<Vec<_>>()
-                .join(","),
-            None => format!("{:?}", ac.altitude_m),
-        },
-    );
+    insert_grid(&mut meta, spec, ac, axes);
     meta.insert("atmosphere".to_string(), ac.atmosphere.name().to_string());
     meta.insert(
         "cg_m".to_string(),
@@ -80,24 +109,11 @@ pub(crate) fn write_file_records<W: Write>(
     meta.insert("control_cells".to_string(), ac.cell_count().to_string());
     meta.insert("grid_points_total".to_string(), total.to_string());
     meta.insert("shard".to_string(), format!("{k}/{n}"));
-    meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at the origin with heading 0".into());
     meta.insert(
         "shard_grid_index_range".to_string(),
         format!("{}..{}", shard_points.start, shard_points.end),
     );
-    meta.insert(
-        "time_base".to_string(),
-        format!("log_time = publish_time = grid_index * {NS_PER_POINT} ns; not wall-clock time"),
-    );
-    meta.insert(
-        "units".to_string(),
-        "SI, units in field names: _rad, _mps, _radps, _n; *_ratio are ‖v‖/v_c and ψ̇v_c/g".into(),
-    );
-    meta.insert("frames".to_string(), "body axes x forward, y right, z down; e3 = inertial down direction in body axes = [-sin θ, cos θ sin φ, cos θ cos φ]".into());
-    meta.insert("branch_rule".to_string(), match mode {
-        Mode::Subsonic => "two roots per control cell: branch 2c is cell c's root with the larger (‖v‖/v_c)² (high-speed sheet), branch 2c+1 the smaller (low-speed sheet); with engine angular momentum, four per cell (branches 4c..4c+3), each line starting real roots first by ‖v‖ decreasing and following the previous point's roots by nearest (‖v‖/v_c, ψ̇v_c/g) along the fastest axis (phi)".into(),
-        Mode::Mach => "along the fastest axis (turn_rate), each root joins the branch of the nearest root (complex e3 distance) at the previous point; each line starts in the solver's order (real roots first, by e3[0]); with control cells, branches 8k..8k+7 are cell k's roots".to_string(),
-    });
+    insert_conventions(&mut meta, spec.mode);
     w.write_metadata(&mcap::records::Metadata {
         name: "trim-mcap".into(),
         metadata: meta,
