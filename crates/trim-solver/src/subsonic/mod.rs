@@ -89,6 +89,33 @@ pub struct Airflow {
     p5: SMatrix<f64, 2, 3>,
 }
 
+impl Airflow {
+    /// Eq (27): h = −G⁺ H [1, V², VW, W², W] at e3 (`c4` = (J e3) × e3), the fifth column
+    /// (engine momentum) only with `momentum`.
+    fn controls(
+        &self,
+        e3: Vector3<f64>,
+        c4: Vector3<f64>,
+        v: f64,
+        w: f64,
+        momentum: bool,
+    ) -> Vector4<f64> {
+        let mut hn = Vector6::zeros();
+        hn.fixed_rows_mut::<3>(0).copy_from(&e3);
+        // Summed term by term, in this order: the sweeps' bytes depend on the rounding.
+        hn += self.h2 * (v * v);
+        hn += self.m3 * e3 * (v * w);
+        let mut t = self.t4.component_mul(&c4) * (w * w);
+        if momentum {
+            t += self.t5 * e3 * w;
+        }
+        for q in 0..3 {
+            hn[3 + q] += t[q];
+        }
+        -(self.g_pinv * hn)
+    }
+}
+
 /// The result at one (θ, φ, α, β): always two roots, in a fixed order — root 0 has the larger
 /// (‖v‖/v_c)² (the high-speed sheet), root 1 the smaller (the low-speed sheet).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -404,16 +431,7 @@ impl<'a> SubsonicSolver<'a> {
             } else {
                 (v, w)
             };
-            // Eq (27): h = −G⁺ H [1, V², VW, W²].
-            let n = Vector4::new(1.0, v * v, v * w, w * w);
-            let mut h_col = Vector6::zeros();
-            h_col.fixed_rows_mut::<3>(0).copy_from(&e3);
-            let mut hn = h_col + af.h2 * n[1] + af.m3 * e3 * n[2];
-            let t = af.t4.component_mul(&c4) * n[3];
-            for q in 0..3 {
-                hn[3 + q] += t[q];
-            }
-            let h = -(af.g_pinv * hn);
+            let h = af.controls(e3, c4, v, w, false);
             finish_candidate(self.ac, &mut root, v, w, e3, h, self.params.residual_tol);
             out.roots[i] = root;
         }
@@ -471,15 +489,7 @@ impl<'a> SubsonicSolver<'a> {
                     // the aircraft's there, so this is no trim.
                     return root;
                 }
-                let n = [1.0, v * v, v * w, w * w, w];
-                let mut hn = Vector6::zeros();
-                hn.fixed_rows_mut::<3>(0).copy_from(&e3);
-                hn += af.h2 * n[1] + af.m3 * e3 * n[2];
-                let t = af.t4.component_mul(&c4) * n[3] + af.t5 * e3 * n[4];
-                for q in 0..3 {
-                    hn[3 + q] += t[q];
-                }
-                let h = -(af.g_pinv * hn);
+                let h = af.controls(e3, c4, v, w, true);
                 // A hover that needs surface moments needs h = V²δ ≠ 0 at V = 0: infinite
                 // deflections, a root at infinity of the physical controls (the F-16's slow
                 // flat spins at W ≈ ±20 end here).
