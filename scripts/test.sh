@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command (README), and all that CI runs (.ci/run calls it): the pinned third-party
-# readers installed into a cache folder, formatting, lints, the layout rules, the API docs, and
+# readers and the viewer (Foxglove Studio's bundle; Chromium from the system) installed into a
+# cache folder, formatting, lints, the layout rules, the API docs, and
 # every test of the workspace in the release profile (the same artifacts as `cargo build
 # --release` and the benches, so polars is compiled once). Cross-reader tests are required:
 # a missing reader fails them instead of skipping them.
@@ -18,6 +19,14 @@ echo "== third-party MCAP readers (pinned; in $cache/readers)"
 bash scripts/install-readers.sh "$cache/readers"
 export PATH="$cache/readers/venv/bin:$PATH"
 export TRIM_MCAP_REQUIRE_READERS=1
+
+echo "== viewer (Foxglove Studio's app bundle and puppeteer-core, pinned; in $cache/viewer)"
+bash scripts/install-viewer.sh "$cache/viewer"
+export TRIM_MCAP_VIEWER_DIR="$cache/viewer"
+command -v chromium >/dev/null 2>&1 || [ -n "${TRIM_MCAP_CHROMIUM:-}" ] || {
+    echo "error: the viewer test needs Chromium: apt-get install chromium (Debian), or set TRIM_MCAP_CHROMIUM" >&2
+    exit 1
+}
 
 echo "== format"
 cargo fmt --all -- --check

@@ -447,16 +447,23 @@ impl<'o> Analysis<'o> {
             }
         }
         let io = |path: PathBuf| move |source| AnalyzeError::Io { path, source };
+        let mut inline = Vec::new();
         for (topic, p) in &self.plots {
             let stem = topic.trim_start_matches('/').replace('/', "_");
             for (plot, what) in [(&p.speed, "speed_ratio"), (&p.turn, "turn_rate_ratio")] {
-                let path = dir.join("plots").join(format!("{stem}_{what}.svg"));
-                write_file(&path, plot.to_svg().as_bytes()).map_err(io(path.clone()))?;
+                let name = format!("{stem}_{what}.svg");
+                let path = dir.join("plots").join(&name);
+                let svg = plot.to_svg();
+                write_file(&path, svg.as_bytes()).map_err(io(path.clone()))?;
+                inline.push((name, svg));
             }
         }
         let path = dir.join("summary.json");
         let text = serde_json::to_string_pretty(&summary).expect("summary JSON") + "\n";
         write_file(&path, text.as_bytes()).map_err(io(path.clone()))?;
+        let path = dir.join("report.html");
+        let page = crate::report_html::render(&summary, &inline);
+        write_file(&path, page.as_bytes()).map_err(io(path.clone()))?;
         Ok(summary)
     }
 }

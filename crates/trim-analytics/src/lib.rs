@@ -26,6 +26,7 @@ pub mod limits;
 pub mod loader;
 pub mod output;
 pub mod plot;
+mod report_html;
 pub mod summary;
 
 pub use contract::{BRANCH_COLUMNS, POINTS_TOPIC, SUMMARY_COLUMNS};

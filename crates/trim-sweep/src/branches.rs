@@ -7,7 +7,7 @@ use trim_solver::{Aircraft, Root};
 
 use crate::spec::Mode;
 use crate::writer::McapFile;
-use crate::{schema, viz};
+use crate::{schema, viz, viz_line};
 
 /// Nanoseconds of log_time per grid point: every message of a point has its grid index × this.
 pub const NS_PER_POINT: u64 = 1_000_000;
@@ -57,6 +57,8 @@ pub(crate) struct VizChannels {
     pub(crate) attitude: Vec<u16>,
     /// `/viz/branch_K/helix`, by branch.
     pub(crate) helix: Vec<u16>,
+    /// `/viz/lines`.
+    pub(crate) lines: u16,
     /// `/viz/log`.
     pub(crate) log: u16,
 }
@@ -64,12 +66,10 @@ pub(crate) struct VizChannels {
 impl ChannelIds {
     /// One more than the largest id: the length of per-channel tables indexed by id.
     pub(crate) fn table_len(&self) -> usize {
-        let viz = self.viz.iter().flat_map(|v| {
-            v.attitude
-                .iter()
-                .chain(&v.helix)
-                .chain(std::iter::once(&v.log))
-        });
+        let viz = self
+            .viz
+            .iter()
+            .flat_map(|v| v.attitude.iter().chain(&v.helix).chain([&v.log, &v.lines]));
         std::iter::once(&self.points)
             .chain(&self.branches)
             .chain(self.events.iter())
@@ -201,7 +201,7 @@ impl ChannelIds {
 
 impl VizChannels {
     /// The Foxglove schemas and, per branch of `n`, its attitude and helix channels, and
-    /// `/viz/log`.
+    /// `/viz/log` and `/viz/lines`.
     fn register<W: std::io::Write>(w: &mut McapFile<W>, n: usize) -> std::io::Result<Self> {
         let json = |v: &serde_json::Value| serde_json::to_vec(v).expect("schema JSON");
         let mut add = |name: &str| w.add_schema(name, "jsonschema", &json(&viz::schema(name)));
@@ -221,9 +221,16 @@ impl VizChannels {
         let attitude = per_branch(tf, "attitude")?;
         let helix = per_branch(sc, "helix")?;
         let log = w.add_channel(lg, "/viz/log", "json", BTreeMap::new())?;
+        let ls = w.add_schema(
+            viz_line::SCHEMA_NAME,
+            "jsonschema",
+            &json(&viz_line::schema()),
+        )?;
+        let lines = w.add_channel(ls, viz_line::TOPIC, "json", BTreeMap::new())?;
         Ok(VizChannels {
             attitude,
             helix,
+            lines,
             log,
         })
     }

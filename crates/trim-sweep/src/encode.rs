@@ -13,6 +13,7 @@ use crate::messages::{write_trim_with_stability, PointMessage, StabilityFields, 
 use crate::solve_line::LineSolver;
 use crate::spec::Mode;
 use crate::viz;
+use crate::viz_line::{stability_name, LineTrim, LineTrims};
 use crate::writer::{self, ChunkBuilder};
 
 /// A task's output: its chunks, in grid order, and its counts.
@@ -155,6 +156,8 @@ struct Layout<'c> {
     prev_branch: Vec<Option<(u64, f64, Crossing)>>,
     /// The line's previous point: (grid index, axis value, real count).
     prev_point: Option<(u64, f64, u32)>,
+    /// The current line's trims, for `/viz/lines` (reused).
+    line_trims: Vec<LineTrim>,
 }
 
 impl Layout<'_> {
@@ -223,8 +226,7 @@ impl Layout<'_> {
             if let Some(v) = &channels.viz {
                 let tf = viz::frame_transform(t, k, r);
                 self.push(v.attitude[k], t, &|out| serde_write(&tf, out));
-                let sc = viz::scene_update(t, k, r);
-                self.push(v.helix[k], t, &|out| serde_write(&sc, out));
+                self.push(v.helix[k], t, &|out| viz::write_scene_update(t, k, r, out));
             }
         }
         if let Some(v) = &channels.viz {
@@ -249,6 +251,44 @@ impl Layout<'_> {
         self.enc.real_trims += real as u64;
         self.enc.points_without_trim += (real == 0) as u64;
         self.enc.failed_points += roots.iter().any(|r| is_failure(r.status)) as u64;
+    }
+
+    /// With `--viz`, the `/viz/lines` messages of the line whose first grid index is `first`
+    /// (`roots`: the line's, `n` per point): one per stability that some trim has, at the log
+    /// time of the line's last point.
+    fn line_trims(
+        &mut self,
+        first: u64,
+        n: usize,
+        roots: &[Root],
+        stabilities: Option<&LineStabilities>,
+    ) {
+        let Some(v) = self.channels.viz.as_ref() else {
+            return;
+        };
+        let points = roots.len() / n.max(1);
+        let last = first + points.saturating_sub(1) as u64;
+        let mut trims = std::mem::take(&mut self.line_trims);
+        for stability in ["stable", "unstable", "not_computed"] {
+            trims.clear();
+            for (i, r) in roots.iter().enumerate().filter(|(_, r)| r.is_real()) {
+                if stability_name(stabilities.and_then(|s| s.of_root(i))) == stability {
+                    trims.push(LineTrim::new((i % n) as u32, first + (i / n) as u64, r));
+                }
+            }
+            if trims.is_empty() {
+                continue;
+            }
+            let msg = LineTrims {
+                stability,
+                grid_index_first: first,
+                grid_index_last: last,
+                trims: &trims,
+            };
+            self.chunk
+                .message(v.lines, last * NS_PER_POINT, |out| serde_write(&msg, out));
+        }
+        self.line_trims = trims;
     }
 
     /// Branch `k`'s eigenvalue events between its previous point and this one (`now`: this
@@ -345,6 +385,7 @@ pub(crate) fn encode_lines(
         enc: Encoded::default(),
         prev_branch: vec![None; n],
         prev_point: None,
+        line_trims: Vec::new(),
     };
     // Solvers of the current altitude (rebuilt when a line starts a new one).
     let mut current: Option<(usize, LineSolver, Option<StabilityAnalyzer>)> = None;
@@ -410,6 +451,8 @@ pub(crate) fn encode_lines(
                 solver,
             );
         }
+        let line_stabilities = stab.is_some().then_some(&stabilities);
+        out.line_trims(line * n_last, n, &line_roots, line_stabilities);
     }
     let mut enc = out.enc;
     if !out.chunk.is_empty() {

@@ -36,6 +36,7 @@ mod solve_line;
 pub mod spec;
 mod syncer;
 mod viz;
+mod viz_line;
 mod writer;
 
 pub use branches::{branch_count, branch_topic, EVENTS_TOPIC, NS_PER_POINT, POINTS_TOPIC};

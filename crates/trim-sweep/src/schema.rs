@@ -136,6 +136,10 @@ pub fn all_schemas() -> Vec<(String, Value)> {
             format!("{}.json", point_schema_name(Mode::Mach)),
             point_schema(Mode::Mach),
         ),
+        (
+            format!("{}.json", crate::viz_line::SCHEMA_NAME),
+            crate::viz_line::schema(),
+        ),
     ]
 }
 

@@ -91,38 +91,40 @@ pub struct SpecError {
 }
 
 /// The sweep `trim-mcap generate` runs with no arguments: the built-in paper fighter on a 4-D
-/// subsonic grid around the paper's Fig. 1 slice (β = 0.1, φ = 0.2, θ = 0.3), α from cruise
-/// to the stall (0 ≤ α ≤ 1.2 rad), with every trim's stability: `analyze` on it shows stable
-/// cruise, unstable spin-type trims, and the folds and Hopf points between them.
+/// subsonic grid around the paper's Fig. 1 slice (β = 0.1, φ = 0.2, θ = 0.3), α from
+/// cruise to the stall (0.05 ≤ α ≤ 1.2 rad) and θ from descending to climbing flight
+/// (−0.6 ≤ θ ≤ 0.6 rad), with every trim's stability. It shows the paper's headline: two trims
+/// at one point (both roots of eqs (20)–(26) are trims in descending flight), stable cruise,
+/// unstable spin-type trims, and the folds and Hopf points between them (`analyze` on it).
 pub const DEFAULT_SWEEP: &str = r#"# trim-mcap's default sweep: the paper fighter around the Fig. 1 slice, alpha from
-# cruise to spin-type flight, with the stability of every trim.
+# cruise to spin-type flight, descending to climbing, with the stability of every trim.
 mode = "subsonic"
 model = "paper-fighter"
 stability = true
 
 [axes.alpha]
 unit = "rad"
-start = 0.0
+start = 0.05
 stop = 1.2
-count = 41
+count = 24
 
 [axes.beta]
 unit = "rad"
 start = 0.0
 stop = 0.2
-count = 11
+count = 5
 
 [axes.theta]
 unit = "rad"
-start = 0.0
+start = -0.6
 stop = 0.6
-count = 21
+count = 25
 
 [axes.phi]
 unit = "rad"
 start = -0.4
 stop = 0.8
-count = 21
+count = 25
 "#;
 
 /// Largest grid accepted (the index must fit the log_time base).
@@ -471,13 +473,13 @@ mod tests {
     fn bad_fields_are_named() {
         assert_eq!(
             field_of(&DEFAULT_SWEEP.replace(
-                "unit = \"rad\"\nstart = 0.0\nstop = 1.2",
-                "unit = \"furlong\"\nstart = 0.0\nstop = 1.2"
+                "unit = \"rad\"\nstart = 0.05\nstop = 1.2",
+                "unit = \"furlong\"\nstart = 0.05\nstop = 1.2"
             )),
             "axes.alpha.unit"
         );
         assert_eq!(
-            field_of(&DEFAULT_SWEEP.replace("count = 41", "count = 0")),
+            field_of(&DEFAULT_SWEEP.replace("count = 24", "count = 0")),
             "axes.alpha.count"
         );
         assert_eq!(
@@ -488,7 +490,7 @@ mod tests {
             field_of(&DEFAULT_SWEEP.replace("[axes.phi]", "[axes.psi]")),
             "axes.psi"
         );
-        let empty = DEFAULT_SWEEP.replace("start = -0.4\nstop = 0.8\ncount = 21", "values = []");
+        let empty = DEFAULT_SWEEP.replace("start = -0.4\nstop = 0.8\ncount = 25", "values = []");
         assert_eq!(field_of(&empty), "axes.phi.values");
         assert_eq!(
             field_of(&DEFAULT_SWEEP.replace("stability = true", "stability = 1")),

@@ -6,8 +6,9 @@
 //! north-east-down (NED) inertial frame. Foxglove's 3D world is z-up, so the world frame
 //! `trim_world` is north-west-up (NWU): (x, y, z)_world = (N, −E, −D). The aircraft frame
 //! `aircraft/branch_K` keeps the body axes FRD (a right-handed frame, drawn as is). Each trim is
-//! drawn at the origin with heading ψ = 0 at its log time; the helix is the path it flies from
-//! there.
+//! drawn at its branch's origin ([`branch_origin`]: branches side by side, 40 m apart, so two
+//! trims of one point do not overlap) with heading ψ = 0 at its log time; the helix is the path
+//! it flies from there.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde_json::{json, Value};
@@ -22,6 +23,12 @@ pub const MAX_DRAWN_S: f64 = 60.0;
 
 /// Points of the drawn helix.
 pub const HELIX_POINTS: usize = 73;
+
+/// Where branch `branch`'s trims are drawn in the world frame: 40 m to the left (world +y,
+/// NWU) per branch.
+pub fn branch_origin(branch: usize) -> Vector3<f64> {
+    Vector3::new(0.0, 40.0 * branch as f64, 0.0)
+}
 
 /// Eᵀ of eq (5): body (FRD) → inertial (NED), R_z(ψ) R_y(θ) R_x(φ).
 fn body_to_ned(theta: f64, phi: f64, psi: f64) -> Matrix3<f64> {
@@ -112,6 +119,10 @@ fn xyz32(v: &Vector3<f64>) -> Value {
     json!({"x": v.x as f32, "y": v.y as f32, "z": v.z as f32})
 }
 
+fn xyz(v: &Vector3<f64>) -> Value {
+    json!({"x": v.x, "y": v.y, "z": v.z})
+}
+
 fn quat(q: &UnitQuaternion<f64>) -> Value {
     json!({"x": q.i, "y": q.j, "z": q.k, "w": q.w})
 }
@@ -130,25 +141,27 @@ pub fn frame_transform(t_ns: u64, branch: usize, r: &Root) -> Value {
         "timestamp": time(t_ns),
         "parent_frame_id": WORLD_FRAME,
         "child_frame_id": aircraft_frame(branch),
-        "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
+        "translation": xyz(&branch_origin(branch)),
         "rotation": quat(&q),
     })
 }
 
-/// `foxglove.SceneUpdate`: the helix (a line strip in the world frame) and the velocity arrow.
+/// `foxglove.SceneUpdate`: the helix (a line strip in the world frame) and the velocity
+/// arrow, and the aircraft in its body frame.
 pub fn scene_update(t_ns: u64, branch: usize, r: &Root) -> Value {
     let h = Helix::of(r);
     let span = h.drawn_seconds();
+    let origin = branch_origin(branch);
     let points: Vec<Value> = (0..HELIX_POINTS)
         .map(|i| {
-            xyz32(&ned_to_world(
-                &h.position_ned(span * i as f64 / (HELIX_POINTS - 1) as f64),
-            ))
+            let t = span * i as f64 / (HELIX_POINTS - 1) as f64;
+            xyz32(&(origin + ned_to_world(&h.position_ned(t))))
         })
         .collect();
     let vel = ned_to_world(&h.velocity_ned_mps);
     let speed = vel.norm();
-    // The arrow points along the velocity; its length is the distance flown in one second.
+    // The arrow points along the velocity, 25 m long (about twice the drawn aircraft); its
+    // length is not the speed, which the entity's metadata and the helix carry.
     let dir = if speed > 0.0 {
         vel / speed
     } else {
@@ -177,11 +190,11 @@ pub fn scene_update(t_ns: u64, branch: usize, r: &Root) -> Value {
                 {"key": "turn_rate_radps", "value": format!("{}", h.turn_rate_radps)},
             ],
             "arrows": [{
-                "pose": {"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": quat(&q)},
-                "shaft_length": speed * 0.8,
-                "shaft_diameter": (speed * 0.02).max(0.05),
-                "head_length": speed * 0.2,
-                "head_diameter": (speed * 0.06).max(0.15),
+                "pose": {"position": xyz(&origin), "orientation": quat(&q)},
+                "shaft_length": 20.0,
+                "shaft_diameter": 0.3,
+                "head_length": 5.0,
+                "head_diameter": 1.2,
                 "color": {"r": 1.0, "g": 0.2, "b": 0.2, "a": 1.0},
             }],
             "cubes": [],
@@ -201,6 +214,110 @@ pub fn scene_update(t_ns: u64, branch: usize, r: &Root) -> Value {
             "texts": [],
             "models": [],
         }],
+    })
+}
+
+/// Writes the `foxglove.SceneUpdate` of [`scene_update`] with the aircraft entity of
+/// [`aircraft_entity`] added, into `out`. The aircraft's boxes and arrows are the same in every
+/// message, so they are serialised once (per thread) and spliced in after the entity's
+/// timestamp, frame and id: building them through `serde_json::Value` for every trim doubled
+/// the cost of `--viz`.
+pub fn write_scene_update(t_ns: u64, branch: usize, r: &Root, out: &mut Vec<u8>) {
+    thread_local! {
+        static AIRFRAME_JSON: String = {
+            let mut v = aircraft_entity(0, 0);
+            let m = v.as_object_mut().expect("an object");
+            for k in ["timestamp", "frame_id", "id"] {
+                m.remove(k);
+            }
+            let s = serde_json::to_string(&v).expect("entity JSON");
+            // Without its braces: the fields after the ones written per message.
+            s[1..s.len() - 1].to_string()
+        };
+    }
+    let mut update = scene_update(t_ns, branch, r);
+    // Writing plain JSON values into a Vec cannot fail.
+    let helix = update["entities"][0].take();
+    out.extend_from_slice(br#"{"deletions":[],"entities":["#);
+    serde_json::to_writer(&mut *out, &helix).expect("entity JSON");
+    out.extend_from_slice(
+        format!(
+            r#",{{"timestamp":{{"sec":{},"nsec":{}}},"frame_id":"{}","id":"aircraft/branch_{branch}","#,
+            t_ns / 1_000_000_000,
+            t_ns % 1_000_000_000,
+            aircraft_frame(branch),
+        )
+        .as_bytes(),
+    );
+    AIRFRAME_JSON.with(|tail| out.extend_from_slice(tail.as_bytes()));
+    out.extend_from_slice(b"}]}");
+}
+
+/// Body-frame boxes of the drawn aircraft: (centre, size) in m, FRD (z down, so a fin above
+/// the fuselage has a negative z). A generic fighter-sized shape, 15 m long: a shape to read
+/// the attitude from, not the model's geometry.
+const AIRFRAME: [([f64; 3], [f64; 3]); 4] = [
+    // Fuselage.
+    ([0.0, 0.0, 0.0], [15.0, 1.4, 1.4]),
+    // Wing.
+    ([-0.5, 0.0, 0.1], [3.5, 10.0, 0.25]),
+    // Horizontal tail.
+    ([-6.3, 0.0, 0.0], [1.8, 5.0, 0.2]),
+    // Fin.
+    ([-6.3, 0.0, -1.9], [2.2, 0.2, 2.6]),
+];
+
+/// Colour of the drawn aircraft (the viewer test finds it on screen by this colour).
+pub const AIRFRAME_RGB: [f64; 3] = [1.0, 0.78, 0.0];
+
+/// The aircraft drawn in its body frame `aircraft/branch_K` (frame-locked, so it takes the
+/// trim's attitude from `/viz/branch_K/attitude`), with its body axes as arrows: x forward
+/// (red), y right (green), z down (blue), 8 m long.
+pub fn aircraft_entity(t_ns: u64, branch: usize) -> Value {
+    let pose = |p: [f64; 3], q: &UnitQuaternion<f64>| json!({"position": {"x": p[0], "y": p[1], "z": p[2]}, "orientation": quat(q)});
+    let level = UnitQuaternion::identity();
+    let [r, g, b] = AIRFRAME_RGB;
+    let cubes: Vec<Value> = AIRFRAME
+        .iter()
+        .map(|(centre, size)| {
+            json!({
+                "pose": pose(*centre, &level),
+                "size": {"x": size[0], "y": size[1], "z": size[2]},
+                "color": {"r": r, "g": g, "b": b, "a": 1.0},
+            })
+        })
+        .collect();
+    let axis = |to: Vector3<f64>, rgb: [f64; 3]| {
+        let q = UnitQuaternion::rotation_between(&Vector3::x(), &to).unwrap_or(level);
+        json!({
+            "pose": pose([0.0, 0.0, 0.0], &q),
+            "shaft_length": 6.5,
+            "shaft_diameter": 0.25,
+            "head_length": 1.5,
+            "head_diameter": 0.7,
+            "color": {"r": rgb[0], "g": rgb[1], "b": rgb[2], "a": 1.0},
+        })
+    };
+    let arrows = vec![
+        axis(Vector3::x(), [0.9, 0.1, 0.1]),
+        axis(Vector3::y(), [0.1, 0.75, 0.1]),
+        axis(Vector3::z(), [0.1, 0.2, 0.9]),
+    ];
+    json!({
+        "timestamp": time(t_ns),
+        "frame_id": aircraft_frame(branch),
+        "id": format!("aircraft/branch_{branch}"),
+        "lifetime": {"sec": 0, "nsec": 0},
+        "frame_locked": true,
+        "metadata": [],
+        "arrows": arrows,
+        "cubes": cubes,
+        "spheres": [],
+        "cylinders": [],
+        "lines": [],
+        "triangles": [],
+        "texts": [],
+        "models": [],
     })
 }
 
@@ -338,6 +455,26 @@ mod tests {
             }
         }
         assert!(tested >= 4);
+    }
+
+    /// The spliced message is the one serde would write for the helix and aircraft entities.
+    #[test]
+    fn written_scene_update_holds_the_helix_and_the_aircraft() {
+        let ac = Aircraft::paper_fighter();
+        let mut s = SubsonicSolver::new(&ac).unwrap();
+        let r = s.solve(0.3, 0.2, 0.1, 0.1).roots[0];
+        let t = 3_000_000_123;
+        let mut out = Vec::new();
+        write_scene_update(t, 1, &r, &mut out);
+        let got: Value = serde_json::from_slice(&out).unwrap();
+        let mut want = scene_update(t, 1, &r);
+        want["entities"]
+            .as_array_mut()
+            .unwrap()
+            .push(aircraft_entity(t, 1));
+        assert_eq!(got, want);
+        assert_eq!(got["entities"][1]["frame_id"], "aircraft/branch_1");
+        assert_eq!(got["entities"][1]["cubes"].as_array().unwrap().len(), 4);
     }
 
     #[test]

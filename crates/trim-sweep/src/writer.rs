@@ -16,11 +16,17 @@
 //! (`tests/writer.rs`); CI also reads them with the Python `mcap` package, `@mcap/core` and
 //! `pymcap-cli doctor`.
 //!
-//! Layout ([spec](https://mcap.dev/spec)): magic, Header, then in the data section Metadata,
-//! Attachment, Schema and Channel records (outside chunks), then zstd Chunks, each followed by
-//! its Message Index records; DataEnd with the data-section CRC; a summary section with every
-//! Schema and Channel again, Statistics, Chunk, Attachment and Metadata indexes, Summary
-//! Offsets; Footer with the summary CRC; magic.
+//! Layout ([spec](https://mcap.dev/spec)): magic, Header, then in the data section Metadata
+//! and Attachment records, then zstd Chunks, each preceded by the Schema and Channel records
+//! (outside chunks) of the channels it is the first to use and followed by its Message Index
+//! records; DataEnd with the data-section CRC; a summary section with those Schemas and
+//! Channels again, Statistics, Chunk, Attachment and Metadata indexes, Summary Offsets; Footer
+//! with the summary CRC; magic.
+//!
+//! A channel that never gets a message is never written: a sweep registers a channel for
+//! every branch the solver can number (an F-16 Mach sweep has 33 of them), and a viewer
+//! listing 69 empty topics buries the few that hold trims. Channel ids are the registration
+//! order all the same, so they may have gaps.
 
 use std::collections::BTreeMap;
 use std::io::{self, Cursor, Write};
@@ -200,8 +206,10 @@ pub struct McapFile<W: Write> {
     pos: u64,
     /// CRC of everything written so far (the data section's CRC until DataEnd).
     crc: crc32fast::Hasher,
-    schemas: Vec<(records::SchemaHeader, Vec<u8>)>,
-    channels: Vec<records::Channel>,
+    /// Every registered schema, and whether it is written yet.
+    schemas: Vec<(records::SchemaHeader, Vec<u8>, bool)>,
+    /// Every registered channel, and whether it is written yet.
+    channels: Vec<(records::Channel, bool)>,
     stats: records::Statistics,
     chunk_indexes: Vec<records::ChunkIndex>,
     attachment_indexes: Vec<records::AttachmentIndex>,
@@ -273,17 +281,16 @@ impl<W: Write> McapFile<W> {
         r
     }
 
-    /// Writes a Schema record; returns its id (1, 2, ...: 0 means "no schema").
+    /// Registers a schema; returns its id (1, 2, ...: 0 means "no schema"). Its record is
+    /// written before the first chunk with a message on a channel of this schema.
     pub fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> io::Result<u16> {
         let header = records::SchemaHeader {
             id: self.schemas.len() as u16 + 1,
             name: name.into(),
             encoding: encoding.into(),
         };
-        self.write_schema(&header, data)?;
         let id = header.id;
-        self.schemas.push((header, data.to_vec()));
-        self.stats.schema_count += 1;
+        self.schemas.push((header, data.to_vec(), false));
         Ok(id)
     }
 
@@ -299,8 +306,9 @@ impl<W: Write> McapFile<W> {
         self.raw(data)
     }
 
-    /// Writes a Channel record; returns its id (1, 2, ...: the order of the calls, as the
-    /// mcap crate's writer numbers them).
+    /// Registers a channel; returns its id (1, 2, ...: the order of the calls, as the mcap
+    /// crate's writer numbers them). Its record is written before the first chunk with a
+    /// message on it, and not at all if none comes.
     pub fn add_channel(
         &mut self,
         schema_id: u16,
@@ -315,14 +323,38 @@ impl<W: Write> McapFile<W> {
             message_encoding: message_encoding.into(),
             metadata,
         };
-        self.record(op::CHANNEL, &ch)?;
         let id = ch.id;
-        // No entry in the statistics' message counts until a message comes: as the mcap
-        // crate writes it, and `pymcap-cli doctor` rejects an entry for a channel without
-        // messages ("references unknown channel").
-        self.channels.push(ch);
-        self.stats.channel_count += 1;
+        self.channels.push((ch, false));
         Ok(id)
+    }
+
+    /// Writes the Schema and Channel records of `channel` unless they are written already.
+    fn declare(&mut self, channel: u16) -> io::Result<()> {
+        let Some(c) = channel.checked_sub(1).map(usize::from) else {
+            return Ok(());
+        };
+        if c >= self.channels.len() || self.channels[c].1 {
+            return Ok(());
+        }
+        let schema_id = self.channels[c].0.schema_id;
+        if let Some(s) = schema_id.checked_sub(1).map(usize::from) {
+            if s < self.schemas.len() && !self.schemas[s].2 {
+                let (header, data) = (
+                    self.schemas[s].0.clone(),
+                    std::mem::take(&mut self.schemas[s].1),
+                );
+                let r = self.write_schema(&header, &data);
+                self.schemas[s].1 = data;
+                r?;
+                self.schemas[s].2 = true;
+                self.stats.schema_count += 1;
+            }
+        }
+        let ch = self.channels[c].0.clone();
+        self.record(op::CHANNEL, &ch)?;
+        self.channels[c].1 = true;
+        self.stats.channel_count += 1;
+        Ok(())
     }
 
     /// Writes a Metadata record.
@@ -374,6 +406,9 @@ impl<W: Write> McapFile<W> {
     /// Appends a finished chunk and its Message Index records; hands back the chunk's buffer
     /// for reuse.
     pub fn write_chunk(&mut self, c: FinishedChunk) -> io::Result<Vec<u8>> {
+        for idx in &c.indexes {
+            self.declare(idx.channel_id)?;
+        }
         let chunk_start = self.pos;
         let mut head = Vec::with_capacity(64);
         c.header
@@ -462,11 +497,16 @@ impl<W: Write> McapFile<W> {
         let summary_start = self.pos;
         let mut offsets = Vec::new();
         let start = self.pos;
-        for (header, data) in std::mem::take(&mut self.schemas) {
-            self.write_schema(&header, &data)?;
+        for (header, data, written) in std::mem::take(&mut self.schemas) {
+            if written {
+                self.write_schema(&header, &data)?;
+            }
         }
         self.close_group(op::SCHEMA, start, &mut offsets);
-        let channels = std::mem::take(&mut self.channels);
+        let channels: Vec<_> = std::mem::take(&mut self.channels)
+            .into_iter()
+            .filter_map(|(ch, written)| written.then_some(ch))
+            .collect();
         self.group(op::CHANNEL, &channels, &mut offsets)?;
         let stats = self.stats.clone();
         self.group(op::STATISTICS, std::slice::from_ref(&stats), &mut offsets)?;

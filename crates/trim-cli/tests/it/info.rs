@@ -86,15 +86,48 @@ fn info_on_truncated_or_foreign_files_fails_clearly() {
     assert_eq!(out.status.code(), Some(1));
 }
 
-/// The shipped layout is valid, every panel in the tree is configured, and every topic it
-/// names is one that `generate --viz` writes for a subsonic sweep.
+/// The shipped layouts are valid, every panel in their trees is configured, and every topic
+/// their panels read is one that the sweep they are for writes (`generate --viz`, then
+/// `analyze --annotate` for the class channels). The viewer test checks that they draw.
 #[test]
-fn shipped_layout_names_only_written_topics() {
-    let path =
+fn shipped_layouts_name_only_written_topics() {
+    let repo =
         Path::new(&std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
-            .join("../../layouts/trim-sweep.json");
-    let layout: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+            .join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    for (layout, sweep) in [
+        ("trim-sweep.json", "viewer-subsonic.toml"),
+        ("trim-sweep-mach.json", "viewer-f16-mach.toml"),
+    ] {
+        let layout: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(repo.join("layouts").join(layout)).unwrap(),
+        )
+        .unwrap();
+        let file = dir.path().join("l.mcap");
+        let annotated = dir.path().join("a.mcap");
+        let out = bin()
+            .args(["generate", "-q", "--viz", "--sweep"])
+            .arg(repo.join("fixtures/sweeps").join(sweep))
+            .arg("-o")
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let out = bin()
+            .arg("analyze")
+            .arg(&file)
+            .arg("--annotate")
+            .arg(&annotated)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let topics: std::collections::BTreeSet<String> =
+            messages(&annotated).into_iter().map(|m| m.0).collect();
+        check_layout(&layout, &topics);
+    }
+}
+
+fn check_layout(layout: &serde_json::Value, topics: &std::collections::BTreeSet<String>) {
     fn leaves(v: &serde_json::Value, out: &mut Vec<String>) {
         match v {
             serde_json::Value::String(s) => out.push(s.clone()),
@@ -115,27 +148,20 @@ fn shipped_layout_names_only_written_topics() {
     let mut configured: Vec<String> = config.keys().cloned().collect();
     configured.sort();
     assert_eq!(panels, configured);
-    let dir = tempfile::tempdir().unwrap();
-    assert!(gen(dir.path(), SMALL, "l.mcap", &["-q", "--viz"])
-        .status
-        .success());
-    let topics: std::collections::BTreeSet<String> = messages(&dir.path().join("l.mcap"))
-        .into_iter()
-        .map(|m| m.0)
-        .collect();
+    // The topic of a message path: up to its first field or message filter.
+    fn topic_of(path: &str) -> String {
+        path.split(['.', '{']).next().unwrap().to_string()
+    }
     let mut named = Vec::new();
     fn topics_in(v: &serde_json::Value, out: &mut Vec<String>) {
         match v {
             serde_json::Value::Object(m) => {
                 for (k, x) in m {
-                    if k.starts_with('/') {
-                        out.push(k.clone());
-                    }
                     if let (true, Some(s)) = (
                         ["value", "topicPath", "topicToRender"].contains(&k.as_str()),
                         x.as_str(),
                     ) {
-                        out.push(s.split('.').next().unwrap().to_string());
+                        out.push(topic_of(s));
                     }
                     topics_in(x, out);
                 }
@@ -145,7 +171,7 @@ fn shipped_layout_names_only_written_topics() {
         }
     }
     topics_in(&layout["configById"], &mut named);
-    assert!(named.len() >= 8);
+    assert!(named.len() >= 6, "{named:?}");
     for t in named {
         assert!(
             topics.contains(&t),

@@ -11,6 +11,7 @@ mod hostile_records;
 mod info;
 mod schema_rules;
 mod solve;
+mod viewer;
 
 /// The binary under test.
 pub fn bin() -> std::process::Command {
