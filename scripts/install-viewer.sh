@@ -25,7 +25,7 @@ if [ "$(cat "$dest/.stamp" 2>/dev/null)" != "$stamp" ]; then
         (cd "$dest/packs" && npm pack --silent "$spec" >/dev/null)
         name="${spec%@*}"
         file="$dest/packs/$(echo "${name#@}" | tr / -)-${spec##*@}.tgz"
-        got="sha512-$(openssl dgst -sha512 -binary "$file" | base64 -w0)"
+        got="sha512-$(python3 -c 'import base64, hashlib, sys; print(base64.b64encode(hashlib.sha512(open(sys.argv[1], "rb").read()).digest()).decode())' "$file")"
         if [ "$got" != "$integrity" ]; then
             echo "error: $spec: integrity $got, expected $integrity (tests/viewer/vendor.txt)" >&2
             exit 1

@@ -445,8 +445,9 @@ mod tests {
     fn default_parses() {
         let s = SweepSpec::parse(DEFAULT_SWEEP, "default").unwrap();
         assert_eq!(s.mode, Mode::Subsonic);
-        assert_eq!(s.len(), 41 * 11 * 21 * 21);
-        assert!((s.raw[0][40] - 1.2).abs() < 1e-15);
+        assert_eq!(s.len(), 24 * 5 * 25 * 25);
+        assert!((s.raw[0][23] - 1.2).abs() < 1e-15);
+        assert!((s.raw[2][0] + 0.6).abs() < 1e-15);
         assert!(s.stability);
     }
 
