@@ -26,8 +26,10 @@ const VIEWPORT = { width: 1600, height: 1000 };
 const LOAD_TIMEOUT_MS = 90_000;
 // How long the check plays the file before reading the panels.
 const PLAY_MS = 1500;
-// The airframe colour of `viz::AIRFRAME_RGB` (yellow): hue 40–60°, saturated and bright.
-const isAirframe = ([h, s, v]) => h >= 40 && h <= 60 && s > 0.5 && v > 0.5;
+// The airframe colour of `viz::AIRFRAME_RGB` (purple, hue 293°), shaded: hue 270–320°, saturated.
+// No other part of the scene has it (the helices are blue and orange, the velocity and body
+// axes red, green and blue, the grid blue, the viewer's frame connectors yellow).
+const isAirframe = ([h, s, v]) => h >= 270 && h <= 320 && s > 0.4 && v > 0.25;
 // Data drawn in a colour: saturated, not near black or white (panel chrome is grey).
 const isSaturated = ([, s, v]) => s > 0.35 && v > 0.15;
 

@@ -1,7 +1,8 @@
 //! `report.html` of `analyze --out DIR`: the summary a person reads, in one self-contained page
 //! (no script, no external file: the SVG plots inline). Sections, each an `<section id=...>`
 //! the viewer test looks for: `files`, `branches` (trims, classes, stability shares),
-//! `saturation`, `events`, `plots`, `classify` (the thresholds).
+//! `saturation`, `plots`, `events` (counts, and the located ones folded), `classify` (the
+//! thresholds).
 
 use std::fmt::Write as _;
 
@@ -43,7 +44,6 @@ pub fn render(summary: &Summary, plots: &[(String, String)]) -> String {
     files(&mut h, summary);
     branches(&mut h, summary);
     saturation(&mut h, summary);
-    events(&mut h, summary);
     let _ = write!(
         h,
         "<section id=\"plots\"><h2>Plots</h2><div class=\"plots\">"
@@ -59,6 +59,7 @@ pub fn render(summary: &Summary, plots: &[(String, String)]) -> String {
         h.push_str("<p class=\"note\">No plot: no branch holds a trim.</p>");
     }
     h.push_str("</div></section>");
+    events(&mut h, summary);
     let c = &summary.classify;
     let _ = write!(
         h,
@@ -181,7 +182,11 @@ fn events(h: &mut String, s: &Summary) {
     for (k, n) in &s.events {
         let _ = write!(h, "<tr><td>{}</td><td>{n}</td></tr>", esc(k));
     }
-    h.push_str("</table><table><tr><th>kind</th><th>branch</th><th>grid indices</th><th>axis</th><th>location</th></tr>");
+    let _ = write!(
+        h,
+        "</table><details><summary>the first {} events, located</summary><table><tr><th>kind</th><th>branch</th><th>grid indices</th><th>axis</th><th>location</th></tr>",
+        s.events_listed.len()
+    );
     for e in &s.events_listed {
         let _ = write!(
             h,
@@ -194,7 +199,7 @@ fn events(h: &mut String, s: &Summary) {
             e.location
         );
     }
-    h.push_str("</table></section>");
+    h.push_str("</table></details></section>");
 }
 
 #[cfg(test)]

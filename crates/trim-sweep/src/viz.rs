@@ -268,7 +268,7 @@ const AIRFRAME: [([f64; 3], [f64; 3]); 4] = [
 ];
 
 /// Colour of the drawn aircraft (the viewer test finds it on screen by this colour).
-pub const AIRFRAME_RGB: [f64; 3] = [1.0, 0.78, 0.0];
+pub const AIRFRAME_RGB: [f64; 3] = [0.8, 0.25, 0.9];
 
 /// The aircraft drawn in its body frame `aircraft/branch_K` (frame-locked, so it takes the
 /// trim's attitude from `/viz/branch_K/attitude`), with its body axes as arrows: x forward

@@ -38,6 +38,20 @@ fn a_folder_another_run_writes_into_is_refused() {
     let o = run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("summary.json").exists() && out.join("trims.parquet").exists());
+    // The report page: self-contained (no script, no link to another file), every section,
+    // the plots inline (the viewer test opens it in Chromium).
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for id in [
+        "files",
+        "branches",
+        "saturation",
+        "plots",
+        "events",
+        "classify",
+    ] {
+        assert!(page.contains(&format!("<section id=\"{id}\">")), "{id}");
+    }
+    assert!(page.contains("<svg") && !page.contains("<script") && !page.contains(" src="));
 }
 
 /// Trims whose stability could not be computed (`stability_evaluated` false) are counted apart
