@@ -34,6 +34,7 @@ cargo fmt --all -- --check
 echo "== layout (file length, import cycles)"
 python3 scripts/check_layout.py --self-test
 python3 scripts/check_layout.py
+python3 scripts/make_layouts.py --check
 
 echo "== lints"
 cargo clippy --workspace --all-targets --release -- -D warnings

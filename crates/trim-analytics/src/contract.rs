@@ -25,7 +25,7 @@ pub const BRANCH_COLUMNS: [&str; 14] = [
 
 /// Every column a summary-only run converts: the branch columns, the grid index (for the
 /// first saturation and the annotation) and the point channel's `no_real_trim`.
-pub const SUMMARY_COLUMNS: [&str; 29] = [
+pub const SUMMARY_COLUMNS: [&str; 30] = [
     BRANCH_COLUMNS[0],
     BRANCH_COLUMNS[1],
     BRANCH_COLUMNS[2],
@@ -46,6 +46,8 @@ pub const SUMMARY_COLUMNS: [&str; 29] = [
     "throttle",
     "engine",
     "thrust_outside_engine",
+    // Files from before the field lack it.
+    "extrapolated_count",
     // Sweeps written with --stability (schema trim_mcap.TrimStability).
     "stability_evaluated",
     "stable",

@@ -124,6 +124,19 @@ fn branches(h: &mut String, s: &Summary) {
         );
     }
     h.push_str("</table>");
+    let extrapolated: u64 = s.branches.iter().filter_map(|b| b.extrapolated_trims).sum();
+    if extrapolated > 0 {
+        let _ = write!(
+            h,
+            "<p class=\"warn\">{extrapolated} trims lie outside the model's tables (trims of the extrapolated tables only): {}.</p>",
+            s.branches
+                .iter()
+                .filter(|b| b.extrapolated_trims.unwrap_or(0) > 0)
+                .map(|b| format!("{} {}", esc(&b.topic), b.extrapolated_trims.unwrap_or(0)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     if s.branches.iter().all(|b| b.stable_trims.is_none()) {
         h.push_str("<p class=\"note\">The file holds no stability (generate --stability).</p>");
     }

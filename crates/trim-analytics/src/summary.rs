@@ -53,6 +53,13 @@ pub struct BranchSummary {
     /// `--stability`.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub mode_counts: BTreeMap<String, u64>,
+    /// Trims with some input outside the model's tables (`extrapolated_count` > 0): trims of
+    /// the extrapolated tables only. `None` for files from before the field.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub extrapolated_trims: Option<u64>,
+    /// Those trims by class.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub extrapolated_by_class: BTreeMap<String, u64>,
     #[serde(skip)]
     saturated: [u64; 5],
     /// Per actuator, the trims where it is judged (a margin exists).
@@ -247,11 +254,26 @@ pub(crate) fn accumulate(b: &mut BranchSummary, df: &DataFrame, d: &Derived) -> 
         .column("mode_names")
         .ok()
         .and_then(|c| c.str().ok().cloned());
+    // Present in sweeps written since trims carry their inputs outside the tables.
+    let extrapolated = df
+        .column("extrapolated_count")
+        .ok()
+        .and_then(|c| c.cast(&DataType::Int64).ok())
+        .and_then(|c| c.i64().ok().cloned());
     for i in 0..df.height() {
         if status.get(i) != Some("real") {
             continue;
         }
         b.real_trims += 1;
+        if let Some(x) = &extrapolated {
+            let outside = x.get(i).is_some_and(|n| n > 0);
+            *b.extrapolated_trims.get_or_insert(0) += outside as u64;
+            if outside {
+                *b.extrapolated_by_class
+                    .entry(d.class[i].name().to_string())
+                    .or_default() += 1;
+            }
+        }
         let not_evaluated = evaluated.as_ref().is_some_and(|e| e.get(i) == Some(false));
         if let Some(st) = stable.as_ref().filter(|_| !not_evaluated) {
             let is = (st.get(i) == Some(true)) as u64;

@@ -45,6 +45,12 @@ pub struct GenerateArgs {
     /// trim_mcap.TrimStability on the branch channels; the sweep file's `stability = true`).
     #[arg(long)]
     stability: bool,
+    /// Keep only trims inside every table of the model: the others are reported on
+    /// `/trim/points` with status outside_tables, not written to the branch channels (the
+    /// sweep file's `within_tables = true`). Without it they are written and marked
+    /// (`extrapolated`).
+    #[arg(long)]
+    within_tables: bool,
 }
 
 /// What a sweep will take, from rates measured on this project's 2-core machine with the
@@ -187,6 +193,7 @@ pub fn run(a: GenerateArgs) -> Result<u8, CliError> {
     }
     let output = check_output(&a.output, "-o", &inputs)?;
     spec.stability |= a.stability;
+    spec.within_tables |= a.within_tables;
     let shard = a.shard.unwrap_or((0, 1));
     check_size(&spec, &ac, a.viz, shard, &output, a.force)?;
     crate::cleanup::watch_all(std::slice::from_ref(&output));

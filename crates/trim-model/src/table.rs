@@ -255,6 +255,13 @@ impl TabularAero {
         self.breakpoints[axis].as_deref().unwrap_or(&[])
     }
 
+    /// The first and last breakpoint of axis `axis` (index into the model file's axes:
+    /// alpha, beta, abs_beta, mach, aileron, elevator, rudder), when some table uses it.
+    pub fn axis_range(&self, axis: usize) -> Option<(f64, f64)> {
+        let bp = self.breakpoints.get(axis)?.as_deref()?;
+        (self.axis_user[axis].is_some() && !bp.is_empty()).then(|| (bp[0], bp[bp.len() - 1]))
+    }
+
     /// Breakpoints of α, when some table uses it.
     pub fn alpha_breakpoints(&self) -> Option<&[f64]> {
         self.axis_user[0].map(|_| self.bp(0))

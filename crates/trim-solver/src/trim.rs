@@ -5,7 +5,8 @@ use nalgebra::{Vector3, Vector4};
 use serde::ser::{Serialize, SerializeStruct, Serializer};
 
 use crate::eom::{f_dyn, Controls, State};
-use crate::model::{airflow_direction, Aircraft, ModelError};
+use crate::model::ranges::InputValues;
+use crate::model::{airflow_direction, Aircraft, Extrapolated, ModelError, TableRanges};
 
 /// What a candidate root is. Every root a solver considers is returned with one of these;
 /// none is silently dropped.
@@ -52,11 +53,15 @@ pub enum RootStatus {
     /// the airflow direction: the velocity points the other way, where the coefficients at
     /// (α, β) are not the aircraft's, so it is no trim here.
     NegativeSpeed = 14,
+    /// A real trim with some input (α, β, Mach, altitude, a control) outside the model's
+    /// tables, reported so under `--within-tables`: a trim of the extrapolated model only
+    /// ([`Root::extrapolated`] says which inputs).
+    OutsideTables = 15,
 }
 
 impl RootStatus {
     /// Every status, in the order of their integer codes.
-    pub const ALL: [RootStatus; 15] = [
+    pub const ALL: [RootStatus; 16] = [
         RootStatus::Real,
         RootStatus::Complex,
         RootStatus::NegativeSpeedSquared,
@@ -72,6 +77,7 @@ impl RootStatus {
         RootStatus::InvalidInput,
         RootStatus::OutsideCell,
         RootStatus::NegativeSpeed,
+        RootStatus::OutsideTables,
     ];
 
     /// The stable name used in JSON and MCAP (`real`, `complex`, ...).
@@ -92,6 +98,7 @@ impl RootStatus {
             RootStatus::InvalidInput => "invalid_input",
             RootStatus::OutsideCell => "outside_cell",
             RootStatus::NegativeSpeed => "negative_speed",
+            RootStatus::OutsideTables => "outside_tables",
         }
     }
 
@@ -123,6 +130,9 @@ impl RootStatus {
             }
             RootStatus::NegativeSpeed => {
                 "real root with negative airspeed along the airflow direction: no trim here"
+            }
+            RootStatus::OutsideTables => {
+                "real trim of the extrapolated model: some input lies outside the model's tables (--within-tables)"
             }
         }
     }
@@ -193,6 +203,9 @@ pub struct Root {
     /// the engine gives no range there (its power levels' thrusts do not increase; the
     /// throttle is then NaN).
     pub thrust_outside_engine: bool,
+    /// The inputs (α, β, Mach, altitude, controls) that lie outside the model's tables: a
+    /// trim of the extrapolated model only (`model::ranges`). Empty for models without tables.
+    pub extrapolated: Extrapolated,
 }
 
 impl Root {
@@ -225,6 +238,7 @@ impl Root {
             altitude_m: nan,
             throttle: nan,
             thrust_outside_engine: false,
+            extrapolated: Extrapolated::default(),
         }
     }
 
@@ -297,6 +311,7 @@ pub(crate) fn finish_candidate(
         None if ac.engine.is_some() => root.thrust_outside_engine = true,
         None => {}
     }
+    root.extrapolated = TableRanges::of(ac).outside(&root.table_inputs(ac));
     // A piecewise-linear control table: the root solved the affine model of one cell, which
     // is the model only inside that cell.
     if let Some(col) = ac.cell_control() {
@@ -336,6 +351,22 @@ pub fn eom_residual(ac: &Aircraft, root: &Root) -> Result<f64, ModelError> {
 
 /// The JSON shape of one solution (`solve --json` and the MCAP messages share the names).
 /// NaN, where a status leaves a quantity undefined, is written as `null` by serde_json.
+impl Root {
+    /// The values of the inputs the model's tables cover (`model::ranges`), at this root on
+    /// `ac`: α, β, Mach, altitude, δa, δe, δr.
+    pub fn table_inputs(&self, ac: &Aircraft) -> InputValues {
+        [
+            self.alpha_rad,
+            self.beta_rad,
+            ac.mach(self.airspeed_mps),
+            ac.altitude_m,
+            self.aileron_rad,
+            self.elevator_rad,
+            self.rudder_rad,
+        ]
+    }
+}
+
 impl Serialize for Root {
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         let mut st = ser.serialize_struct("Root", 27)?;
@@ -399,6 +430,7 @@ mod status_tests {
                 (12, "invalid_input"),
                 (13, "outside_cell"),
                 (14, "negative_speed"),
+                (15, "outside_tables"),
             ]
         );
         for (k, s) in RootStatus::ALL.iter().enumerate() {

@@ -2,6 +2,7 @@
 //! (points, branch trims, the viz channels) as Message records in chunks.
 
 use serde::Serialize;
+use trim_solver::model::TableRanges;
 use trim_solver::stability::StabilityAnalyzer;
 use trim_solver::{Aircraft, Root, RootStatus};
 
@@ -11,7 +12,7 @@ use crate::events::{Crossing, EventKind, EventMessage};
 use crate::line_stability::LineStabilities;
 use crate::messages::{write_trim_with_stability, PointMessage, StabilityFields, TrimMessage};
 use crate::solve_line::LineSolver;
-use crate::spec::Mode;
+use crate::spec::{Mode, SweepSpec};
 use crate::viz;
 use crate::viz_line::{stability_name, LineTrim, LineTrims};
 use crate::writer::{self, ChunkBuilder};
@@ -206,9 +207,10 @@ impl Layout<'_> {
         };
         self.push(channels.points, t, &|out| point.write_json(out));
         let mut stabilities = stabilities;
+        let ranges = TableRanges::of(ac);
         for (k, r) in roots.iter().enumerate().filter(|(_, r)| r.is_real()) {
             let m = mach_number.unwrap_or_else(|| ac.mach(r.airspeed_mps));
-            let msg = TrimMessage::new(gi, k as u32, mode, r, m);
+            let msg = TrimMessage::new(gi, k as u32, mode, r, m, &ranges);
             match stabilities.as_mut() {
                 Some((line, first, st)) => {
                     let s = line.of_root(*first + k);
@@ -254,8 +256,8 @@ impl Layout<'_> {
     }
 
     /// With `--viz`, the `/viz/lines` messages of the line whose first grid index is `first`
-    /// (`roots`: the line's, `n` per point): one per stability that some trim has, at the log
-    /// time of the line's last point.
+    /// (`roots`: the line's, `n` per point): one per stability and inside/outside the tables
+    /// that some trim has, at the log time of the line's last point.
     fn line_trims(
         &mut self,
         first: u64,
@@ -269,10 +271,15 @@ impl Layout<'_> {
         let points = roots.len() / n.max(1);
         let last = first + points.saturating_sub(1) as u64;
         let mut trims = std::mem::take(&mut self.line_trims);
-        for stability in ["stable", "unstable", "not_computed"] {
+        let groups = ["stable", "unstable", "not_computed"]
+            .into_iter()
+            .flat_map(|s| [(s, false), (s, true)]);
+        for (stability, extrapolated) in groups {
             trims.clear();
             for (i, r) in roots.iter().enumerate().filter(|(_, r)| r.is_real()) {
-                if stability_name(stabilities.and_then(|s| s.of_root(i))) == stability {
+                if stability_name(stabilities.and_then(|s| s.of_root(i))) == stability
+                    && r.extrapolated.is_empty() != extrapolated
+                {
                     trims.push(LineTrim::new((i % n) as u32, first + (i / n) as u64, r));
                 }
             }
@@ -281,6 +288,7 @@ impl Layout<'_> {
             }
             let msg = LineTrims {
                 stability,
+                extrapolated,
                 grid_index_first: first,
                 grid_index_last: last,
                 trims: &trims,
@@ -361,12 +369,13 @@ impl Layout<'_> {
 /// in one place.)
 pub(crate) fn encode_lines(
     acs: &[Aircraft],
-    mode: Mode,
+    spec: &SweepSpec,
     axes: &[Vec<f64>; 4],
     lines: std::ops::Range<u64>,
     channels: &ChannelIds,
     spare: &writer::Spare,
 ) -> Encoded {
+    let mode = spec.mode;
     let n_last = axes[3].len() as u64;
     let dims = [
         axes[0].len() as u64,
@@ -398,7 +407,7 @@ pub(crate) fn encode_lines(
         let ac = &acs[ia];
         if current.as_ref().map(|c| c.0) != Some(ia) {
             let stab = channels.stability.then(|| StabilityAnalyzer::new(ac));
-            current = Some((ia, LineSolver::new(ac, mode), stab));
+            current = Some((ia, LineSolver::new(ac, mode, spec.within_tables), stab));
         }
         let (_, solver, stab) = current.as_mut().expect("just set");
         let local = line % lines_per_altitude;

@@ -55,6 +55,26 @@ impl<'a> Object<'a> {
         push_str(self.out, v);
     }
 
+    /// An array of `n` objects under `key`, object `i` written by `each(i, object)`.
+    pub(crate) fn objects(
+        &mut self,
+        key: &str,
+        n: usize,
+        mut each: impl FnMut(usize, &mut Object<'_>),
+    ) {
+        self.key(key);
+        self.out.push(b'[');
+        for i in 0..n {
+            if i > 0 {
+                self.out.push(b',');
+            }
+            let mut o = Object::new(self.out);
+            each(i, &mut o);
+            o.end();
+        }
+        self.out.push(b']');
+    }
+
     #[inline(always)]
     pub(crate) fn f64s(&mut self, key: &str, v: &[f64]) {
         self.key(key);

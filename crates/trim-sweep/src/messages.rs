@@ -5,6 +5,8 @@
 
 use serde::Serialize;
 use serde_json::{json, Value};
+use trim_solver::model::ranges::InputValues;
+use trim_solver::model::{Extrapolated, TableInput, TableRanges};
 use trim_solver::stability::ModeName;
 use trim_solver::{Root, RootStatus};
 
@@ -141,12 +143,130 @@ message! {
         throttle: f64 = "throttle the thrust needs (beyond 0-1 where the thrust lies outside the engine's range)",
         /// The thrust lies outside the engine's idle–maximum range at this Mach and altitude.
         thrust_outside_engine: bool = "the thrust lies outside the engine's idle-maximum range at this Mach and altitude, or the engine's tables give no range there (throttle then 0)",
+        /// How many inputs lie outside the model's tables (0: a trim of the tables).
+        extrapolated_count: u32 = "how many inputs (alpha, beta, Mach, altitude, controls) lie outside the model's tables: 0 for a trim inside every table; more for a trim of the linearly extrapolated tables only",
+        /// Those inputs, with their values and the tables' ranges.
+        extrapolated: ExtrapolatedList = "the inputs outside the model's tables, each with its value and the tables' first and last breakpoint; empty when none",
+    }
+}
+
+/// The inputs of a trim outside the model's tables, as a message writes them:
+/// `[{input, value, table_min, table_max}]` (`model::ranges`). Inline, no allocation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExtrapolatedList {
+    mask: Extrapolated,
+    values: InputValues,
+    ranges: TableRanges,
+}
+
+impl ExtrapolatedList {
+    /// The inputs of `values` outside `ranges`.
+    pub fn new(values: InputValues, ranges: &TableRanges) -> Self {
+        Self {
+            mask: ranges.outside(&values),
+            values,
+            ranges: *ranges,
+        }
+    }
+
+    /// How many.
+    pub fn len(&self) -> usize {
+        self.mask.len()
+    }
+
+    /// None outside.
+    pub fn is_empty(&self) -> bool {
+        self.mask.is_empty()
+    }
+
+    fn entries(&self) -> impl Iterator<Item = (TableInput, f64, (f64, f64))> + '_ {
+        self.mask.iter().filter_map(|i| {
+            let r = self.ranges.range(i)?;
+            Some((i, self.values[i as usize], r))
+        })
+    }
+}
+
+impl Serialize for ExtrapolatedList {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeMap, SerializeSeq};
+        struct Entry(TableInput, f64, (f64, f64));
+        impl Serialize for Entry {
+            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+                let mut m = ser.serialize_map(Some(4))?;
+                m.serialize_entry("input", self.0.name())?;
+                m.serialize_entry("value", &self.1)?;
+                m.serialize_entry("table_min", &self.2 .0)?;
+                m.serialize_entry("table_max", &self.2 .1)?;
+                m.end()
+            }
+        }
+        let mut seq = ser.serialize_seq(Some(self.len()))?;
+        for (i, v, r) in self.entries() {
+            seq.serialize_element(&Entry(i, v, r))?;
+        }
+        seq.end()
+    }
+}
+
+impl Field for ExtrapolatedList {
+    fn write(&self, o: &mut json::Object<'_>, key: &str) {
+        let entries: [Option<(TableInput, f64, (f64, f64))>; 7] = {
+            let mut a = [None; 7];
+            for (slot, e) in a.iter_mut().zip(self.entries()) {
+                *slot = Some(e);
+            }
+            a
+        };
+        let n = entries.iter().flatten().count();
+        o.objects(key, n, |i, e| {
+            let (input, value, (lo, hi)) = entries[i].expect("counted");
+            e.str("input", input.name());
+            e.f64("value", value);
+            e.f64("table_min", lo);
+            e.f64("table_max", hi);
+        });
+    }
+    fn schema(d: &str) -> serde_json::Value {
+        json!({
+            "type": "array",
+            "description": d,
+            "items": {
+                "type": "object",
+                "properties": {
+                    "input": {"type": "string", "description": "alpha_rad, beta_rad, mach, altitude_m, aileron_rad, elevator_rad or rudder_rad"},
+                    "value": {"type": "number", "description": "the input's value at the trim"},
+                    "table_min": {"type": "number", "description": "the first breakpoint of the tables over this input"},
+                    "table_max": {"type": "number", "description": "the last breakpoint"},
+                },
+                "required": ["input", "value", "table_min", "table_max"],
+            },
+        })
     }
 }
 
 impl TrimMessage {
-    /// The message for a real root.
-    pub fn new(grid_index: u64, branch: u32, mode: Mode, r: &Root, mach: f64) -> Self {
+    /// The message for a real root (`mach`: its Mach number; `ranges`: the model's tables).
+    pub fn new(
+        grid_index: u64,
+        branch: u32,
+        mode: Mode,
+        r: &Root,
+        mach: f64,
+        ranges: &TableRanges,
+    ) -> Self {
+        let extrapolated = ExtrapolatedList::new(
+            [
+                r.alpha_rad,
+                r.beta_rad,
+                mach,
+                r.altitude_m,
+                r.aileron_rad,
+                r.elevator_rad,
+                r.rudder_rad,
+            ],
+            ranges,
+        );
         let d = |x: f64| if x.is_finite() { x } else { 0.0 };
         Self {
             grid_index,
@@ -179,6 +299,8 @@ impl TrimMessage {
             engine: r.throttle.is_finite() || r.thrust_outside_engine,
             throttle: d(r.throttle),
             thrust_outside_engine: r.thrust_outside_engine,
+            extrapolated_count: extrapolated.len() as u32,
+            extrapolated,
         }
     }
 }
@@ -336,7 +458,7 @@ impl Serialize for PointMessage<'_> {
             }
         }
         let real = self.roots.iter().filter(|r| r.is_real()).count() as u32;
-        let mut st = ser.serialize_struct("PointMessage", 9)?;
+        let mut st = ser.serialize_struct("PointMessage", 11)?;
         st.serialize_field("grid_index", &self.grid_index)?;
         for (name, value) in self.mode.param_fields().iter().zip(self.params) {
             st.serialize_field(name, &value)?;
@@ -344,6 +466,8 @@ impl Serialize for PointMessage<'_> {
         st.serialize_field("altitude_m", &self.altitude_m)?;
         st.serialize_field("real_count", &real)?;
         st.serialize_field("no_real_trim", &(real == 0))?;
+        st.serialize_field("extrapolated_trims", &self.extrapolated_trims())?;
+        st.serialize_field("outside_tables", &self.outside_tables())?;
         st.serialize_field("root_status_codes", &Codes(self.roots))?;
         st.serialize_field("root_statuses", &Joined(self.roots))?;
         st.end()
@@ -362,6 +486,8 @@ impl PointMessage<'_> {
         let real = self.roots.iter().filter(|r| r.is_real()).count() as u64;
         o.u64("real_count", real);
         o.bool("no_real_trim", real == 0);
+        o.u64("extrapolated_trims", self.extrapolated_trims());
+        o.u64("outside_tables", self.outside_tables());
         o.u64s(
             "root_status_codes",
             self.roots.iter().map(|r| r.status.code() as u64),
@@ -376,6 +502,22 @@ impl PointMessage<'_> {
 }
 
 impl PointMessage<'_> {
+    /// Real trims with some input outside the model's tables.
+    fn extrapolated_trims(&self) -> u64 {
+        self.roots
+            .iter()
+            .filter(|r| r.is_real() && !r.extrapolated.is_empty())
+            .count() as u64
+    }
+
+    /// Trims dropped by `within_tables` (status `outside_tables`).
+    fn outside_tables(&self) -> u64 {
+        self.roots
+            .iter()
+            .filter(|r| r.status == RootStatus::OutsideTables)
+            .count() as u64
+    }
+
     /// The message's keys for a mode, in the order they are written.
     pub fn fields(mode: Mode) -> Vec<&'static str> {
         let mut f = vec!["grid_index"];
@@ -384,6 +526,8 @@ impl PointMessage<'_> {
             "altitude_m",
             "real_count",
             "no_real_trim",
+            "extrapolated_trims",
+            "outside_tables",
             "root_status_codes",
             "root_statuses",
         ]);
@@ -422,7 +566,14 @@ mod tests {
             pm.write_json(&mut out);
             assert_eq!(out, serde_json::to_vec(&pm).unwrap());
             for (k, r) in sol.roots.iter().enumerate() {
-                let m = TrimMessage::new(7, k as u32, Mode::Subsonic, r, ac.mach(r.airspeed_mps));
+                let m = TrimMessage::new(
+                    7,
+                    k as u32,
+                    Mode::Subsonic,
+                    r,
+                    ac.mach(r.airspeed_mps),
+                    &TableRanges::default(),
+                );
                 let mut out = Vec::new();
                 m.write_json(&mut out);
                 assert_eq!(
@@ -446,7 +597,7 @@ mod tests {
         pm.write_json(&mut out);
         assert_eq!(out, serde_json::to_vec(&pm).unwrap());
         for (k, r) in sol.roots.iter().enumerate() {
-            let m = TrimMessage::new(1, k as u32, Mode::Mach, r, 0.9);
+            let m = TrimMessage::new(1, k as u32, Mode::Mach, r, 0.9, &TableRanges::default());
             let mut out = Vec::new();
             m.write_json(&mut out);
             assert_eq!(out, serde_json::to_vec(&m).unwrap());
@@ -472,7 +623,14 @@ mod tests {
         assert_eq!(out, serde_json::to_vec(&pm).unwrap());
         let mut real = 0;
         for (k, r) in roots.iter().enumerate() {
-            let m = TrimMessage::new(2, k as u32, Mode::Mach, r, f16.mach(150.0));
+            let m = TrimMessage::new(
+                2,
+                k as u32,
+                Mode::Mach,
+                r,
+                f16.mach(150.0),
+                &TableRanges::of(&f16),
+            );
             let mut out = Vec::new();
             m.write_json(&mut out);
             assert_eq!(out, serde_json::to_vec(&m).unwrap());
@@ -519,7 +677,8 @@ mod tests {
         );
         for r in &sol.roots {
             let mut out = Vec::new();
-            TrimMessage::new(0, 0, Mode::Subsonic, r, 0.3).write_json(&mut out);
+            TrimMessage::new(0, 0, Mode::Subsonic, r, 0.3, &TableRanges::default())
+                .write_json(&mut out);
             assert_eq!(keys(&out), trim_props);
         }
         // With stability: the Trim keys, then the stability keys; the JSON is valid and each
@@ -534,7 +693,7 @@ mod tests {
         let f = StabilityFields::new(Some(&s));
         let mut out = Vec::new();
         write_trim_with_stability(
-            &TrimMessage::new(0, 0, Mode::Subsonic, real, 0.3),
+            &TrimMessage::new(0, 0, Mode::Subsonic, real, 0.3, &TableRanges::default()),
             &f,
             &mut out,
         );

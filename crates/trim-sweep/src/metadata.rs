@@ -53,7 +53,7 @@ fn insert_grid(
 
 /// What the file's numbers mean: the frames, the time base, the units and the branch rule.
 fn insert_conventions(meta: &mut BTreeMap<String, String>, mode: Mode) {
-    meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at the origin with heading 0".into());
+    meta.insert("viz_frames".to_string(), "world frame trim_world is north-west-up (x north, y west, z up); aircraft/branch_K frames are body axes x forward, y right, z down; each trim drawn at its branch's origin (40 m apart along y) with heading 0".into());
     meta.insert(
         "time_base".to_string(),
         format!("log_time = publish_time = grid_index * {NS_PER_POINT} ns; not wall-clock time"),
@@ -114,6 +114,15 @@ pub(crate) fn write_file_records<W: Write>(
         format!("{}..{}", shard_points.start, shard_points.end),
     );
     insert_conventions(&mut meta, spec.mode);
+    meta.insert(
+        "within_tables".to_string(),
+        if spec.within_tables {
+            "true: real trims with an input outside the model's tables are reported outside_tables on /trim/points and not written to the branch channels"
+        } else {
+            "false: every real trim is written; those of the extrapolated tables carry a non-empty extrapolated list"
+        }
+        .into(),
+    );
     w.write_metadata(&mcap::records::Metadata {
         name: "trim-mcap".into(),
         metadata: meta,

@@ -184,7 +184,7 @@ fn write_sweep(
         progress: opts.progress.as_deref(),
     };
     let report = schedule::run(&mut w, &mut sync, &plan, |lines, spare| {
-        encode_lines(acs, spec.mode, &grid.axes, lines, &channels, spare)
+        encode_lines(acs, spec, &grid.axes, lines, &channels, spare)
     })?;
     let (inner, written) = w.finish()?;
     debug_assert_eq!(written.stats.message_count, report.messages);

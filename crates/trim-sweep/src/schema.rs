@@ -109,6 +109,8 @@ pub fn point_schema(mode: Mode) -> Value {
         ("altitude_m", num("altitude of the air, m")),
         ("real_count", int("real trims at this point")),
         ("no_real_trim", boolean("true where no trim exists")),
+        ("extrapolated_trims", int("real trims with some input (alpha, beta, Mach, altitude, a control) outside the model's tables: trims of the extrapolated tables only")),
+        ("outside_tables", int("trims reported outside_tables under within_tables (not counted in real_count)")),
         ("root_status_codes", json!({"type": "array", "items": {"type": "integer"}, "description": "status code of each branch's root, branch order"})),
         ("root_statuses", string("status names, comma-separated, branch order")),
     ]);

@@ -25,11 +25,15 @@ pub(crate) struct LineSolver<'a> {
     prev_sub: Vec<Root>,
     prev_mach: Vec<[Root; 8]>,
     scratch: Vec<Root>,
+    /// Real trims outside the model's tables become `outside_tables`.
+    within_tables: bool,
 }
 
 impl<'a> LineSolver<'a> {
     /// The solvers for `ac` in `mode` (a subsonic sweep's model was checked before it ran).
-    pub(crate) fn new(ac: &'a Aircraft, mode: Mode) -> Self {
+    /// The solvers of a sweep in `mode` on `ac`; with `within_tables`, each real trim outside
+    /// the model's tables is reported as `outside_tables`.
+    pub(crate) fn new(ac: &'a Aircraft, mode: Mode, within_tables: bool) -> Self {
         let n = branch_count(mode, ac);
         let cells = ac.cell_count().max(1);
         let undefined = Root::undefined(
@@ -51,6 +55,7 @@ impl<'a> LineSolver<'a> {
             prev_sub: Vec::with_capacity(n),
             prev_mach: Vec::with_capacity(cells),
             scratch: vec![undefined; n],
+            within_tables,
         }
     }
 
@@ -103,6 +108,13 @@ impl<'a> LineSolver<'a> {
                     } else {
                         self.prev_mach.push(tracked);
                     }
+                }
+            }
+        }
+        if self.within_tables {
+            for r in out[..n].iter_mut() {
+                if r.is_real() && !r.extrapolated.is_empty() {
+                    r.status = RootStatus::OutsideTables;
                 }
             }
         }

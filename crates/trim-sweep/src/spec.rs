@@ -74,6 +74,9 @@ pub struct SweepSpec {
     pub cg_m: Option<[f64; 3]>,
     /// Also the stability of every trim (`stability = true`; `generate --stability`).
     pub stability: bool,
+    /// Keep only trims inside every table of the model; the others get status
+    /// `outside_tables` (`within_tables = true`; `generate --within-tables`).
+    pub within_tables: bool,
     /// The sweep file's text (recorded in metadata and attached).
     pub text: String,
 }
@@ -144,11 +147,20 @@ impl SweepSpec {
             expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
         })?;
         for key in root.keys() {
-            if !["mode", "model", "axes", "altitude_m", "cg_m", "stability"].contains(&key.as_str())
+            if ![
+                "mode",
+                "model",
+                "axes",
+                "altitude_m",
+                "cg_m",
+                "stability",
+                "within_tables",
+            ]
+            .contains(&key.as_str())
             {
                 return Err(err(
                     key,
-                    "one of mode, model, axes, altitude_m, cg_m, stability",
+                    "one of mode, model, axes, altitude_m, cg_m, stability, within_tables",
                 ));
             }
         }
@@ -168,6 +180,11 @@ impl SweepSpec {
             None => false,
             Some(Value::Boolean(b)) => *b,
             Some(_) => return Err(err("stability", "true or false")),
+        };
+        let within_tables = match root.get("within_tables") {
+            None => false,
+            Some(Value::Boolean(b)) => *b,
+            Some(_) => return Err(err("within_tables", "true or false")),
         };
         let mut altitudes_m = match root.get("altitude_m") {
             None => None,
@@ -263,6 +280,7 @@ impl SweepSpec {
             altitudes_m,
             cg_m,
             stability,
+            within_tables,
             text: text.to_string(),
         })
     }

@@ -7,11 +7,12 @@
 //! with x `/viz/lines.trims[:].alpha_rad` and y `/viz/lines.trims[:].speed_ratio`, it is a
 //! scatter of the trims.
 //!
-//! Why a message per line *and stability*: the panel takes one x path for all its series and
+//! Why a message per line, stability and inside/outside the tables: the panel takes one x path for all its series and
 //! pairs x and y by their place in the message, so a series cannot filter its own trims (a
 //! filter inside the array would shift the places). A filter on the whole message keeps them:
 //! with y `/viz/lines{stability=="stable"}.trims[:].speed_ratio` a series draws the stable
-//! trims, and the unstable ones in a second colour.
+//! trims, and the unstable ones in a second colour; `{extrapolated==true}` the trims of the
+//! extrapolated tables apart.
 
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -98,6 +99,9 @@ pub fn stability_name(stability: Option<&Stability>) -> &'static str {
 pub struct LineTrims<'a> {
     /// The stability of every trim in the message ([`stability_name`]).
     pub stability: &'static str,
+    /// Every trim in the message has some input outside the model's tables (a trim of the
+    /// extrapolated tables only), or none has.
+    pub extrapolated: bool,
     /// Grid index of the line's first point.
     pub grid_index_first: u64,
     /// Grid index of the line's last point (the message's log time).
@@ -113,10 +117,11 @@ pub fn schema() -> Value {
     let num = |d: &str| json!({"type": "number", "description": d});
     json!({
         "title": SCHEMA_NAME,
-        "description": "the real trims of one stability along one grid line (the fastest axis), every branch, for XY plots as points",
+        "description": "the real trims of one stability, inside or outside the model's tables, along one grid line (the fastest axis), every branch, for XY plots as points",
         "type": "object",
         "properties": {
             "stability": {"type": "string", "description": "the stability of every trim in the message: stable, unstable, or not_computed (no --stability, or it could not be computed)"},
+            "extrapolated": {"type": "boolean", "description": "every trim in the message has some input outside the model's tables (a trim of the extrapolated tables only), or none has"},
             "grid_index_first": {"type": "integer", "minimum": 0, "description": "grid index of the line's first point"},
             "grid_index_last": {"type": "integer", "minimum": 0, "description": "grid index of the line's last point (the message's log time)"},
             "trims": {
@@ -145,6 +150,6 @@ pub fn schema() -> Value {
                 },
             },
         },
-        "required": ["stability", "grid_index_first", "grid_index_last", "trims"],
+        "required": ["stability", "extrapolated", "grid_index_first", "grid_index_last", "trims"],
     })
 }

@@ -8,7 +8,7 @@ use serde_json::json;
 use trim_solver::condition::{Condition, ConditionParams, ConditionRoot, ConditionSolver};
 
 use super::checks::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};
-use super::output::{model_json, solution_json, stabilities, table};
+use super::output::{mark_tables, model_json, solution_json, stabilities, table};
 use crate::exit::{CliError, EXIT_OK};
 use crate::model_arg::ModelArgs;
 
@@ -42,6 +42,10 @@ pub(super) struct ConditionArgs {
     /// Also the stability of every trim (see `solve mach --help`).
     #[arg(long)]
     stability: bool,
+    /// Keep only trims inside every table of the model; the others are listed as rejected
+    /// with status `outside_tables` (see `solve mach --help`).
+    #[arg(long)]
+    within_tables: bool,
 }
 
 /// The condition of the arguments, each number checked (finite, physical, within range).
@@ -103,7 +107,8 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         }
         params.piece_rad = s;
     }
-    let sol = ConditionSolver::new(&ac).solve(&c, &params);
+    let mut sol = ConditionSolver::new(&ac).solve(&c, &params);
+    mark_condition_tables(&ac, &mut sol, a.within_tables);
     let inputs = json!({
         "airspeed_mps": airspeed, "altitude_m": ac.altitude_m, "climb_angle_rad": gamma,
         "turn_rate_radps": turn, "beta_rad": beta, "mach": ac.mach(airspeed),
@@ -111,7 +116,7 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
     let trims: Vec<_> = sol.trims.iter().map(|t| t.root).collect();
     let stab = stabilities(&ac, &trims, a.stability);
     let with_gamma = |r: &ConditionRoot, s: &Option<Result<_, String>>| {
-        let mut v = solution_json(&r.root, s);
+        let mut v = solution_json(&ac, &r.root, s);
         v["climb_angle_rad"] = json!(r.climb_angle_rad);
         v
     };
@@ -160,6 +165,23 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
     )?;
     print_search(&mut out, &params, &sol)?;
     Ok(EXIT_OK)
+}
+
+/// Marks the trims and rejected roots outside `ac`'s tables; with `--within-tables` the
+/// trims among them move to the rejected ones as `outside_tables`.
+fn mark_condition_tables(
+    ac: &trim_solver::model::Aircraft,
+    sol: &mut trim_solver::condition::ConditionSolution,
+    within_tables: bool,
+) {
+    for r in sol.trims.iter_mut().chain(sol.rejected.iter_mut()) {
+        mark_tables(ac, std::slice::from_mut(&mut r.root), within_tables);
+    }
+    let (kept, out): (Vec<_>, Vec<_>) = std::mem::take(&mut sol.trims)
+        .into_iter()
+        .partition(|r| r.root.is_real());
+    sol.trims = kept;
+    sol.rejected.splice(0..0, out);
 }
 
 /// The lines after the table: where α was searched, what the search could not resolve, and

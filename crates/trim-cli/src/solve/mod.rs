@@ -74,6 +74,12 @@ struct Common {
     /// (controls held), named modes, stable or not.
     #[arg(long)]
     stability: bool,
+    /// Keep only trims inside every table of the model (α, β, Mach, altitude, each control):
+    /// the others are reported with status `outside_tables` (the model file's `extrapolate =
+    /// true` finds trims of the extrapolated tables too; without this flag they are marked
+    /// `extrapolated`).
+    #[arg(long)]
+    within_tables: bool,
     /// `closed-form` (every trim, the paper's formulas) or `numeric` (Levenberg–Marquardt on
     /// the six trim equations from `--starts` random starts: what iterative trimmers do).
     #[arg(long, value_enum, default_value_t = Method::ClosedForm)]
@@ -91,6 +97,7 @@ impl Common {
         Print {
             json: self.json,
             stability: self.stability,
+            within_tables: self.within_tables,
         }
     }
 }

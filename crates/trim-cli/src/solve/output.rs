@@ -3,8 +3,9 @@ use std::io::Write;
 
 use serde_json::json;
 use trim_solver::model::Aircraft;
+use trim_solver::model::TableRanges;
 use trim_solver::stability::{Stability, StabilityAnalyzer};
-use trim_solver::Root;
+use trim_solver::{Root, RootStatus};
 
 use crate::exit::{CliError, EXIT_OK};
 
@@ -29,6 +30,8 @@ pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
 pub(super) struct Print {
     pub(super) json: bool,
     pub(super) stability: bool,
+    /// `--within-tables`: trims outside the model's tables are reported `outside_tables`.
+    pub(super) within_tables: bool,
 }
 
 /// Each real root's stability (`None` for the other roots, or without `--stability`).
@@ -44,9 +47,32 @@ pub(super) fn stabilities(
         .collect()
 }
 
-/// A solution's JSON object, with its `stability` when computed.
-pub(super) fn solution_json(r: &Root, s: &Option<Result<Stability, String>>) -> serde_json::Value {
+/// Marks every root's inputs that lie outside `ac`'s tables (`Root::extrapolated`, also for
+/// the numerical trims, which no closed-form check saw) and, with `--within-tables`, reports
+/// each real trim among them as `outside_tables`.
+pub(super) fn mark_tables(ac: &Aircraft, roots: &mut [Root], within_tables: bool) {
+    let ranges = TableRanges::of(ac);
+    for r in roots.iter_mut() {
+        r.extrapolated = ranges.outside(&r.table_inputs(ac));
+        if within_tables && r.is_real() && !r.extrapolated.is_empty() {
+            r.status = RootStatus::OutsideTables;
+        }
+    }
+}
+
+/// A solution's JSON object: the root, `extrapolated` (each input outside `ac`'s tables with
+/// its value and the tables' range; empty when none) and its `stability` when computed.
+pub(super) fn solution_json(
+    ac: &Aircraft,
+    r: &Root,
+    s: &Option<Result<Stability, String>>,
+) -> serde_json::Value {
     let mut v = serde_json::to_value(r).expect("a root serialises");
+    v["extrapolated"] = if r.extrapolated.is_empty() {
+        json!([])
+    } else {
+        json!(TableRanges::of(ac).details(&r.table_inputs(ac)))
+    };
     match s {
         Some(Ok(st)) => v["stability"] = serde_json::to_value(st).expect("a stability serialises"),
         Some(Err(e)) => v["stability"] = json!({ "error": e }),
@@ -63,6 +89,9 @@ pub(super) fn emit(
     print: Print,
     numeric: Option<serde_json::Value>,
 ) -> Result<u8, CliError> {
+    let mut roots = roots.to_vec();
+    mark_tables(ac, &mut roots, print.within_tables);
+    let roots = &roots[..];
     let as_json = print.json;
     let stab = stabilities(ac, roots, print.stability);
     let mut out = std::io::stdout().lock();
@@ -78,7 +107,7 @@ pub(super) fn emit(
             "model": model_json(ac),
             "inputs": inputs,
             "real_count": roots.iter().filter(|r| r.is_real()).count(),
-            "solutions": roots.iter().zip(&stab).map(|(r, s)| solution_json(r, s)).collect::<Vec<_>>(),
+            "solutions": roots.iter().zip(&stab).map(|(r, s)| solution_json(ac, r, s)).collect::<Vec<_>>(),
         });
         if let Some(n) = numeric {
             v["numeric"] = n;
@@ -174,6 +203,34 @@ pub fn table(
     if stab.iter().any(Option::is_some) {
         s.push('\n');
     }
+    // Which inputs of each trim lie outside the model's tables (the mark `EXTRAPOLATED` in the
+    // rows), with the values and ranges.
+    let ranges = TableRanges::of(ac);
+    for (i, r) in roots.iter().enumerate() {
+        let out = ranges.details(&r.table_inputs(ac));
+        let trim = r.is_real() || r.status == RootStatus::OutsideTables;
+        if trim && !r.extrapolated.is_empty() && !out.is_empty() {
+            let items: Vec<String> = out
+                .iter()
+                .map(|o| {
+                    format!(
+                        "{} {:.4} (tables {:.4}…{:.4})",
+                        o.input, o.value, o.table_min, o.table_max
+                    )
+                })
+                .collect();
+            s += &format!(
+                "\nroot {i} outside the model's tables: {}",
+                items.join(", ")
+            );
+        }
+    }
+    if roots
+        .iter()
+        .any(|r| r.is_real() && !r.extrapolated.is_empty())
+    {
+        s += "\n(the model extrapolates its tables there; --within-tables reports such trims as outside_tables)\n";
+    }
     s += "\nangles in rad, deflections in deg; thtl: throttle (models with an engine); cell: the \
           control cell solved on; '-' where the status leaves a value undefined\n";
     s
@@ -212,6 +269,9 @@ fn row(i: usize, r: &Root, stab: Option<&Option<Result<Stability, String>>>) -> 
         s += &format!("  residual {:.1e}", r.residual);
         if r.thrust_outside_engine {
             s += "  thrust outside the engine's range";
+        }
+        if !r.extrapolated.is_empty() {
+            s += "  EXTRAPOLATED";
         }
         match stab {
             Some(Some(Ok(st))) if st.stable => {

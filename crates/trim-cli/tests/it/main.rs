@@ -2,6 +2,7 @@
 mod analyze;
 mod analyze_out;
 mod events;
+mod extrapolated;
 mod f16;
 mod f16_subsonic;
 mod fuzz_toml;
