@@ -41,6 +41,21 @@ def three_d(topics, follow, offset):
 def eigen(title, topic):
     return plot(title, [series(f"{topic}.eigenvalues_im[:]", "eigenvalues", "#9467bd")],
                 f"{topic}.eigenvalues_re[:]", xval="currentCustom")
+# The log and the current point, in both layouts (the right column, under the 3D view).
+LOG_AND_POINTS = {
+    "RosOut!log": {"searchTerms": [], "minLogLevel": 1, "topicToRender": "/viz/log"},
+    "RawMessages!points": {"topicPath": "/trim/points", "diffTopicPath": "", "diffMethod": "custom",
+                           "diffEnabled": False, "showFullMessageForDiff": False, "expansion": "all"},
+}
+
+
+def right_column(split):
+    """The 3D view above the log and the current point."""
+    return {"direction": "column", "first": "3D!scene",
+            "second": {"direction": "row", "first": "RosOut!log", "second": "RawMessages!points", "splitPercentage": 50},
+            "splitPercentage": split}
+
+
 L = "/viz/lines.trims[:]"
 S = '/viz/lines{stability=="stable"}.trims[:]'
 U = '/viz/lines{stability=="unstable"}.trims[:]'
@@ -67,9 +82,7 @@ def subsonic():
             ],
             "isSynced": True},
         "3D!scene": three_d(["/viz/branch_0/helix", "/viz/branch_1/helix"], "aircraft/branch_0", [0, 20, 0]),
-        "RosOut!log": {"searchTerms": [], "minLogLevel": 1, "topicToRender": "/viz/log"},
-        "RawMessages!points": {"topicPath": "/trim/points", "diffTopicPath": "", "diffMethod": "custom",
-                               "diffEnabled": False, "showFullMessageForDiff": False, "expansion": "all"},
+        **LOG_AND_POINTS,
     }
     layout = {"direction": "row",
         "first": {"direction": "column",
@@ -80,9 +93,7 @@ def subsonic():
                           "splitPercentage": 50},
                 "second": "StateTransitions!classes", "splitPercentage": 60},
             "splitPercentage": 40},
-        "second": {"direction": "column", "first": "3D!scene",
-            "second": {"direction": "row", "first": "RosOut!log", "second": "RawMessages!points", "splitPercentage": 50},
-            "splitPercentage": 60},
+        "second": right_column(60),
         "splitPercentage": 62}
     return {"configById": cfg, "globalVariables": {}, "userNodes": {}, "playbackConfig": {"speed": 1}, "layout": layout}
 def mach():
@@ -100,18 +111,14 @@ def mach():
             [series(f"{L}.elevator_rad", "δe", "#9467bd"), series(f"{L}.aileron_rad", "δa", "#ff7f0e"), series(f"{L}.rudder_rad", "δr", "#17becf")],
             f"{L}.alpha_rad", ymin=-0.6, ymax=0.6),
         "3D!scene": three_d([f"/viz/branch_{b}/helix" for b in range(33)], "aircraft/branch_8", [0, 0, 0]),
-        "RosOut!log": {"searchTerms": [], "minLogLevel": 1, "topicToRender": "/viz/log"},
-        "RawMessages!points": {"topicPath": "/trim/points", "diffTopicPath": "", "diffMethod": "custom",
-                               "diffEnabled": False, "showFullMessageForDiff": False, "expansion": "all"},
+        **LOG_AND_POINTS,
     }
     layout = {"direction": "row",
         "first": {"direction": "column",
             "first": {"direction": "row", "first": "Plot!speed", "second": "Plot!turn", "splitPercentage": 50},
             "second": {"direction": "row", "first": "Plot!throttle", "second": "Plot!surfaces", "splitPercentage": 50},
             "splitPercentage": 50},
-        "second": {"direction": "column", "first": "3D!scene",
-            "second": {"direction": "row", "first": "RosOut!log", "second": "RawMessages!points", "splitPercentage": 50},
-            "splitPercentage": 60},
+        "second": right_column(60),
         "splitPercentage": 62}
     return {"configById": cfg, "globalVariables": {}, "userNodes": {}, "playbackConfig": {"speed": 1}, "layout": layout}
 if __name__ == "__main__":

@@ -154,6 +154,38 @@ fn warn_losses(summary: &Summary) {
     }
 }
 
+/// The trims of the extrapolated tables, in all and per branch (empty when none).
+fn extrapolated_lines(s: &Summary) -> String {
+    let mut t = String::new();
+    let extrapolated: u64 = s.branches.iter().filter_map(|b| b.extrapolated_trims).sum();
+    if extrapolated > 0 {
+        let real: u64 = s.branches.iter().map(|b| b.real_trims).sum();
+        t += &format!(
+            "\ntrims of the extrapolated tables (an input outside the model's tables): {extrapolated} of {real} ({:.2}%)",
+            100.0 * extrapolated as f64 / real.max(1) as f64
+        );
+        for b in s
+            .branches
+            .iter()
+            .filter(|b| b.extrapolated_trims.unwrap_or(0) > 0)
+        {
+            let by: Vec<String> = b
+                .extrapolated_by_class
+                .iter()
+                .map(|(c, n)| format!("{c} {n}"))
+                .collect();
+            t += &format!(
+                "\n  {:<28} {} ({})",
+                b.topic,
+                b.extrapolated_trims.unwrap_or(0),
+                by.join(", ")
+            );
+        }
+        t.push('\n');
+    }
+    t
+}
+
 fn table(s: &Summary) -> String {
     let mut t = String::new();
     let messages: u64 = s.files.iter().map(|f| f.messages).sum();
@@ -205,32 +237,7 @@ fn table(s: &Summary) -> String {
         }
         t.push('\n');
     }
-    let extrapolated: u64 = s.branches.iter().filter_map(|b| b.extrapolated_trims).sum();
-    if extrapolated > 0 {
-        let real: u64 = s.branches.iter().map(|b| b.real_trims).sum();
-        t += &format!(
-            "\ntrims of the extrapolated tables (an input outside the model's tables): {extrapolated} of {real} ({:.2}%)",
-            100.0 * extrapolated as f64 / real.max(1) as f64
-        );
-        for b in s
-            .branches
-            .iter()
-            .filter(|b| b.extrapolated_trims.unwrap_or(0) > 0)
-        {
-            let by: Vec<String> = b
-                .extrapolated_by_class
-                .iter()
-                .map(|(c, n)| format!("{c} {n}"))
-                .collect();
-            t += &format!(
-                "\n  {:<28} {} ({})",
-                b.topic,
-                b.extrapolated_trims.unwrap_or(0),
-                by.join(", ")
-            );
-        }
-        t.push('\n');
-    }
+    t += &extrapolated_lines(s);
     if !s.events.is_empty() {
         let counts: Vec<String> = s.events.iter().map(|(k, n)| format!("{n} {k}")).collect();
         t += &format!("\nevents along the grid lines: {}\n", counts.join(", "));

@@ -24,11 +24,13 @@
 mod branches;
 mod encode;
 pub mod events;
+mod extrapolated_list;
 mod json;
 mod line_stability;
 mod messages;
 mod metadata;
 mod pipeline;
+mod point_message;
 mod report;
 mod schedule;
 pub mod schema;
@@ -40,9 +42,9 @@ mod viz_line;
 mod writer;
 
 pub use branches::{branch_count, branch_topic, EVENTS_TOPIC, NS_PER_POINT, POINTS_TOPIC};
-pub use messages::{
-    write_trim_with_stability, ModeNames, Paired, PointMessage, StabilityFields, TrimMessage,
-};
+pub use extrapolated_list::ExtrapolatedList;
+pub use messages::{write_trim_with_stability, ModeNames, Paired, StabilityFields, TrimMessage};
 pub use metadata::model_hash;
 pub use pipeline::{generate, temp_path, GenerateOptions, SweepError};
+pub use point_message::PointMessage;
 pub use report::GenerateReport;

@@ -5,11 +5,11 @@
 
 use serde::Serialize;
 use serde_json::{json, Value};
-use trim_solver::model::ranges::InputValues;
-use trim_solver::model::{Extrapolated, TableInput, TableRanges};
+use trim_solver::model::TableRanges;
 use trim_solver::stability::ModeName;
 use trim_solver::{Root, RootStatus};
 
+use crate::extrapolated_list::ExtrapolatedList;
 pub use crate::json::Paired;
 use crate::json::{self, Field};
 use crate::spec::Mode;
@@ -147,101 +147,6 @@ message! {
         extrapolated_count: u32 = "how many inputs (alpha, beta, Mach, altitude, controls) lie outside the model's tables: 0 for a trim inside every table; more for a trim of the linearly extrapolated tables only",
         /// Those inputs, with their values and the tables' ranges.
         extrapolated: ExtrapolatedList = "the inputs outside the model's tables, each with its value and the tables' first and last breakpoint; empty when none",
-    }
-}
-
-/// The inputs of a trim outside the model's tables, as a message writes them:
-/// `[{input, value, table_min, table_max}]` (`model::ranges`). Inline, no allocation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExtrapolatedList {
-    mask: Extrapolated,
-    values: InputValues,
-    ranges: TableRanges,
-}
-
-impl ExtrapolatedList {
-    /// The inputs of `values` outside `ranges`.
-    pub fn new(values: InputValues, ranges: &TableRanges) -> Self {
-        Self {
-            mask: ranges.outside(&values),
-            values,
-            ranges: *ranges,
-        }
-    }
-
-    /// How many.
-    pub fn len(&self) -> usize {
-        self.mask.len()
-    }
-
-    /// None outside.
-    pub fn is_empty(&self) -> bool {
-        self.mask.is_empty()
-    }
-
-    fn entries(&self) -> impl Iterator<Item = (TableInput, f64, (f64, f64))> + '_ {
-        self.mask.iter().filter_map(|i| {
-            let r = self.ranges.range(i)?;
-            Some((i, self.values[i as usize], r))
-        })
-    }
-}
-
-impl Serialize for ExtrapolatedList {
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::{SerializeMap, SerializeSeq};
-        struct Entry(TableInput, f64, (f64, f64));
-        impl Serialize for Entry {
-            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-                let mut m = ser.serialize_map(Some(4))?;
-                m.serialize_entry("input", self.0.name())?;
-                m.serialize_entry("value", &self.1)?;
-                m.serialize_entry("table_min", &self.2 .0)?;
-                m.serialize_entry("table_max", &self.2 .1)?;
-                m.end()
-            }
-        }
-        let mut seq = ser.serialize_seq(Some(self.len()))?;
-        for (i, v, r) in self.entries() {
-            seq.serialize_element(&Entry(i, v, r))?;
-        }
-        seq.end()
-    }
-}
-
-impl Field for ExtrapolatedList {
-    fn write(&self, o: &mut json::Object<'_>, key: &str) {
-        let entries: [Option<(TableInput, f64, (f64, f64))>; 7] = {
-            let mut a = [None; 7];
-            for (slot, e) in a.iter_mut().zip(self.entries()) {
-                *slot = Some(e);
-            }
-            a
-        };
-        let n = entries.iter().flatten().count();
-        o.objects(key, n, |i, e| {
-            let (input, value, (lo, hi)) = entries[i].expect("counted");
-            e.str("input", input.name());
-            e.f64("value", value);
-            e.f64("table_min", lo);
-            e.f64("table_max", hi);
-        });
-    }
-    fn schema(d: &str) -> serde_json::Value {
-        json!({
-            "type": "array",
-            "description": d,
-            "items": {
-                "type": "object",
-                "properties": {
-                    "input": {"type": "string", "description": "alpha_rad, beta_rad, mach, altitude_m, aileron_rad, elevator_rad or rudder_rad"},
-                    "value": {"type": "number", "description": "the input's value at the trim"},
-                    "table_min": {"type": "number", "description": "the first breakpoint of the tables over this input"},
-                    "table_max": {"type": "number", "description": "the last breakpoint"},
-                },
-                "required": ["input", "value", "table_min", "table_max"],
-            },
-        })
     }
 }
 
@@ -411,133 +316,10 @@ pub fn write_trim_with_stability(t: &TrimMessage, s: &StabilityFields, out: &mut
     o.end();
 }
 
-/// One `/trim/points` message. Borrows the point's roots, so encoding it allocates nothing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PointMessage<'a> {
-    /// Index of the grid point.
-    pub grid_index: u64,
-    /// The sweep mode (names the four parameters, [`Mode::param_fields`]).
-    pub mode: Mode,
-    /// The four swept parameters in SI units, grid order.
-    pub params: [f64; 4],
-    /// Altitude of the air, m.
-    pub altitude_m: f64,
-    /// Every candidate root at this point, branch order.
-    pub roots: &'a [Root],
-}
-
-impl Serialize for PointMessage<'_> {
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::{SerializeSeq, SerializeStruct};
-        struct Codes<'a>(&'a [Root]);
-        impl Serialize for Codes<'_> {
-            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-                let mut seq = ser.serialize_seq(Some(self.0.len()))?;
-                for r in self.0 {
-                    seq.serialize_element(&(r.status.code() as u32))?;
-                }
-                seq.end()
-            }
-        }
-        struct Names<'a>(&'a [Root]);
-        impl std::fmt::Display for Names<'_> {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                for (i, r) in self.0.iter().enumerate() {
-                    if i > 0 {
-                        f.write_str(",")?;
-                    }
-                    f.write_str(r.status.name())?;
-                }
-                Ok(())
-            }
-        }
-        struct Joined<'a>(&'a [Root]);
-        impl Serialize for Joined<'_> {
-            fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-                ser.collect_str(&Names(self.0))
-            }
-        }
-        let real = self.roots.iter().filter(|r| r.is_real()).count() as u32;
-        let mut st = ser.serialize_struct("PointMessage", 11)?;
-        st.serialize_field("grid_index", &self.grid_index)?;
-        for (name, value) in self.mode.param_fields().iter().zip(self.params) {
-            st.serialize_field(name, &value)?;
-        }
-        st.serialize_field("altitude_m", &self.altitude_m)?;
-        st.serialize_field("real_count", &real)?;
-        st.serialize_field("no_real_trim", &(real == 0))?;
-        st.serialize_field("extrapolated_trims", &self.extrapolated_trims())?;
-        st.serialize_field("outside_tables", &self.outside_tables())?;
-        st.serialize_field("root_status_codes", &Codes(self.roots))?;
-        st.serialize_field("root_statuses", &Joined(self.roots))?;
-        st.end()
-    }
-}
-
-impl PointMessage<'_> {
-    /// Appends the message's JSON, the same bytes as `serde_json::to_writer` (tested), faster.
-    pub fn write_json(&self, out: &mut Vec<u8>) {
-        let mut o = json::Object::new(out);
-        o.u64("grid_index", self.grid_index);
-        for (name, value) in self.mode.param_fields().iter().zip(self.params) {
-            o.f64(name, value);
-        }
-        o.f64("altitude_m", self.altitude_m);
-        let real = self.roots.iter().filter(|r| r.is_real()).count() as u64;
-        o.u64("real_count", real);
-        o.bool("no_real_trim", real == 0);
-        o.u64("extrapolated_trims", self.extrapolated_trims());
-        o.u64("outside_tables", self.outside_tables());
-        o.u64s(
-            "root_status_codes",
-            self.roots.iter().map(|r| r.status.code() as u64),
-        );
-        o.joined(
-            "root_statuses",
-            self.roots.iter().map(|r| r.status.name()),
-            b',',
-        );
-        o.end();
-    }
-}
-
-impl PointMessage<'_> {
-    /// Real trims with some input outside the model's tables.
-    fn extrapolated_trims(&self) -> u64 {
-        self.roots
-            .iter()
-            .filter(|r| r.is_real() && !r.extrapolated.is_empty())
-            .count() as u64
-    }
-
-    /// Trims dropped by `within_tables` (status `outside_tables`).
-    fn outside_tables(&self) -> u64 {
-        self.roots
-            .iter()
-            .filter(|r| r.status == RootStatus::OutsideTables)
-            .count() as u64
-    }
-
-    /// The message's keys for a mode, in the order they are written.
-    pub fn fields(mode: Mode) -> Vec<&'static str> {
-        let mut f = vec!["grid_index"];
-        f.extend(mode.param_fields());
-        f.extend([
-            "altitude_m",
-            "real_count",
-            "no_real_trim",
-            "extrapolated_trims",
-            "outside_tables",
-            "root_status_codes",
-            "root_statuses",
-        ]);
-        f
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::point_message::PointMessage;
     use trim_solver::mach::MachSolver;
     use trim_solver::subsonic::SubsonicSolver;
     use trim_solver::Aircraft;

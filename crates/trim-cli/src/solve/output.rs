@@ -203,8 +203,16 @@ pub fn table(
     if stab.iter().any(Option::is_some) {
         s.push('\n');
     }
-    // Which inputs of each trim lie outside the model's tables (the mark `EXTRAPOLATED` in the
-    // rows), with the values and ranges.
+    s += &extrapolated_lines(ac, roots);
+    s += "\nangles in rad, deflections in deg; thtl: throttle (models with an engine); cell: the \
+          control cell solved on; '-' where the status leaves a value undefined\n";
+    s
+}
+
+/// Which inputs of each trim lie outside the model's tables (the mark `EXTRAPOLATED` in the
+/// rows of [`table`]), with the values and ranges.
+fn extrapolated_lines(ac: &Aircraft, roots: &[Root]) -> String {
+    let mut s = String::new();
     let ranges = TableRanges::of(ac);
     for (i, r) in roots.iter().enumerate() {
         let out = ranges.details(&r.table_inputs(ac));
@@ -231,8 +239,6 @@ pub fn table(
     {
         s += "\n(the model extrapolates its tables there; --within-tables reports such trims as outside_tables)\n";
     }
-    s += "\nangles in rad, deflections in deg; thtl: throttle (models with an engine); cell: the \
-          control cell solved on; '-' where the status leaves a value undefined\n";
     s
 }
 
