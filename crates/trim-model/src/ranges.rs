@@ -217,6 +217,21 @@ mod tests {
             let out = r.outside(&v);
             assert_eq!(out.iter().collect::<Vec<_>>(), vec![TableInput::ALL[i]]);
         }
+        // Every input kind, aileron and rudder included (the F-16 has no tables over those):
+        // each is judged against its own range only, and a NaN (a deflection at zero
+        // airspeed) is not judged.
+        let all = TableRanges {
+            ranges: [Some((-1.0, 1.0)); 7],
+        };
+        for input in TableInput::ALL {
+            let mut v = [0.0; 7];
+            v[input as usize] = 1.5;
+            let out = all.outside(&v);
+            assert_eq!(out.iter().collect::<Vec<_>>(), vec![input]);
+            assert_eq!(all.details(&v)[0].input, input.name());
+            v[input as usize] = f64::NAN;
+            assert!(all.outside(&v).is_empty());
+        }
         // The paper fighter has no tables: nothing is ever outside.
         let paper = Aircraft::paper_fighter();
         let p = TableRanges::of(&paper);
