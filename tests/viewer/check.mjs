@@ -44,8 +44,12 @@ const server = await serve((p) => {
 const browser = await puppeteer.launch({
   executablePath: job.chromium,
   headless: true,
+  // Puppeteer adds --disable-background-networking, --disable-component-update and
+  // --disable-sync itself; on a closed network Chromium's own connections are refused, so
+  // QUIC is off too.
   args: [
     "--no-sandbox",
+    "--disable-quic",
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
     `--window-size=${VIEWPORT.width},${VIEWPORT.height}`,

@@ -11,7 +11,7 @@
 use nalgebra::{SMatrix, SVector, Vector3, Vector4};
 
 use crate::eom::{f_dyn, Controls, State};
-use crate::model::{airflow_direction, e3_from_euler, euler_from_e3, Aircraft};
+use crate::model::{airflow_direction, e3_from_euler, euler_from_e3, Aircraft, TableRanges};
 use crate::trim::{finish_candidate, Root, RootStatus};
 
 type V6 = SVector<f64, 6>;
@@ -221,6 +221,7 @@ pub fn solve_subsonic_from(
     root.cell = cell_of_h(ac, v, &x) as u8;
     finish_candidate(
         ac,
+        &TableRanges::of(ac),
         &mut root,
         v,
         w,
@@ -273,6 +274,7 @@ pub fn solve_mach_from(
     root.cell = cell_of_h(ac, v, &x) as u8;
     finish_candidate(
         ac,
+        &TableRanges::of(ac),
         &mut root,
         v,
         w,

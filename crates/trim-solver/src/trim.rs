@@ -269,11 +269,17 @@ impl Root {
     }
 }
 
-/// Fills in speeds, controls, throttle and the EOM residual of a candidate with known
-/// (‖v‖/v_c, ψ̇v_c/g, e3, h) solved on control cell `root.cell`, then sets its status to Real,
-/// OutsideCell or ResidualTooLarge.
+/// Fills in speeds, controls, throttle, the inputs outside the tables (`ranges`: `ac`'s, made
+/// once per solver: this runs for every candidate) and the EOM residual of a candidate with
+/// known (‖v‖/v_c, ψ̇v_c/g, e3, h) solved on control cell `root.cell`, then sets its status to
+/// Real, OutsideCell or ResidualTooLarge.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the model, its ranges, the candidate and its solved values, each plain"
+)]
 pub(crate) fn finish_candidate(
     ac: &Aircraft,
+    ranges: &TableRanges,
     root: &mut Root,
     speed_ratio: f64,
     turn_rate_ratio: f64,
@@ -311,7 +317,7 @@ pub(crate) fn finish_candidate(
         None if ac.engine.is_some() => root.thrust_outside_engine = true,
         None => {}
     }
-    root.extrapolated = TableRanges::of(ac).outside(&root.table_inputs(ac));
+    root.extrapolated = ranges.outside(&root.table_inputs(ac));
     // A piecewise-linear control table: the root solved the affine model of one cell, which
     // is the model only inside that cell.
     if let Some(col) = ac.cell_control() {

@@ -28,7 +28,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 
 use crate::controls::{split_controls, SplitError, G_RANK_TOL};
 use crate::linalg::Workspace;
-use crate::model::{airflow_direction, euler_from_e3, AeroCoeffs, Aircraft};
+use crate::model::{airflow_direction, euler_from_e3, AeroCoeffs, Aircraft, TableRanges};
 use crate::trim::{finish_candidate, Root, RootStatus};
 
 mod condition_eqs;
@@ -132,6 +132,8 @@ pub struct MachSolver<'a> {
     lambda: Vector3<f64>,
     /// The per-cell results of [`MachSolver::solve_cells`].
     cells: Vec<MachSolution>,
+    /// Where the model's tables end (each root's `extrapolated`).
+    ranges: TableRanges,
 }
 
 /// The equations at one point: K_m (2×7) in principal-axis unknowns p, and what is needed to
@@ -157,6 +159,7 @@ impl<'a> MachSolver<'a> {
             r,
             lambda: eig.eigenvalues,
             cells: Vec::with_capacity(ac.cell_count()),
+            ranges: TableRanges::of(ac),
         }
     }
 
@@ -432,7 +435,16 @@ impl<'a> MachSolver<'a> {
         let f = st.hm * SMatrix::<f64, 7, 1>::from_column_slice(&m);
         let h: Vector4<f64> = -(st.g_pinv * f);
         let (v, w) = (root.speed_ratio, root.turn_rate_ratio);
-        finish_candidate(ac, &mut root, v, w, e3, h, self.params.residual_tol);
+        finish_candidate(
+            ac,
+            &self.ranges,
+            &mut root,
+            v,
+            w,
+            e3,
+            h,
+            self.params.residual_tol,
+        );
         root
     }
 }

@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 
 use crate::controls::{split_controls, SplitError, G_RANK_TOL};
 use crate::linalg::{kernel_2x4, sym_eig_2x2, Workspace};
-use crate::model::{airflow_direction, e3_from_euler, AeroCoeffs, Aircraft};
+use crate::model::{airflow_direction, e3_from_euler, AeroCoeffs, Aircraft, TableRanges};
 use crate::trim::{finish_candidate, Root, RootStatus};
 
 mod conic;
@@ -158,6 +158,8 @@ pub struct SubsonicSolver<'a> {
     /// The airflows and roots of [`SubsonicSolver::solve_all`], reused from call to call.
     airflows: Vec<Airflow>,
     roots: Vec<Root>,
+    /// Where the model's tables end (each root's `extrapolated`).
+    ranges: TableRanges,
 }
 
 impl<'a> SubsonicSolver<'a> {
@@ -174,6 +176,7 @@ impl<'a> SubsonicSolver<'a> {
             momentum: ac.engine_momentum_kgm2ps != Vector3::zeros(),
             airflows: Vec::with_capacity(ac.cell_count()),
             roots: Vec::with_capacity(ac.cell_count() * 4),
+            ranges: TableRanges::of(ac),
         })
     }
 
@@ -432,7 +435,16 @@ impl<'a> SubsonicSolver<'a> {
                 (v, w)
             };
             let h = af.controls(e3, c4, v, w, false);
-            finish_candidate(self.ac, &mut root, v, w, e3, h, self.params.residual_tol);
+            finish_candidate(
+                self.ac,
+                &self.ranges,
+                &mut root,
+                v,
+                w,
+                e3,
+                h,
+                self.params.residual_tol,
+            );
             out.roots[i] = root;
         }
         // Root 0 is the high-speed sheet: order by (‖v‖/v_c)², NaN last.
@@ -498,7 +510,16 @@ impl<'a> SubsonicSolver<'a> {
                     root.status = RootStatus::AtInfinity;
                     return root;
                 }
-                finish_candidate(self.ac, &mut root, v, w, e3, h, self.params.residual_tol);
+                finish_candidate(
+                    self.ac,
+                    &self.ranges,
+                    &mut root,
+                    v,
+                    w,
+                    e3,
+                    h,
+                    self.params.residual_tol,
+                );
                 root
             }
         })
