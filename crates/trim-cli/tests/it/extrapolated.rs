@@ -5,6 +5,7 @@
 use serde_json::Value;
 
 use crate::bin;
+use crate::generate::{gen, messages};
 
 fn solve(args: &[&str]) -> Value {
     let out = bin().args(args).arg("--json").output().unwrap();
@@ -172,22 +173,18 @@ count = 9
 fn sweeps_mark_or_drop_trims_outside_the_tables() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, extra: &str| {
-        let spec = dir.path().join(format!("{name}.toml"));
-        std::fs::write(&spec, format!("{extra}\n{STEEP}")).unwrap();
-        let file = dir.path().join(format!("{name}.mcap"));
-        let out = bin()
-            .args(["generate", "-q", "--sweep"])
-            .arg(&spec)
-            .arg("-o")
-            .arg(&file)
-            .output()
-            .unwrap();
+        let out = gen(
+            dir.path(),
+            &format!("{extra}\n{STEEP}"),
+            &format!("{name}.mcap"),
+            &["-q"],
+        );
         assert!(
             out.status.success(),
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        crate::generate::messages(&file)
+        messages(&dir.path().join(format!("{name}.mcap")))
     };
     let json = |d: &[u8]| serde_json::from_slice::<Value>(d).unwrap();
     let marked = run("marked", "");
