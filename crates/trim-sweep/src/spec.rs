@@ -130,6 +130,17 @@ stop = 0.8
 count = 25
 "#;
 
+/// The keys a sweep file may have at its top level.
+const TOP_KEYS: [&str; 7] = [
+    "mode",
+    "model",
+    "axes",
+    "altitude_m",
+    "cg_m",
+    "stability",
+    "within_tables",
+];
+
 /// Largest grid accepted (the index must fit the log_time base).
 pub const MAX_POINTS: u64 = 1 << 40;
 
@@ -147,21 +158,8 @@ impl SweepSpec {
             expected: format!("valid TOML ({})", e.to_string().trim().replace('\n', " ")),
         })?;
         for key in root.keys() {
-            if ![
-                "mode",
-                "model",
-                "axes",
-                "altitude_m",
-                "cg_m",
-                "stability",
-                "within_tables",
-            ]
-            .contains(&key.as_str())
-            {
-                return Err(err(
-                    key,
-                    "one of mode, model, axes, altitude_m, cg_m, stability, within_tables",
-                ));
+            if !TOP_KEYS.contains(&key.as_str()) {
+                return Err(err(key, &format!("one of {}", TOP_KEYS.join(", "))));
             }
         }
         let finite = |v: &Value| match v {
@@ -176,16 +174,14 @@ impl SweepSpec {
             }
             Some(_) => return Err(err("cg_m", "an array of three numbers (m)")),
         };
-        let stability = match root.get("stability") {
-            None => false,
-            Some(Value::Boolean(b)) => *b,
-            Some(_) => return Err(err("stability", "true or false")),
+        // A switch: absent is false.
+        let flag = |key: &str| match root.get(key) {
+            None => Ok(false),
+            Some(Value::Boolean(b)) => Ok(*b),
+            Some(_) => Err(err(key, "true or false")),
         };
-        let within_tables = match root.get("within_tables") {
-            None => false,
-            Some(Value::Boolean(b)) => *b,
-            Some(_) => return Err(err("within_tables", "true or false")),
-        };
+        let stability = flag("stability")?;
+        let within_tables = flag("within_tables")?;
         let mut altitudes_m = match root.get("altitude_m") {
             None => None,
             Some(v) => Some(vec![
