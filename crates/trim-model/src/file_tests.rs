@@ -93,32 +93,7 @@ fn non_monotone_breakpoints_are_named() {
 fn wrong_table_shape_and_unknown_table_are_named() {
     let text = fixture_text().replace("\"cf0_y\", \"cf0_z\"]", "\"cf0_y\", \"nope\"]");
     expect_field_error(&text, "aero.cf0[2]");
-    let mini = r#"
-format = 1
-name = "mini"
-[mass]
-mass_kg = 1000
-inertia_kgm2 = [[1, 0, 0], [0, 2, 0], [0, 0, 3]]
-[geometry]
-wing_area_m2 = 10
-span_m = 10
-chord_m = 1
-[environment]
-air_density_kgpm3 = 1.2
-gravity_mps2 = 9.81
-[breakpoints]
-alpha_rad = [0, 0.1, 0.2]
-[tables.t]
-axes = ["alpha"]
-values = [1, 2]
-[aero]
-cf0 = ["t", 0, 0]
-ct0 = [0, 0, 0]
-cfw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
-ctw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
-cfh = [[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]]
-cth = [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
-"#;
+    let mini = &one_table_model("alpha_rad = [0, 0.1, 0.2]", r#"["alpha"]"#, "[1, 2]");
     expect_field_error(mini, "tables.t.values");
     let ok = mini.replace("values = [1, 2]", "values = [1, 2, 4]");
     let ac = parse_model(&ok, "ok.toml").unwrap();
