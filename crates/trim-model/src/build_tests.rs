@@ -120,3 +120,149 @@ fn built_from_parts_equals_parsed() {
     };
     assert!(Aircraft::from_parts(bad).is_err());
 }
+
+/// Products of tables, clamping and wind-axis forces (the parts a JSBSim import uses):
+/// values against a direct evaluation, partials against central differences.
+#[test]
+fn products_clamping_and_wind_axes() {
+    let mut b = TabularAeroBuilder::new();
+    b.clamp(true).wind_axis_forces(true);
+    b.breakpoints(Axis::Alpha, vec![-0.2, 0.0, 0.3, 0.6])
+        .unwrap();
+    b.breakpoints(Axis::Beta, vec![-0.2, 0.2]).unwrap();
+    b.breakpoints(Axis::Mach, vec![0.2, 0.9]).unwrap();
+    b.breakpoints(Axis::Elevator, vec![-0.4, 0.0, 0.4]).unwrap();
+    let cd = b
+        .table("cd", &[Axis::Alpha], vec![0.05, 0.02, 0.1, 0.4])
+        .unwrap();
+    let lef = b
+        .table("lef", &[Axis::Alpha], vec![0.0, 0.0, 0.3, 0.3])
+        .unwrap();
+    let cl = b
+        .table(
+            "cl",
+            &[Axis::Alpha, Axis::Elevator],
+            (0..12).map(|i| 0.1 * i as f64 - 0.3).collect(),
+        )
+        .unwrap();
+    let km = b.table("km", &[Axis::Mach], vec![1.0, 1.3]).unwrap();
+    let cy = b.table("cy", &[Axis::Beta], vec![0.2, -0.2]).unwrap();
+    // −drag = −(cd + cd·lef), side = cy, −lift = −cl·km.
+    b.term(
+        CoeffArray::Cf0,
+        0,
+        0,
+        TermSpec {
+            scale: -1.0,
+            ..TermSpec::table(cd)
+        },
+    )
+    .unwrap();
+    b.term(
+        CoeffArray::Cf0,
+        0,
+        0,
+        TermSpec {
+            scale: -1.0,
+            times: vec![lef],
+            ..TermSpec::table(cd)
+        },
+    )
+    .unwrap();
+    b.term(CoeffArray::Cf0, 1, 0, TermSpec::table(cy)).unwrap();
+    b.term(
+        CoeffArray::Cf0,
+        2,
+        0,
+        TermSpec {
+            scale: -1.0,
+            times: vec![km],
+            ..TermSpec::table(cl)
+        },
+    )
+    .unwrap();
+    b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))
+        .unwrap();
+    // A second control table in one product is refused.
+    let mut b2 = b.clone();
+    let e = b2
+        .term(
+            CoeffArray::Cf0,
+            2,
+            0,
+            TermSpec {
+                times: vec![cl],
+                ..TermSpec::table(cl)
+            },
+        )
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("at most one table over a control axis"),
+        "{e}"
+    );
+    let t = b.build().unwrap();
+    assert!(t.clamps() && t.wind_axis_forces());
+    let lin = |xs: &[f64], ys: &[f64], x: f64| {
+        let x = x.clamp(xs[0], xs[xs.len() - 1]);
+        let i = xs.partition_point(|&b| b <= x).clamp(1, xs.len() - 1) - 1;
+        ys[i] + (ys[i + 1] - ys[i]) * (x - xs[i]) / (xs[i + 1] - xs[i])
+    };
+    let a_bp = [-0.2, 0.0, 0.3, 0.6];
+    for &(a, be, m, de) in &[
+        (0.1, 0.05, 0.5, 0.1),
+        (0.45, -0.1, 0.95, -0.3),
+        (0.8, 0.3, 0.1, 0.2),
+        (-0.3, -0.25, 0.6, 0.35),
+    ] {
+        let cell = t.cell_of(de);
+        let c = t.coeffs(a, be, m, cell).unwrap();
+        let cdv = lin(&a_bp, &[0.05, 0.02, 0.1, 0.4], a);
+        let lefv = lin(&a_bp, &[0.0, 0.0, 0.3, 0.3], a);
+        let row =
+            |k: usize| -> Vec<f64> { (0..3).map(|j| (k * 3 + j) as f64 * 0.1 - 0.3).collect() };
+        let clv: f64 = {
+            let at_de = |k: usize| lin(&[-0.4, 0.0, 0.4], &row(k), de);
+            lin(&a_bp, &[at_de(0), at_de(1), at_de(2), at_de(3)], a)
+        };
+        let kmv = lin(&[0.2, 0.9], &[1.0, 1.3], m);
+        let cyv = lin(&[-0.2, 0.2], &[0.2, -0.2], be);
+        let wind = [-(cdv + cdv * lefv), cyv, -clv * kmv];
+        let (sa, ca) = a.sin_cos();
+        let (sb, cb) = be.sin_cos();
+        let tw = [
+            [ca * cb, -ca * sb, -sa],
+            [sb, cb, 0.0],
+            [sa * cb, -sa * sb, ca],
+        ];
+        for r in 0..3 {
+            let want: f64 = (0..3).map(|k| tw[r][k] * wind[k]).sum();
+            // The model gives C^{f0} + C^{fh}·h with h = (0, 0, δe, 0) on the cell.
+            let got = c.cf0[r] + c.cfh[(r, 2)] * de;
+            assert!(
+                (got - want).abs() < 1e-12,
+                "row {r} at {a},{be},{m},{de}: {got} vs {want}"
+            );
+        }
+        // Thrust column stays in body axes.
+        assert_eq!(c.cfh[(0, 0)], 1.0);
+        // Partials against central differences (away from breakpoints and the clamp).
+        let p = t.coeffs_with_partials(a, be, m, cell).unwrap();
+        let h = 1e-6;
+        for (k, (da, db, dm)) in [(h, 0.0, 0.0), (0.0, h, 0.0), (0.0, 0.0, h)]
+            .into_iter()
+            .enumerate()
+        {
+            let hi = t.coeffs(a + da, be + db, m + dm, cell).unwrap();
+            let lo = t.coeffs(a - da, be - db, m - dm, cell).unwrap();
+            for r in 0..3 {
+                let fd = (hi.cf0[r] - lo.cf0[r]) / (2.0 * h);
+                assert!(
+                    (p[k + 1].cf0[r] - fd).abs() < 1e-6,
+                    "d{k} row {r}: {} vs {fd}",
+                    p[k + 1].cf0[r]
+                );
+            }
+        }
+    }
+}

@@ -22,6 +22,92 @@ pub struct GearSegment {
     pub slope: f64,
     /// P at throttle 0 on this segment's line.
     pub offset: f64,
+    /// The segment's power is the square of its line, (slope · throttle + offset)²: JSBSim's
+    /// turbine, whose thrust is linear in N2norm² with N2norm the throttle at steady state.
+    pub squared: bool,
+}
+
+impl GearSegment {
+    /// A linear segment.
+    pub fn linear(upto: f64, slope: f64, offset: f64) -> Self {
+        Self {
+            upto,
+            slope,
+            offset,
+            squared: false,
+        }
+    }
+
+    fn power(&self, throttle: f64) -> f64 {
+        let x = self.slope * throttle + self.offset;
+        if self.squared {
+            x * x
+        } else {
+            x
+        }
+    }
+
+    /// The throttle on this segment's line (extended) that gives `power`; a squared segment
+    /// continues below power 0 as −√(−P), so the figure keeps saying how far outside.
+    fn throttle(&self, power: f64) -> f64 {
+        let x = if self.squared {
+            power.signum() * power.abs().sqrt()
+        } else {
+            power
+        };
+        (x - self.offset) / self.slope
+    }
+}
+
+/// A table of thrust (or of a factor of it) over (Mach, altitude), bilinear, holding its end
+/// values beyond its breakpoints (JSBSim's tables).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThrustTable {
+    /// Mach breakpoints, strictly increasing.
+    pub mach: Vec<f64>,
+    /// Altitude breakpoints, m, strictly increasing.
+    pub altitude_m: Vec<f64>,
+    /// Values, Mach outer.
+    pub values: Vec<f64>,
+}
+
+impl ThrustTable {
+    /// Value and ∂/∂M at (M, h), clamped to the breakpoints.
+    fn value_and_mach_slope(&self, mach: f64, altitude_m: f64) -> (f64, f64) {
+        let clamp = |bp: &[f64], x: f64| x.clamp(bp[0], bp[bp.len() - 1]);
+        let m = clamp(&self.mach, mach);
+        let (i, fi) = segment(&self.mach, m);
+        let (j, fj) = segment(&self.altitude_m, clamp(&self.altitude_m, altitude_m));
+        let n = self.altitude_m.len();
+        let at = |r: usize, c: usize| self.values[r.min(self.mach.len() - 1) * n + c.min(n - 1)];
+        let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
+        let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
+        let inside = mach > self.mach[0] && mach < self.mach[self.mach.len() - 1];
+        let slope = if self.mach.len() < 2 || !inside {
+            0.0
+        } else {
+            (hi - lo) / (self.mach[i + 1] - self.mach[i])
+        };
+        (lo * (1.0 - fi) + hi * fi, slope)
+    }
+}
+
+/// One term of a power level's thrust: `scale` times the product of its tables, N.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThrustTerm {
+    /// A constant factor, N.
+    pub scale: f64,
+    /// Tables multiplied in (none: the term is `scale`).
+    pub tables: Vec<ThrustTable>,
+}
+
+/// One power level's thrust over (Mach, altitude).
+#[derive(Debug, Clone, PartialEq)]
+enum Level {
+    /// On the engine's own breakpoints, N, Mach outer (bilinear, extrapolating).
+    Grid(Vec<f64>),
+    /// A sum of products of clamped tables.
+    Terms(Vec<ThrustTerm>),
 }
 
 /// Thrust tables and gearing. Made by [`Engine::new`], which checks every part.
@@ -33,8 +119,8 @@ pub struct Engine {
     altitude_m: Vec<f64>,
     /// Power levels of the tables, increasing (the F-16: 0, 50, 100).
     power_levels: Vec<f64>,
-    /// Per power level, thrust in N over (Mach, altitude), row-major (Mach outer).
-    thrust_n: Vec<Vec<f64>>,
+    /// Per power level, thrust in N over (Mach, altitude).
+    levels: Vec<Level>,
     /// Throttle → power, segments in increasing throttle; throttle 0 to the last `upto`.
     gearing: Vec<GearSegment>,
 }
@@ -119,6 +205,34 @@ pub struct ThrottleSetting {
     pub outside_range: bool,
 }
 
+/// The gearing's segments increasing in throttle with positive slopes and finite offsets.
+fn check_gearing(gearing: &[GearSegment]) -> Result<(), EngineError> {
+    let gear = |part, index, expected: &str| EngineError::Gearing {
+        part,
+        index,
+        expected: expected.to_string(),
+    };
+    if gearing.is_empty() {
+        return Err(gear("segments", None, "at least one segment"));
+    }
+    for (i, g) in gearing.iter().enumerate() {
+        if !g.upto.is_finite() || (i > 0 && g.upto <= gearing[i - 1].upto) {
+            return Err(gear("upto", Some(i), "strictly increasing values"));
+        }
+        if !(g.slope > 0.0 && g.slope.is_finite()) {
+            return Err(gear(
+                "slope",
+                Some(i),
+                "a positive number (power rises with throttle)",
+            ));
+        }
+        if !g.offset.is_finite() {
+            return Err(gear("offset", Some(i), "a finite number"));
+        }
+    }
+    Ok(())
+}
+
 fn segment(bp: &[f64], x: f64) -> (usize, f64) {
     if bp.len() == 1 {
         return (0, 0.0);
@@ -169,34 +283,82 @@ impl Engine {
                 });
             }
         }
-        let gear = |part, index, expected: &str| EngineError::Gearing {
-            part,
-            index,
-            expected: expected.to_string(),
-        };
-        if gearing.is_empty() {
-            return Err(gear("segments", None, "at least one segment"));
-        }
-        for (i, g) in gearing.iter().enumerate() {
-            if !g.upto.is_finite() || (i > 0 && g.upto <= gearing[i - 1].upto) {
-                return Err(gear("upto", Some(i), "strictly increasing values"));
-            }
-            if !(g.slope > 0.0 && g.slope.is_finite()) {
-                return Err(gear(
-                    "slope",
-                    Some(i),
-                    "a positive number (power rises with throttle)",
-                ));
-            }
-            if !g.offset.is_finite() {
-                return Err(gear("offset", Some(i), "a finite number"));
-            }
-        }
+        check_gearing(&gearing)?;
         Ok(Engine {
             mach,
             altitude_m,
             power_levels,
-            thrust_n,
+            levels: thrust_n.into_iter().map(Level::Grid).collect(),
+            gearing,
+        })
+    }
+
+    /// An engine whose power levels are sums of products of clamped tables over (Mach,
+    /// altitude), as JSBSim's turbine gives them (idle = Mil·I, military = Mil·(I + L − I·L),
+    /// maximum = Max·A): every table finite and on strictly increasing breakpoints. Its
+    /// [`Engine::mach`] and [`Engine::altitude_m`] are the ends of its tables' breakpoints.
+    pub fn from_terms(
+        power_levels: Vec<f64>,
+        level_terms: Vec<Vec<ThrustTerm>>,
+        gearing: Vec<GearSegment>,
+    ) -> Result<Engine, EngineError> {
+        check_list("power_levels", &power_levels)?;
+        if power_levels.len() > MAX_POWER_LEVELS || level_terms.len() != power_levels.len() {
+            return Err(EngineError::Thrust {
+                level: level_terms.len().min(power_levels.len()),
+                expected: format!(
+                    "one sum of terms per power level, at most {MAX_POWER_LEVELS} levels"
+                ),
+            });
+        }
+        let (mut mach, mut alt) = (
+            (f64::INFINITY, f64::NEG_INFINITY),
+            (f64::INFINITY, f64::NEG_INFINITY),
+        );
+        for (level, terms) in level_terms.iter().enumerate() {
+            for t in terms.iter().flat_map(|t| &t.tables) {
+                check_list("mach", &t.mach)?;
+                check_list("altitude_m", &t.altitude_m)?;
+                if t.values.len() != t.mach.len() * t.altitude_m.len()
+                    || t.values.iter().any(|x| !x.is_finite())
+                {
+                    return Err(EngineError::Thrust {
+                        level,
+                        expected: format!(
+                            "{} × {} finite values (Mach outer)",
+                            t.mach.len(),
+                            t.altitude_m.len()
+                        ),
+                    });
+                }
+                mach = (mach.0.min(t.mach[0]), mach.1.max(t.mach[t.mach.len() - 1]));
+                alt = (
+                    alt.0.min(t.altitude_m[0]),
+                    alt.1.max(t.altitude_m[t.altitude_m.len() - 1]),
+                );
+            }
+            if terms.iter().any(|t| !t.scale.is_finite()) {
+                return Err(EngineError::Thrust {
+                    level,
+                    expected: "finite scales".into(),
+                });
+            }
+        }
+        check_gearing(&gearing)?;
+        let ends = |(lo, hi): (f64, f64)| {
+            if lo < hi {
+                vec![lo, hi]
+            } else if lo.is_finite() {
+                vec![lo]
+            } else {
+                Vec::new()
+            }
+        };
+        Ok(Engine {
+            mach: ends(mach),
+            altitude_m: ends(alt),
+            power_levels,
+            levels: level_terms.into_iter().map(Level::Terms).collect(),
             gearing,
         })
     }
@@ -221,16 +383,39 @@ impl Engine {
         &self.gearing
     }
 
-    /// Thrust at power level `k`, bilinear in (Mach, altitude), extrapolating.
+    /// Thrust at power level `k`: bilinear in (Mach, altitude), extrapolating, on the
+    /// engine's grid; or its sum of products of clamped tables.
     fn level_thrust(&self, k: usize, mach: f64, altitude_m: f64) -> f64 {
-        let (i, fi) = segment(&self.mach, mach);
-        let (j, fj) = segment(&self.altitude_m, altitude_m);
-        let n = self.altitude_m.len();
-        let t = &self.thrust_n[k];
-        let at = |r: usize, c: usize| t[r.min(self.mach.len() - 1) * n + c.min(n - 1)];
-        let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
-        let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
-        lo * (1.0 - fi) + hi * fi
+        self.level_thrust_and_mach_slope(k, mach, altitude_m).0
+    }
+
+    /// Thrust at power level `k` and its Mach slope (on the grid: the segment's slope, as
+    /// the level's thrust at the segment's ends gives it).
+    fn level_thrust_and_mach_slope(&self, k: usize, mach: f64, altitude_m: f64) -> (f64, f64) {
+        match &self.levels[k] {
+            Level::Grid(t) => {
+                let (i, fi) = segment(&self.mach, mach);
+                let (j, fj) = segment(&self.altitude_m, altitude_m);
+                let n = self.altitude_m.len();
+                let at = |r: usize, c: usize| t[r.min(self.mach.len() - 1) * n + c.min(n - 1)];
+                let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
+                let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
+                let slope = if self.mach.len() < 2 {
+                    0.0
+                } else {
+                    (hi - lo) / (self.mach[i + 1] - self.mach[i])
+                };
+                (lo * (1.0 - fi) + hi * fi, slope)
+            }
+            Level::Terms(terms) => terms.iter().fold((0.0, 0.0), |(t, dt), term| {
+                let (mut v, mut dv) = (term.scale, 0.0);
+                for tab in &term.tables {
+                    let (x, dx) = tab.value_and_mach_slope(mach, altitude_m);
+                    (v, dv) = (v * x, dv * x + v * dx);
+                }
+                (t + v, dt + dv)
+            }),
+        }
     }
 
     /// Thrust at `power`, N (piecewise linear between levels, extrapolated beyond).
@@ -249,24 +434,10 @@ impl Engine {
     /// [`Self::throttle_for`] then [`Self::thrust_and_mach_slope`], in one pass over the levels
     /// (three bilinear look-ups for the F-16 instead of nine). `None` where `throttle_for` is.
     pub fn mach_slope_at_thrust(&self, thrust_n: f64, mach: f64, altitude_m: f64) -> Option<f64> {
-        let (i, fi) = segment(&self.mach, mach);
-        let (j, fj) = segment(&self.altitude_m, altitude_m);
-        let n = self.altitude_m.len();
         let count = self.power_levels.len().min(MAX_POWER_LEVELS);
         let (mut t, mut dt) = ([0.0; MAX_POWER_LEVELS], [0.0; MAX_POWER_LEVELS]);
         for k in 0..count {
-            let tab = &self.thrust_n[k];
-            let at = |r: usize, c: usize| tab[r.min(self.mach.len() - 1) * n + c.min(n - 1)];
-            // Mach rows i and i + 1 at the altitude: the level's thrust and its Mach slope on
-            // that segment (as level_thrust at the segment's ends gives them).
-            let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
-            let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
-            t[k] = lo * (1.0 - fi) + hi * fi;
-            dt[k] = if self.mach.len() < 2 {
-                0.0
-            } else {
-                (hi - lo) / (self.mach[i + 1] - self.mach[i])
-            };
+            (t[k], dt[k]) = self.level_thrust_and_mach_slope(k, mach, altitude_m);
         }
         let levels = &t[..count];
         if levels.windows(2).any(|w| !(w[1] > w[0])) || !thrust_n.is_finite() {
@@ -283,24 +454,12 @@ impl Engine {
 
     /// Thrust at `power` and its derivative in Mach, N (altitude held).
     pub fn thrust_and_mach_slope(&self, power: f64, mach: f64, altitude_m: f64) -> (f64, f64) {
-        let (i, _) = segment(&self.mach, mach);
         let (k, f) = segment(&self.power_levels, power);
-        let level = |k: usize| {
-            let t = self.level_thrust(k, mach, altitude_m);
-            if self.mach.len() < 2 {
-                return (t, 0.0);
-            }
-            let (m0, m1) = (self.mach[i], self.mach[i + 1]);
-            let slope = (self.level_thrust(k, m1, altitude_m)
-                - self.level_thrust(k, m0, altitude_m))
-                / (m1 - m0);
-            (t, slope)
-        };
-        let (a, da) = level(k);
+        let (a, da) = self.level_thrust_and_mach_slope(k, mach, altitude_m);
         if self.power_levels.len() == 1 {
             return (a, da);
         }
-        let (b, db) = level(k + 1);
+        let (b, db) = self.level_thrust_and_mach_slope(k + 1, mach, altitude_m);
         (a + (b - a) * f, da + (db - da) * f)
     }
 
@@ -311,7 +470,7 @@ impl Engine {
             .iter()
             .find(|s| throttle <= s.upto)
             .unwrap_or(self.gearing.last().expect("validated: gearing not empty"));
-        seg.slope * throttle + seg.offset
+        seg.power(throttle)
     }
 
     /// The throttle that gives `thrust_n` at (Mach, altitude), or `None` where the thrust is
@@ -351,7 +510,7 @@ impl Engine {
             } else {
                 s.upto
             };
-            let t = (power - s.offset) / s.slope;
+            let t = s.throttle(power);
             if t >= lo && t <= hi {
                 throttle = t;
                 break;
@@ -385,11 +544,7 @@ mod tests {
     /// `Engine::new` holds the checks: each part named, a valid engine accepted.
     #[test]
     fn engine_new_checks_every_part() {
-        let g = |upto, slope| GearSegment {
-            upto,
-            slope,
-            offset: 0.0,
-        };
+        let g = |upto, slope| GearSegment::linear(upto, slope, 0.0);
         let ok = || {
             (
                 vec![0.0, 0.5],

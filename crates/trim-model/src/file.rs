@@ -208,6 +208,7 @@ fn breakpoints(
             .filter(|&a| axis_ok(a))
             .map(Axis::breakpoint_key)
             .chain((cx.format >= 2).then_some("extrapolate"))
+            .chain((cx.format >= 2).then_some("clamp"))
             .collect();
         cx.known_keys(bp_t, "breakpoints", &keys)?;
         if let Some(v) = bp_t.get("extrapolate") {
@@ -215,6 +216,18 @@ fn breakpoints(
                 .as_bool()
                 .ok_or_else(|| cx.err("breakpoints.extrapolate", "true or false"))?;
             b.extrapolate(on);
+        }
+        if let Some(v) = bp_t.get("clamp") {
+            let on = v
+                .as_bool()
+                .ok_or_else(|| cx.err("breakpoints.clamp", "true or false"))?;
+            if on && bp_t.get("extrapolate").and_then(Value::as_bool) == Some(true) {
+                return Err(cx.err(
+                    "breakpoints.clamp",
+                    "false when `extrapolate = true` (tables either clamp or extrapolate)",
+                ));
+            }
+            b.clamp(on);
         }
         for axis in Axis::ALL {
             let Some(v) = bp_t.get(axis.breakpoint_key()) else {
@@ -305,9 +318,22 @@ fn tables(
 fn aero(cx: &Ctx<'_>, root: &Table, b: &mut TabularAeroBuilder) -> Result<(), ModelFileError> {
     let aero_t = cx.table(root, "aero", "")?;
     for key in aero_t.keys() {
-        if !CoeffArray::ALL.iter().any(|a| a.name() == key) {
+        let format2 = cx.format >= 2 && key == "force_axes";
+        if !format2 && !CoeffArray::ALL.iter().any(|a| a.name() == key) {
             return Err(cx.err(format!("aero.{key}"), "one of cf0, ct0, cfw, ctw, cfh, cth"));
         }
+    }
+    if let Some(v) = aero_t.get("force_axes") {
+        match v.as_str() {
+            Some("body") => b.wind_axis_forces(false),
+            Some("wind") => b.wind_axis_forces(true),
+            _ => {
+                return Err(cx.err(
+                    "aero.force_axes",
+                    "\"body\" or \"wind\" (rows −drag, side, −lift)",
+                ))
+            }
+        };
     }
     for array in CoeffArray::ALL {
         let (nr, nc) = array.shape();

@@ -69,7 +69,7 @@ pub(super) fn element(
     tables: &TabularAeroBuilder,
 ) -> Result<Vec<TermSpec>, ModelFileError> {
     let what = if cx.format >= 2 {
-        "a number, the name of a table under [tables], a term {table, scale, beta_poly, odd_in_beta} or an array of terms"
+        "a number, the name of a table under [tables], a term {table, times, scale, beta_poly, odd_in_beta} or an array of terms"
     } else {
         "a number or the name of a table under [tables]"
     };
@@ -89,7 +89,7 @@ pub(super) fn element(
                 let f = format!("{field}[{i}]");
                 match x {
                     Value::Table(t) => term(cx, t, &f, &lookup),
-                    _ => Err(cx.err(f, "a term {table, scale, beta_poly, odd_in_beta}")),
+                    _ => Err(cx.err(f, "a term {table, times, scale, beta_poly, odd_in_beta}")),
                 }
             })
             .collect(),
@@ -103,12 +103,27 @@ fn term(
     field: &str,
     lookup: &dyn Fn(&str, &str) -> Result<TableId, ModelFileError>,
 ) -> Result<TermSpec, ModelFileError> {
-    cx.known_keys(t, field, &["table", "scale", "beta_poly", "odd_in_beta"])?;
+    cx.known_keys(
+        t,
+        field,
+        &["table", "times", "scale", "beta_poly", "odd_in_beta"],
+    )?;
     let table = match t.get("table") {
         Some(Value::String(s)) => Some(lookup(s, &format!("{field}.table"))?),
         Some(_) => return Err(cx.err(format!("{field}.table"), "the name of a table")),
         None => None,
     };
+    let mut times = Vec::new();
+    if let Some(v) = t.get("times") {
+        let f = format!("{field}.times");
+        for (i, x) in cx.array(v, &f, None)?.iter().enumerate() {
+            let fi = format!("{f}[{i}]");
+            match x {
+                Value::String(s) => times.push(lookup(s, &fi)?),
+                _ => return Err(cx.err(fi, "the name of a table")),
+            }
+        }
+    }
     let scale = match t.get("scale") {
         Some(v) => cx.number(v, &format!("{field}.scale"))?,
         None => 1.0,
@@ -128,6 +143,7 @@ fn term(
     };
     Ok(TermSpec {
         table,
+        times,
         scale,
         beta_poly,
         odd_in_beta,
@@ -233,10 +249,6 @@ fn gearing(cx: &Ctx<'_>, t: &Table) -> Result<Vec<GearSegment>, ModelFileError> 
         return Err(cx.err(gp, "`upto`, `slope` and `offset` of the same length"));
     }
     Ok((0..upto.len())
-        .map(|i| GearSegment {
-            upto: upto[i],
-            slope: slope[i],
-            offset: offset[i],
-        })
+        .map(|i| GearSegment::linear(upto[i], slope[i], offset[i]))
         .collect())
 }

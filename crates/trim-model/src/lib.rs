@@ -36,7 +36,7 @@ pub use aircraft::{Aero, Aircraft, AircraftParts};
 pub use atmosphere::{Air, Atmosphere};
 pub use builtin::{BUILTIN_MODELS, STEVENS_LEWIS_F16_TOML};
 pub use coeffs::{AeroCoeffs, ModelError};
-pub use engine::{Engine, EngineError, GearSegment, ThrottleSetting};
+pub use engine::{Engine, EngineError, GearSegment, ThrottleSetting, ThrustTable, ThrustTerm};
 pub use file::{load_model_file, parse_model, ModelFileError, MODEL_FORMAT};
 pub use frames::{airflow_direction, angles_from_velocity, e3_from_euler, euler_from_e3};
 pub use mass::MassGeometry;

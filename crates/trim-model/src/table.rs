@@ -50,6 +50,8 @@ pub(super) const N_ELEMS: usize = 48;
 pub(super) struct Term {
     /// Index of a table, or none (the term is `scale · poly(β)`).
     pub(super) table: Option<usize>,
+    /// More tables multiplied in, each interpolated on its own.
+    pub(super) times: Vec<usize>,
     pub(super) scale: f64,
     /// Coefficients of a polynomial in β (rad), constant first; empty means 1.
     pub(super) beta_poly: Vec<f64>,
@@ -145,6 +147,10 @@ pub struct TabularAero {
     /// For each axis, the first table that uses it (for error messages and range checks).
     axis_user: [Option<usize>; 7],
     extrapolate: bool,
+    /// Tables hold their end values beyond their end breakpoints (JSBSim's rule).
+    clamp: bool,
+    /// The force rows (not the thrust column) are (−drag, side, −lift) in wind axes.
+    wind_forces: bool,
     /// The control axis some table uses, if any.
     control_axis: Option<usize>,
 }
@@ -192,8 +198,29 @@ impl TabularAero {
             live,
             axis_user,
             extrapolate,
+            clamp: false,
+            wind_forces: false,
             control_axis,
         }
+    }
+
+    pub(super) fn set_clamp(&mut self, on: bool) {
+        self.clamp = on;
+    }
+
+    pub(super) fn set_wind_axis_forces(&mut self, on: bool) {
+        self.wind_forces = on;
+    }
+
+    /// Whether tables hold their end values beyond their end breakpoints.
+    pub fn clamps(&self) -> bool {
+        self.clamp
+    }
+
+    /// Whether the force rows are given in wind axes (see
+    /// [`crate::TabularAeroBuilder::wind_axis_forces`]).
+    pub fn wind_axis_forces(&self) -> bool {
+        self.wind_forces
     }
 
     /// Whether any table has a Mach axis.
@@ -201,9 +228,10 @@ impl TabularAero {
         self.axis_user[MACH_AXIS].is_some()
     }
 
-    /// Whether tables extrapolate linearly beyond their end breakpoints.
+    /// Whether queries beyond the end breakpoints are answered (extrapolated or clamped)
+    /// rather than refused.
     pub fn extrapolates(&self) -> bool {
-        self.extrapolate
+        self.extrapolate || self.clamp
     }
 
     /// The column of h (1 aileron, 2 elevator, 3 rudder) whose deflection some table is
@@ -313,9 +341,14 @@ impl TabularAero {
                 continue;
             };
             let bp = self.bp(ax);
-            let x = q[ax];
             let (lo, hi) = (bp[0], bp[bp.len() - 1]);
-            if !(self.extrapolate || x >= lo && x <= hi) {
+            let clamped = self.clamp && !(x_in(q[ax], lo, hi));
+            let x = if self.clamp {
+                q[ax].clamp(lo, hi)
+            } else {
+                q[ax]
+            };
+            if !(self.extrapolate || self.clamp || x >= lo && x <= hi) {
                 return Err(ModelError::OutOfRange {
                     table: self.tables[user].name.clone(),
                     axis: AXES[ax],
@@ -330,7 +363,8 @@ impl TabularAero {
             let i = bp.partition_point(|&b| b <= x).clamp(1, bp.len() - 1) - 1;
             let width = bp[i + 1] - bp[i];
             loc[ax] = (i, (x - bp[i]) / width);
-            dloc[ax] = var[ax].1 / width;
+            // Held at the end value beyond the ends: no slope there.
+            dloc[ax] = if clamped { 0.0 } else { var[ax].1 / width };
         }
         // Elements of plain constants are summed once (`new`); the others term by term.
         let mut out = [
@@ -358,26 +392,74 @@ impl TabularAero {
                         out[3][target] += f * v[3];
                     }
                 };
-                match self.control_axis.filter(|_| self.layouts[ti].on_control) {
-                    None => add(e, self.interp(ti, &loc, &dloc, grad, &axis_var, 0)),
-                    Some(a) => {
-                        // Affine on the cell: value at its two breakpoints → intercept, slope.
-                        let bp = self.bp(a);
-                        let k = cell.min(bp.len() - 2);
-                        let v0 = self.interp(ti, &loc, &dloc, grad, &axis_var, k);
-                        let v1 = self.interp(ti, &loc, &dloc, grad, &axis_var, k + 1);
-                        let width = bp[k + 1] - bp[k];
-                        let slope: [f64; 4] = std::array::from_fn(|c| (v1[c] - v0[c]) / width);
-                        add(e, std::array::from_fn(|c| v0[c] - slope[c] * bp[k]));
-                        // The parser allows control axes in cf0 / ct0 only.
-                        let col = a - FIRST_CONTROL_AXIS + 1;
-                        let target = if e < 3 { 24 + e * 4 } else { 36 + (e - 3) * 4 } + col;
-                        add(target, slope);
+                // The slope joins C^{fh} / C^{τh} (the builder allows control axes in
+                // cf0 / ct0 only).
+                let control_target = |a: usize| {
+                    let col = a - FIRST_CONTROL_AXIS + 1;
+                    (if e < 3 { 24 + e * 4 } else { 36 + (e - 3) * 4 }) + col
+                };
+                if term.times.is_empty() {
+                    match self.control_axis.filter(|_| self.layouts[ti].on_control) {
+                        None => add(e, self.interp(ti, &loc, &dloc, grad, &axis_var, 0)),
+                        Some(a) => {
+                            let (v, slope) =
+                                self.cell_line(ti, a, cell, &loc, &dloc, grad, &axis_var);
+                            add(e, v);
+                            add(control_target(a), slope);
+                        }
+                    }
+                    continue;
+                }
+                // A product of tables: the ones off the control axis multiplied (with the
+                // product rule for the partials), times the control table's intercept and
+                // slope on the cell if one is on it.
+                let mut prod = [1.0, 0.0, 0.0, 0.0];
+                let mut line = None;
+                for &t in std::iter::once(&ti).chain(&term.times) {
+                    match self.control_axis.filter(|_| self.layouts[t].on_control) {
+                        None => prod = mul(prod, self.interp(t, &loc, &dloc, grad, &axis_var, 0)),
+                        Some(a) => {
+                            line =
+                                Some((a, self.cell_line(t, a, cell, &loc, &dloc, grad, &axis_var)))
+                        }
+                    }
+                }
+                match line {
+                    None => add(e, prod),
+                    Some((a, (v, slope))) => {
+                        add(e, mul(prod, v));
+                        add(control_target(a), mul(prod, slope));
                     }
                 }
             }
         }
+        if self.wind_forces {
+            rotate_wind_forces(&mut out, alpha, beta, grad);
+        }
         Ok(out)
+    }
+
+    /// A table over the control axis `a` on control cell `cell`: affine there, its values at
+    /// the cell's two breakpoints give the intercept and the slope (with partials).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn cell_line(
+        &self,
+        ti: usize,
+        a: usize,
+        cell: usize,
+        loc: &[(usize, f64); 7],
+        dloc: &[f64; 7],
+        grad: bool,
+        axis_var: &[Option<usize>; 7],
+    ) -> ([f64; 4], [f64; 4]) {
+        let bp = self.bp(a);
+        let k = cell.min(bp.len() - 2);
+        let v0 = self.interp(ti, loc, dloc, grad, axis_var, k);
+        let v1 = self.interp(ti, loc, dloc, grad, axis_var, k + 1);
+        let width = bp[k + 1] - bp[k];
+        let slope: [f64; 4] = std::array::from_fn(|c| (v1[c] - v0[c]) / width);
+        (std::array::from_fn(|c| v0[c] - slope[c] * bp[k]), slope)
     }
 
     /// Multilinear interpolation of table `ti`, and with `grad` its derivatives in α, β, M;
@@ -490,6 +572,68 @@ impl TabularAero {
             }
         }
         sum
+    }
+}
+
+/// Whether `x` lies in [lo, hi].
+fn x_in(x: f64, lo: f64, hi: f64) -> bool {
+    x >= lo && x <= hi
+}
+
+/// The product of two values with their partials [v, ∂α, ∂β, ∂M].
+fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0],
+        a[1] * b[0] + a[0] * b[1],
+        a[2] * b[0] + a[0] * b[2],
+        a[3] * b[0] + a[0] * b[3],
+    ]
+}
+
+/// T_w→b(α, β), the wind-to-body rotation JSBSim uses (FGAuxiliary: columns are the wind
+/// axes in body axes), and its derivatives in α and β.
+fn wind_to_body(alpha: f64, beta: f64) -> [[[f64; 3]; 3]; 3] {
+    let (sa, ca) = alpha.sin_cos();
+    let (sb, cb) = beta.sin_cos();
+    let t = [
+        [ca * cb, -ca * sb, -sa],
+        [sb, cb, 0.0],
+        [sa * cb, -sa * sb, ca],
+    ];
+    let da = [
+        [-sa * cb, sa * sb, -ca],
+        [0.0, 0.0, 0.0],
+        [ca * cb, -ca * sb, -sa],
+    ];
+    let db = [
+        [-ca * sb, -ca * cb, 0.0],
+        [cb, -sb, 0.0],
+        [-sa * sb, -sa * cb, 0.0],
+    ];
+    [t, da, db]
+}
+
+/// Rotates the force rows given in wind axes into body axes: for each force column (C^{f0},
+/// the three of C^{fω}, the control columns of C^{fh}, not its thrust column) body =
+/// T·wind, ∂body/∂α = T_α·wind + T·∂wind/∂α (β alike), ∂body/∂M = T·∂wind/∂M.
+fn rotate_wind_forces(out: &mut [[f64; N_ELEMS]; 4], alpha: f64, beta: f64, grad: bool) {
+    let [t, ta, tb] = wind_to_body(alpha, beta);
+    // (first element, stride between rows) of each force column.
+    let columns = [(0, 1), (6, 3), (7, 3), (8, 3), (25, 4), (26, 4), (27, 4)];
+    for (first, stride) in columns {
+        let idx = [first, first + stride, first + 2 * stride];
+        let w: [[f64; 3]; 4] = std::array::from_fn(|d| idx.map(|i| out[d][i]));
+        let rot = |m: &[[f64; 3]; 3], v: &[f64; 3], r: usize| {
+            m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2]
+        };
+        for r in 0..3 {
+            out[0][idx[r]] = rot(&t, &w[0], r);
+            if grad {
+                out[1][idx[r]] = rot(&ta, &w[0], r) + rot(&t, &w[1], r);
+                out[2][idx[r]] = rot(&tb, &w[0], r) + rot(&t, &w[2], r);
+                out[3][idx[r]] = rot(&t, &w[3], r);
+            }
+        }
     }
 }
 

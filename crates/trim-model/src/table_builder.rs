@@ -114,11 +114,15 @@ impl CoeffArray {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TableId(usize);
 
-/// One term of an element: `scale · table(…) · poly(β) · (sign β if odd)`.
+/// One term of an element: `scale · table(…) · times… · poly(β) · (sign β if odd)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TermSpec {
     /// A table of the builder, or none (`scale · poly(β)`).
     pub table: Option<TableId>,
+    /// More tables multiplied in, each interpolated on its own (a product of two functions
+    /// of α is not multilinear, so it cannot be one table; JSBSim's products are such).
+    /// At most one table of the term may have the control axis.
+    pub times: Vec<TableId>,
     /// A constant factor.
     pub scale: f64,
     /// A polynomial in β (rad), constant first; empty means 1.
@@ -132,6 +136,7 @@ impl TermSpec {
     pub fn constant(c: f64) -> Self {
         Self {
             table: None,
+            times: Vec::new(),
             scale: c,
             beta_poly: Vec::new(),
             odd_in_beta: false,
@@ -221,6 +226,8 @@ pub struct TabularAeroBuilder {
     used: Vec<bool>,
     elems: Vec<Vec<Term>>,
     extrapolate: bool,
+    clamp: bool,
+    wind_forces: bool,
 }
 
 impl TabularAeroBuilder {
@@ -236,6 +243,28 @@ impl TabularAeroBuilder {
     /// outside is an error).
     pub fn extrapolate(&mut self, on: bool) -> &mut Self {
         self.extrapolate = on;
+        if on {
+            self.clamp = false;
+        }
+        self
+    }
+
+    /// Whether tables hold their end values beyond their end breakpoints (JSBSim's tables
+    /// do); a model clamps or extrapolates, not both (the last call wins).
+    pub fn clamp(&mut self, on: bool) -> &mut Self {
+        self.clamp = on;
+        if on {
+            self.extrapolate = false;
+        }
+        self
+    }
+
+    /// Whether the force rows of C^{f0}, C^{fω} and C^{fh} (but not its thrust column, which
+    /// is always body axes) are in wind axes, (−drag, side, −lift) as JSBSim's DRAG, SIDE and
+    /// LIFT axes give them; they are rotated into body axes by T_w→b(α, β) at evaluation,
+    /// with exact partials.
+    pub fn wind_axis_forces(&mut self, on: bool) -> &mut Self {
+        self.wind_forces = on;
         self
     }
 
@@ -369,23 +398,44 @@ impl TabularAeroBuilder {
         if !term.scale.is_finite() || term.beta_poly.iter().any(|c| !c.is_finite()) {
             return Err(err("finite scale and beta_poly".into()));
         }
-        let table = match term.table {
-            Some(TableId(t)) if t < self.tables.len() => {
-                let on_control = self.tables[t].axes.iter().any(|&a| a >= FIRST_CONTROL_AXIS);
-                if on_control && !matches!(array, CoeffArray::Cf0 | CoeffArray::Ct0) {
+        let mut on_control = 0;
+        let mut check = |id: TableId, used: &mut Vec<bool>| -> Result<usize, TableBuildError> {
+            let TableId(t) = id;
+            if t >= self.tables.len() {
+                return Err(err("a table of this builder".into()));
+            }
+            if self.tables[t].axes.iter().any(|&a| a >= FIRST_CONTROL_AXIS) {
+                if !matches!(array, CoeffArray::Cf0 | CoeffArray::Ct0) {
                     return Err(err(format!(
                         "no table over a control axis here (table `{}`): control axes belong in cf0 and ct0",
                         self.tables[t].name
                     )));
                 }
-                self.used[t] = true;
-                Some(t)
+                on_control += 1;
+                if on_control > 1 {
+                    return Err(err(format!(
+                        "at most one table over a control axis per term (table `{}` is the second): the product would not be affine in the control",
+                        self.tables[t].name
+                    )));
+                }
             }
-            Some(_) => return Err(err("a table of this builder".into())),
-            None => None,
+            used[t] = true;
+            Ok(t)
         };
+        let mut used = self.used.clone();
+        let table = term.table.map(|t| check(t, &mut used)).transpose()?;
+        let times = term
+            .times
+            .iter()
+            .map(|&t| check(t, &mut used))
+            .collect::<Result<Vec<_>, _>>()?;
+        if table.is_none() && !times.is_empty() {
+            return Err(err("`times` only with a `table`".into()));
+        }
+        self.used = used;
         self.elems[array.offset() + row * nc + col].push(Term {
             table,
+            times,
             scale: term.scale,
             beta_poly: term.beta_poly,
             odd_in_beta: term.odd_in_beta,
@@ -427,12 +477,10 @@ impl TabularAeroBuilder {
                 });
             }
         }
-        Ok(TabularAero::new(
-            self.breakpoints,
-            self.elems,
-            self.tables,
-            self.extrapolate,
-        ))
+        let mut t = TabularAero::new(self.breakpoints, self.elems, self.tables, self.extrapolate);
+        t.set_clamp(self.clamp);
+        t.set_wind_axis_forces(self.wind_forces);
+        Ok(t)
     }
 }
 
