@@ -22,6 +22,26 @@ pub enum Aero {
     Tabular(Box<TabularAero>),
 }
 
+/// The names the model's source tool gives a trim's variables, so that each trim can be
+/// handed back to it (JSBSim: `fcs/elevator-pos-rad` and the FCS nodes that are images of a
+/// surface, `fcs/throttle-cmd-norm[i]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceNames {
+    /// The tool (`jsbsim`).
+    pub format: String,
+    /// (property, control, factor): the property is factor × the deflection (rad) of control
+    /// 0 aileron, 1 elevator, 2 rudder.
+    pub controls: Vec<(String, usize, f64)>,
+    /// Properties set to the trim's throttle (one per engine).
+    pub throttles: Vec<String>,
+    /// Properties the import froze (the configuration: gear, flaps, speed brake), and at
+    /// what: the source tool must be set to them too.
+    pub frozen: Vec<(String, f64)>,
+    /// The altitude the model was imported at, m: properties that follow the altitude
+    /// (a switch on calibrated airspeed) are exact there only.
+    pub built_at_altitude_m: f64,
+}
+
 /// A complete aircraft model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Aircraft {
@@ -44,6 +64,8 @@ pub struct Aircraft {
     pub atmosphere: Atmosphere,
     /// The altitude the air in [`Aircraft::mass`] is taken at, m.
     pub altitude_m: f64,
+    /// The source tool's names for the trim's variables, for imported models.
+    pub source_names: Option<SourceNames>,
 }
 
 /// Everything an aircraft is made of, for [`Aircraft::from_parts`], which checks it.
@@ -121,6 +143,7 @@ impl Aircraft {
             engine: None,
             atmosphere,
             altitude_m: 0.0,
+            source_names: None,
         }
     }
 

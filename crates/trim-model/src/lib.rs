@@ -32,7 +32,7 @@ pub mod table_builder;
 pub mod tabulate;
 pub mod units;
 
-pub use aircraft::{Aero, Aircraft, AircraftParts};
+pub use aircraft::{Aero, Aircraft, AircraftParts, SourceNames};
 pub use atmosphere::{Air, Atmosphere};
 pub use builtin::{BUILTIN_MODELS, STEVENS_LEWIS_F16_TOML};
 pub use coeffs::{AeroCoeffs, ModelError};

@@ -11,7 +11,7 @@ use crate::exit::{CliError, EXIT_OK};
 
 /// The `model` object of the JSON output.
 pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
-    json!({
+    let mut v = json!({
         "name": ac.name,
         "vc_mps": ac.vc_mps(),
         "mach_dependent": ac.is_mach_dependent(),
@@ -22,7 +22,14 @@ pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
         "air_density_kgpm3": ac.mass.air_density_kgpm3,
         "speed_of_sound_mps": ac.mass.speed_of_sound_mps,
         "engine": ac.engine.is_some(),
-    })
+    });
+    if let Some(n) = ac.source_names.as_ref().filter(|n| n.format == "jsbsim") {
+        // The properties each trim's `jsbsim` object pins: the surfaces and the FCS nodes
+        // that are images of them (a check keeps the FCS off them).
+        v["jsbsim_surfaces"] = json!(n.controls.iter().map(|c| &c.0).collect::<Vec<_>>());
+        v["jsbsim_built_at_altitude_m"] = json!(n.built_at_altitude_m);
+    }
+    v
 }
 
 /// How `solve` prints: JSON or the table, with or without each trim's stability.
@@ -73,12 +80,49 @@ pub(super) fn solution_json(
     } else {
         json!(TableRanges::of(ac).details(&r.table_inputs(ac)))
     };
+    if let Some(names) = ac.source_names.as_ref().filter(|n| n.format == "jsbsim") {
+        if r.is_real() {
+            v["jsbsim"] = jsbsim_properties(names, r);
+        }
+    }
     match s {
         Some(Ok(st)) => v["stability"] = serde_json::to_value(st).expect("a stability serialises"),
         Some(Err(e)) => v["stability"] = json!({ "error": e }),
         None => {}
     }
     v
+}
+
+/// A trim as JSBSim's initial-condition and control properties: airspeed, angles, body
+/// rates (ω = ψ̇ e3 on a vertical helix), altitude, every surface property the aero reads
+/// (and the FCS nodes that are images of them), the throttle per engine.
+pub(super) fn jsbsim_properties(names: &trim_solver::model::SourceNames, r: &Root) -> serde_json::Value {
+    let ft = trim_solver::model::units::FT_M;
+    let mut m = serde_json::Map::new();
+    let mut put = |k: &str, x: f64| {
+        m.insert(k.to_string(), json!(x));
+    };
+    put("ic/vt-fps", r.airspeed_mps / ft);
+    put("ic/alpha-rad", r.alpha_rad);
+    put("ic/beta-rad", r.beta_rad);
+    put("ic/phi-rad", r.phi_rad);
+    put("ic/theta-rad", r.theta_rad);
+    put("ic/psi-true-rad", 0.0);
+    for (k, axis) in ["ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"].iter().enumerate() {
+        put(axis, r.turn_rate_radps * r.e3[k]);
+    }
+    put("ic/h-sl-ft", r.altitude_m / ft);
+    let defl = [r.aileron_rad, r.elevator_rad, r.rudder_rad];
+    for (prop, control, factor) in &names.controls {
+        put(prop, factor * defl[*control]);
+    }
+    for t in &names.throttles {
+        put(t, r.throttle);
+    }
+    for (k, v) in &names.frozen {
+        put(k, *v);
+    }
+    serde_json::Value::Object(m)
 }
 
 pub(super) fn emit(

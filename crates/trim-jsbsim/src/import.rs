@@ -1,0 +1,559 @@
+//! One JSBSim aircraft file into a [`trim_model::Aircraft`] at an altitude: the documents
+//! read, the properties resolved, the aero assembled, the mass totalled, the engines taken,
+//! and the result compared with the functions themselves at random states.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use roxmltree::{Document, Node};
+use trim_model::units::{FT_M, LBF_N, SLUG_KG};
+use trim_model::{
+    Aero, Aircraft, AircraftParts, Atmosphere, CoeffArray, Engine, GearSegment, MassGeometry, TermSpec,
+};
+
+use crate::assemble::{self, AeroAxis, AxisFunction, Reference};
+use crate::error::ImportError;
+use crate::expr::{Expr, Var};
+use crate::mass::{self, LB_TO_SLUG};
+use crate::report::{Report, Surface};
+use crate::resolve::{Def, Resolver, Taken};
+use crate::{check, fcs, propulsion, xml};
+
+/// Standard gravity, m/s² (JSBSim's g0 of its standard atmosphere; the checks on JSBSim fly
+/// a planet whose surface gravity is this).
+pub const GRAVITY_MPS2: f64 = 9.80665;
+
+/// How to import.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// The altitude the model is built at, m (the calibrated airspeed a switch reads is a
+    /// function of Mach there).
+    pub altitude_m: f64,
+    /// `--set PROPERTY=VALUE`: properties frozen at a value instead of their default or
+    /// their definition.
+    pub set: BTreeMap<String, f64>,
+    /// The JSBSim root holding `engine/` (default: two folders up from the file, the
+    /// layout `ROOT/aircraft/NAME/NAME.xml`).
+    pub jsbsim_root: Option<PathBuf>,
+}
+
+/// An imported aircraft and what the import did.
+#[derive(Debug, Clone)]
+pub struct Imported {
+    /// The model.
+    pub aircraft: Aircraft,
+    /// What was imported, frozen, scheduled, and how well the model reproduces the functions.
+    pub report: Report,
+}
+
+/// The defaults of properties nothing defines: gear up, flaps, speed brake and spoilers
+/// retracted, out of ground effect, no weight on wheels.
+fn defaults() -> BTreeMap<String, f64> {
+    [
+        ("gear/gear-pos-norm", 0.0),
+        ("gear/gear-cmd-norm", 0.0),
+        ("aero/h_b-mac-ft", 1000.0),
+        ("aero/h_b-cg-ft", 1000.0),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+/// The surfaces the aero may read, as (property, control, factor): the property is
+/// factor × the deflection in rad.
+const SURFACES: [(&str, usize, f64); 8] = [
+    ("fcs/aileron-pos-rad", 0, 1.0),
+    ("fcs/left-aileron-pos-rad", 0, 1.0),
+    ("fcs/right-aileron-pos-rad", 0, -1.0),
+    ("fcs/elevator-pos-rad", 1, 1.0),
+    ("fcs/rudder-pos-rad", 2, 1.0),
+    ("fcs/aileron-pos-deg", 0, 180.0 / std::f64::consts::PI),
+    ("fcs/elevator-pos-deg", 1, 180.0 / std::f64::consts::PI),
+    ("fcs/rudder-pos-deg", 2, 180.0 / std::f64::consts::PI),
+];
+
+/// Imports the aircraft file at `path`.
+pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
+    let file = path.display().to_string();
+    let text = read(path)?;
+    let doc = parse(&file, &text)?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "fdm_config" {
+        return Err(ImportError::Element {
+            file,
+            element: root.tag_name().name().into(),
+            expected: "a JSBSim aircraft (<fdm_config>)".into(),
+        });
+    }
+    let aircraft_dir = path.parent().unwrap_or(Path::new("."));
+    let jsbsim_root = opts
+        .jsbsim_root
+        .clone()
+        .unwrap_or_else(|| aircraft_dir.join("..").join(".."));
+    // Systems files: their functions and components may be read by the aero.
+    let mut system_texts = Vec::new();
+    for s in xml::children(root, "system") {
+        if let Some(name) = s.attribute("file") {
+            let candidates = [
+                aircraft_dir.join("Systems").join(format!("{name}.xml")),
+                aircraft_dir.join("systems").join(format!("{name}.xml")),
+                jsbsim_root.join("systems").join(format!("{name}.xml")),
+            ];
+            let found = candidates.iter().find(|p| p.exists()).ok_or_else(|| ImportError::Io {
+                file: candidates[0].display().to_string(),
+                message: format!("system file `{name}` not found (also looked in {})", candidates[2].display()),
+            })?;
+            system_texts.push((found.display().to_string(), read(found)?));
+        }
+    }
+    let system_docs: Vec<(String, Document)> = system_texts
+        .iter()
+        .map(|(f, t)| parse(f, t).map(|d| (f.clone(), d)))
+        .collect::<Result<_, _>>()?;
+
+    let metrics = mass::metrics(&file, root)?;
+    let prop = propulsion::propulsion(&file, root, &jsbsim_root.join("engine"))?;
+    let totals = mass::mass_balance(&file, root, &prop.tanks)?;
+
+    let mut res = Resolver::new(metrics.span_ft, metrics.chord_ft);
+    res.set = opts.set.clone();
+    res.defaults = defaults();
+    let atmosphere = Atmosphere::UsStandard1976;
+    let air = atmosphere.air(opts.altitude_m).map_err(|e| ImportError::Model {
+        file: file.clone(),
+        message: format!("altitude {} m: {e}", opts.altitude_m),
+    })?;
+    let pressure_psf = air.density_kgpm3 * air.speed_of_sound_mps.powi(2) / 1.4 / 47.880_258_980_335_84;
+    let h_ft = opts.altitude_m / FT_M;
+    for (k, v) in [
+        ("metrics/Sw-sqft", metrics.area_ft2),
+        ("metrics/bw-ft", metrics.span_ft),
+        ("metrics/cbarw-ft", metrics.chord_ft),
+        ("position/h-sl-ft", h_ft),
+        ("position/h-agl-ft", h_ft),
+        ("atmosphere/P-psf", pressure_psf),
+        ("atmosphere/rho-slugs_ft3", air.density_kgpm3 / SLUG_KG * FT_M.powi(3)),
+        ("inertia/weight-lbs", totals.weight_lbs),
+        ("inertia/mass-slugs", totals.weight_lbs * LB_TO_SLUG),
+    ] {
+        res.constants.insert(k.to_string(), v);
+    }
+    if let Some(m) = xml::child(root, "metrics") {
+        for (tag, prop) in [
+            ("htailarea", "metrics/Sh-sqft"),
+            ("htailarm", "metrics/lh-ft"),
+            ("vtailarea", "metrics/Sv-sqft"),
+            ("vtailarm", "metrics/lv-ft"),
+        ] {
+            if let Some(v) = xml::child_value(&file, m, tag)? {
+                res.constants.insert(prop.into(), v);
+            }
+        }
+    }
+    let mut docs: Vec<(&str, Node)> = vec![(file.as_str(), root)];
+    for (f, d) in &system_docs {
+        docs.push((f.as_str(), d.root_element()));
+    }
+    collect_definitions(&mut res, &docs);
+    let surfaces = find_surfaces(&mut res, root);
+    res.controls.insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
+    for i in 0..prop.engines.len().max(1) {
+        res.controls.insert(format!("fcs/throttle-cmd-norm[{i}]"), Expr::Var(Var::Throttle));
+    }
+
+    let functions = axis_functions(&file, root, &res)?;
+    let mach_of_vc = |vc: f64| check::mach_of_vc(vc, pressure_psf);
+    let vc_of_mach = |m: f64| check::vc_of_mach(m, pressure_psf);
+    let reference = Reference {
+        area_ft2: metrics.area_ft2,
+        span_ft: metrics.span_ft,
+        chord_ft: metrics.chord_ft,
+    };
+    let b_ft = [metrics.span_ft, metrics.chord_ft, metrics.span_ft];
+    let mean_thruster = if prop.engines.is_empty() {
+        None
+    } else {
+        let n = prop.engines.len() as f64;
+        let mut r = Vector3::zeros();
+        for e in &prop.engines {
+            r += mass::structural_to_body(totals.cg_in, e.location_in) / n;
+        }
+        Some(r)
+    };
+    let thrust_terms = |b: &mut trim_model::TabularAeroBuilder| -> Result<(), trim_model::TableBuildError> {
+        // Thrust along body x through the engines' mean point: force column (1, 0, 0), moment
+        // column r × x̂ = (0, r_z, −r_y), over B.
+        b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))?;
+        if let Some(r) = mean_thruster {
+            b.term(CoeffArray::Cth, 1, 0, TermSpec::constant(r.z / b_ft[1]))?;
+            b.term(CoeffArray::Cth, 2, 0, TermSpec::constant(-r.y / b_ft[2]))?;
+        }
+        Ok(())
+    };
+    let ranges: [Option<(f64, f64)>; 3] = std::array::from_fn(|c| {
+        surfaces
+            .iter()
+            .find(|s| s.control == c && s.range_rad.is_some())
+            .and_then(|s| s.range_rad)
+    });
+    let spans = ranges.map(|r| r.unwrap_or((-0.01, 0.01)));
+    let assembled = assemble::assemble(&functions, reference, &mach_of_vc, &vc_of_mach, &thrust_terms, &spans)
+        .map_err(|r| ImportError::Refused {
+            file: file.clone(),
+            part: format!("function {}", r.function),
+            reason: r.reason,
+        })?;
+    let engine = engine(&file, &res, &prop)?;
+
+    let j = totals.inertia_slugft2 * (SLUG_KG * FT_M * FT_M);
+    let mass = MassGeometry {
+        mass_kg: totals.weight_lbs * LB_TO_SLUG * SLUG_KG,
+        inertia_kgm2: j,
+        wing_area_m2: metrics.area_ft2 * FT_M * FT_M,
+        span_m: metrics.span_ft * FT_M,
+        chord_m: metrics.chord_ft * FT_M,
+        air_density_kgpm3: air.density_kgpm3,
+        gravity_mps2: GRAVITY_MPS2,
+        speed_of_sound_mps: air.speed_of_sound_mps,
+    };
+    // The CG from the aero reference point, body axes, m.
+    let cg_m = -mass::structural_to_body(totals.cg_in, metrics.aero_rp_in) * FT_M;
+    let name = root.attribute("name").unwrap_or("jsbsim-aircraft").to_string();
+    let ac = Aircraft::from_parts(AircraftParts {
+        name: name.clone(),
+        mass,
+        atmosphere,
+        aero: Aero::Tabular(Box::new(assembled.aero.clone())),
+        cg_m,
+        engine,
+        engine_momentum_kgm2ps: Vector3::zeros(),
+    })
+    .and_then(|a| a.at_altitude(opts.altitude_m))
+    .map_err(|e| ImportError::Model {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let mut ac = ac;
+    let worst = check::compare(&functions, &assembled.aero, reference, pressure_psf, ranges).map_err(|m| ImportError::Model {
+        file: file.clone(),
+        message: m,
+    })?;
+    if worst.error > check::TOLERANCE {
+        return Err(ImportError::Model {
+            file,
+            message: format!(
+                "the imported model differs from the functions by {:.3e} (coefficient units) at {}: a function is not of the form the tables reproduce exactly",
+                worst.error, worst.at
+            ),
+        });
+    }
+    let taken = res.taken.borrow().clone();
+    let used = res.used_controls.borrow().clone();
+    let mut surfaces = surfaces;
+    surfaces.retain(|s| used.contains(&s.property));
+    ac.source_names = Some(trim_model::SourceNames {
+        format: "jsbsim".into(),
+        controls: surfaces
+            .iter()
+            .map(|s| (s.property.clone(), s.control, s.factor))
+            .collect(),
+        throttles: (0..prop.engines.len())
+            .map(|i| format!("fcs/throttle-cmd-norm[{i}]"))
+            .collect(),
+        built_at_altitude_m: opts.altitude_m,
+        frozen: taken
+            .iter()
+            .filter_map(|(k, t)| match t {
+                Taken::Frozen(v) => Some((k.clone(), *v)),
+                Taken::Scheduled => None,
+            })
+            .collect(),
+    });
+    let report = Report {
+        name,
+        file: file.clone(),
+        altitude_m: opts.altitude_m,
+        functions: functions.iter().map(|f| f.name.clone()).collect(),
+        terms: assembled.terms,
+        tables: assembled.tables,
+        surfaces,
+        frozen: taken
+            .iter()
+            .filter_map(|(k, t)| match t {
+                Taken::Frozen(v) => Some((k.clone(), *v)),
+                Taken::Scheduled => None,
+            })
+            .collect(),
+        scheduled: taken
+            .iter()
+            .filter(|(_, t)| **t == Taken::Scheduled)
+            .map(|(k, _)| k.clone())
+            .collect(),
+        engines: prop.engines.iter().map(|e| e.name.clone()).collect(),
+        weight_lbs: totals.weight_lbs,
+        cg_in: totals.cg_in,
+        ramps: {
+            let mut r = assembled.ramps;
+            r.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).expect("finite"));
+            r.dedup();
+            r
+        },
+        check: worst,
+    };
+    Ok(Imported { aircraft: ac, report })
+}
+
+fn read(path: &Path) -> Result<String, ImportError> {
+    std::fs::read_to_string(path).map_err(|e| ImportError::Io {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn parse<'i>(file: &str, text: &'i str) -> Result<Document<'i>, ImportError> {
+    Document::parse(text).map_err(|e| ImportError::Xml {
+        file: file.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Every named `<function>` (aerodynamics and systems) and every FCS component
+/// (flight_control, autopilot, system channels) by the properties it writes.
+fn collect_definitions<'a, 'i>(res: &mut Resolver<'a, 'i>, docs: &[(&'a str, Node<'a, 'i>)]) {
+    for &(file, root) in docs {
+        for n in root.descendants().filter(|n| n.is_element()) {
+            let tag = n.tag_name().name();
+            let parent = n.parent_element().map(|p| p.tag_name().name()).unwrap_or("");
+            if tag == "function" && parent != "fcs_function" {
+                if let Some(name) = n.attribute("name") {
+                    res.functions.insert(name.to_string(), Def { file, node: n });
+                }
+            } else if parent == "channel" {
+                for out in fcs::outputs(n) {
+                    res.components.insert(out, Def { file, node: n });
+                }
+            }
+        }
+    }
+}
+
+/// The surfaces the trim solves for, and the FCS nodes that are linear images of them (an
+/// aerosurface_scale, a gain or a kinematic back from the surface), so that FCS-scheduled
+/// surfaces computed from them follow the trim's deflection.
+fn find_surfaces(res: &mut Resolver<'_, '_>, root: Node<'_, '_>) -> Vec<Surface> {
+    let read: std::collections::BTreeSet<String> = xml::child(root, "aerodynamics")
+        .map(|a| {
+            a.descendants()
+                .filter(|n| n.is_element() && matches!(n.tag_name().name(), "property" | "p" | "independentVar"))
+                .filter_map(|n| n.text().map(|t| t.trim().trim_start_matches('-').to_string()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut out = Vec::new();
+    for (prop, control, factor) in SURFACES {
+        if !read.contains(prop) {
+            continue;
+        }
+        res.controls.insert(
+            prop.to_string(),
+            Expr::Product(vec![Expr::Const(factor), Expr::Var(Var::Control(control))]),
+        );
+        let range_rad = res
+            .components
+            .get(prop)
+            .filter(|d| d.node.tag_name().name() == "aerosurface_scale")
+            .and_then(|d| xml::child(d.node, "range"))
+            .and_then(|r| {
+                let get = |t: &str| xml::child(r, t)?.text()?.trim().parse::<f64>().ok();
+                Some((get("min")? / factor, get("max")? / factor))
+            });
+        out.push(Surface {
+            property: prop.to_string(),
+            control,
+            factor,
+            range_rad,
+        });
+        // Walk back from a surface the aero reads through components linear in their input:
+        // those nodes are the same deflection, scaled, for whatever else reads them.
+        let mut current = prop.to_string();
+        let mut k = factor;
+        for _ in 0..8 {
+            let Some(def) = res.components.get(&current) else {
+                break;
+            };
+            let Some((input, gain)) = linear_component(def.node) else {
+                break;
+            };
+            k /= gain;
+            if res.controls.contains_key(&input) {
+                break;
+            }
+            res.controls.insert(
+                input.clone(),
+                Expr::Product(vec![Expr::Const(k), Expr::Var(Var::Control(control))]),
+            );
+            out.push(Surface {
+                property: input.clone(),
+                control,
+                factor: k,
+                range_rad: None,
+            });
+            current = input;
+        }
+    }
+    out
+}
+
+/// A component whose output is `gain × input` for a property input: a pure gain with a
+/// numeric gain, a symmetric zero-centred aerosurface_scale, a kinematic (steady state).
+fn linear_component(node: Node<'_, '_>) -> Option<(String, f64)> {
+    let inputs: Vec<Node> = xml::children(node, "input").collect();
+    let [input] = inputs.as_slice() else {
+        return None;
+    };
+    let name = input.text()?.trim().to_string();
+    if name.starts_with('-') || name.parse::<f64>().is_ok() || xml::child(node, "clipto").is_some() {
+        return None;
+    }
+    let num = |el: Node, tag: &str, d: f64| {
+        xml::child(el, tag)
+            .and_then(|c| c.text())
+            .and_then(|t| t.trim().parse::<f64>().ok())
+            .unwrap_or(d)
+    };
+    let gain = match node.tag_name().name() {
+        "pure_gain" => num(node, "gain", 1.0),
+        "aerosurface_scale" => {
+            let (dom, ran) = (xml::child(node, "domain"), xml::child(node, "range")?);
+            let (in_min, in_max) = dom.map_or((-1.0, 1.0), |d| (num(d, "min", -1.0), num(d, "max", 1.0)));
+            let (out_min, out_max) = (num(ran, "min", 0.0), num(ran, "max", 0.0));
+            let (up, down) = (out_max / in_max, out_min / in_min);
+            if (up - down).abs() > 1e-12 * up.abs() || xml::child(node, "zero_centered").is_some() {
+                return None;
+            }
+            up * num(node, "gain", 1.0)
+        }
+        "kinematic" => {
+            if xml::child(node, "noscale").is_some() {
+                1.0
+            } else {
+                let t = xml::child(node, "traverse")?;
+                let last = xml::children(t, "setting").last()?;
+                num(last, "position", 1.0)
+            }
+        }
+        _ => return None,
+    };
+    (gain != 0.0 && gain.is_finite()).then_some((name, gain))
+}
+
+/// The functions of `<aerodynamics>`' axes, resolved.
+fn axis_functions(file: &str, root: Node<'_, '_>, res: &Resolver<'_, '_>) -> Result<Vec<AxisFunction>, ImportError> {
+    let aero = xml::child(root, "aerodynamics").ok_or_else(|| ImportError::Element {
+        file: file.to_string(),
+        element: "aerodynamics".into(),
+        expected: "an <aerodynamics> section".into(),
+    })?;
+    let mut out = Vec::new();
+    for axis in xml::children(aero, "axis") {
+        let aname = axis.attribute("name").unwrap_or("");
+        let a = AeroAxis::parse(aname).ok_or_else(|| ImportError::Element {
+            file: file.to_string(),
+            element: xml::path(axis),
+            expected: format!("an axis DRAG, SIDE, LIFT, X, Y, Z, AXIAL, NORMAL, ROLL, PITCH or YAW (found `{aname}`)"),
+        })?;
+        if let Some(frame) = axis.attribute("frame") {
+            if frame != "BODY" {
+                return Err(ImportError::Refused {
+                    file: file.to_string(),
+                    part: xml::path(axis),
+                    reason: format!("moments in the {frame} frame are not yet taken"),
+                });
+            }
+        }
+        for f in xml::children(axis, "function") {
+            let name = f.attribute("name").unwrap_or("(unnamed)").to_string();
+            if let Ok(only) = std::env::var("TRIM_JSBSIM_DEBUG_ONLY") {
+                if !name.contains(&only) {
+                    continue;
+                }
+            }
+            let e = res.resolve(file, &name, f)?;
+            out.push(AxisFunction { axis: a, name, expr: e });
+        }
+    }
+    Ok(out)
+}
+
+/// The engines as one [`Engine`]: identical turbines (thrust × their number) and the
+/// throttle gearing the FCS gives (ThrottlePos = k · throttle-cmd-norm).
+fn engine(file: &str, res: &Resolver<'_, '_>, prop: &propulsion::Propulsion) -> Result<Option<Engine>, ImportError> {
+    let Some(first) = prop.engines.first() else {
+        return Ok(None);
+    };
+    if prop.engines.iter().any(|e| e.levels != first.levels) {
+        return Err(ImportError::Refused {
+            file: file.to_string(),
+            part: "propulsion".into(),
+            reason: "engines of different kinds (one throttle for all is taken)".into(),
+        });
+    }
+    let root_node = res.functions.values().next().map(|d| d.node);
+    let pos = match (res.components.get("fcs/throttle-pos-norm"), root_node) {
+        (Some(d), _) => {
+            let mut resolve = |n: &str, at: Node<'_, '_>| res.resolve(d.file, n, at);
+            fcs::component(d.file, d.node, &mut resolve)?.fold()
+        }
+        // FGFCS copies the command to the position when no component writes it.
+        _ => Expr::Var(Var::Throttle),
+    };
+    let at = |x: f64| {
+        let mut s = crate::expr::State::zero();
+        s.throttle = x;
+        pos.eval(&s)
+    };
+    let k = at(1.0) - at(0.0);
+    if at(0.0) != 0.0 || (at(0.5) - 0.5 * k).abs() > 1e-12 || !(k > 0.0) {
+        return Err(ImportError::Refused {
+            file: file.to_string(),
+            part: "fcs/throttle-pos-norm".into(),
+            reason: "a throttle position that is not a positive multiple of the command".into(),
+        });
+    }
+    let n = prop.engines.len() as f64;
+    let levels: Vec<Vec<trim_model::ThrustTerm>> = first
+        .levels
+        .iter()
+        .map(|l| {
+            l.iter()
+                .map(|t| trim_model::ThrustTerm {
+                    scale: t.scale * n,
+                    tables: t.tables.clone(),
+                })
+                .collect()
+        })
+        .collect();
+    // Power s: N2norm² = (k·cmd)² up to the military power (k·cmd = 1), then 1 + the
+    // augmentation command (k·cmd − 1) up to s = 2, the command at most 1.
+    let mut gearing = vec![GearSegment {
+        upto: (1.0 / k).min(1.0),
+        slope: k,
+        offset: 0.0,
+        squared: true,
+    }];
+    let mut power_levels = vec![0.0, 1.0];
+    if levels.len() == 3 && k > 1.0 {
+        gearing.push(GearSegment::linear((2.0 / k).min(1.0), k, 0.0));
+        power_levels.push(2.0);
+    }
+    let levels = levels.into_iter().take(power_levels.len()).collect();
+    let _ = LBF_N;
+    Engine::from_terms(power_levels, levels, gearing)
+        .map(Some)
+        .map_err(|e| ImportError::Model {
+            file: file.to_string(),
+            message: e.to_string(),
+        })
+}
