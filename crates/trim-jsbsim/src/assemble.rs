@@ -183,9 +183,19 @@ pub fn assemble(
             continue;
         }
         let mut xs = hints.data[i].clone();
+        // The data's own range (what trims are marked extrapolated against).
+        let (dlo, dhi) = xs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        if dlo < dhi && grid::domain(axis).is_some() {
+            builder.data_range(axis, dlo, dhi);
+        }
         for &(lo, hi) in &hints.ramps[i] {
             xs.extend([lo, hi]);
-            ramps.push((axis, lo, hi));
+            if !ramps.contains(&(axis, lo, hi)) {
+                ramps.push((axis, lo, hi));
+                builder.jump(axis, lo, hi);
+            }
         }
         if let Some((lo, hi)) = grid::domain(axis) {
             xs.retain(|x| *x >= lo && *x <= hi);

@@ -120,7 +120,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     let mut res = Resolver::new(metrics.span_ft, metrics.chord_ft);
     res.set = opts.set.clone();
     res.defaults = defaults();
-    let atmosphere = Atmosphere::UsStandard1976;
+    let atmosphere = Atmosphere::JsbsimStandard;
     let air = atmosphere.air(opts.altitude_m).map_err(|e| ImportError::Model {
         file: file.clone(),
         message: format!("altitude {} m: {e}", opts.altitude_m),

@@ -235,6 +235,12 @@ impl Aircraft {
         airspeed_mps / self.mass.speed_of_sound_mps
     }
 
+    /// Whether (α, β, M) lies on a jump of the model (a switch of the source model tabulated
+    /// as a narrow ramp): no trim of the source model there.
+    pub fn on_jump(&self, alpha: f64, beta: f64, mach: f64) -> bool {
+        self.tabular().is_some_and(|t| t.on_jump(alpha, beta, mach))
+    }
+
     /// The coefficients at (α, β, M) about the CG, for models with one control cell (cell 0
     /// otherwise; see [`Aircraft::coeffs_in_cell`]).
     pub fn coeffs(&self, alpha: f64, beta: f64, mach: f64) -> Result<AeroCoeffs, ModelError> {

@@ -8,7 +8,7 @@
 //!   geometric altitude (converted to geopotential altitude with r₀ = 6 356 766 m).
 
 use super::coeffs::ModelError;
-use super::units::{FT_M, SLUG_KG};
+use super::units::{FT_M, LBF_N, SLUG_KG};
 
 /// How density and speed of sound follow altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,6 +25,12 @@ pub enum Atmosphere {
     StevensLewisAdc,
     /// U.S. Standard Atmosphere 1976 (NASA-TM-X-74335), 0–86 km geometric.
     UsStandard1976,
+    /// JSBSim's standard atmosphere (FGStandardAtmosphere): the 1976 standard with JSBSim's
+    /// constants, molar mass of air 28.9645 kg/kmol (the standard: 28.9644) and sea-level
+    /// pressure 2116.228 lbf/ft² (101 325.54 Pa; the standard: 101 325). The density differs
+    /// from the standard's by 9e-6, 3e-4 ft/s² per g on a JSBSim trim. Imported JSBSim models
+    /// use it.
+    JsbsimStandard,
 }
 
 /// Air at one altitude.
@@ -46,6 +52,7 @@ impl Atmosphere {
             Atmosphere::Constant { .. } => "constant",
             Atmosphere::StevensLewisAdc => "stevens-lewis-adc",
             Atmosphere::UsStandard1976 => "us-standard-1976",
+            Atmosphere::JsbsimStandard => "jsbsim-standard",
         }
     }
 
@@ -71,7 +78,13 @@ impl Atmosphere {
                 speed_of_sound_mps,
             }),
             Atmosphere::StevensLewisAdc => adc(altitude_m),
-            Atmosphere::UsStandard1976 => us1976(altitude_m),
+            Atmosphere::UsStandard1976 => us1976(altitude_m, 28.9644, 101_325.0, "us-standard-1976"),
+            Atmosphere::JsbsimStandard => us1976(
+                altitude_m,
+                28.9645,
+                2116.228 * LBF_N / (FT_M * FT_M),
+                "jsbsim-standard",
+            ),
         }
     }
 }
@@ -119,17 +132,19 @@ const LAYERS: [(f64, f64, f64); 7] = [
     (71_000.0, 214.65, -0.002),
 ];
 
-fn us1976(altitude_m: f64) -> Result<Air, ModelError> {
+/// The 1976 standard with molar mass `molar_mass` kg/kmol and sea-level pressure `p0` Pa
+/// (the standard's 28.9644 and 101 325).
+fn us1976(altitude_m: f64, molar_mass: f64, p0: f64, name: &str) -> Result<Air, ModelError> {
     let (lo, hi) = US1976_RANGE_M;
     if !(lo..=hi).contains(&altitude_m) {
-        return Err(out_of_range(altitude_m, lo, hi, "us-standard-1976"));
+        return Err(out_of_range(altitude_m, lo, hi, name));
     }
     const R0: f64 = 6_356_766.0;
     const G0: f64 = 9.80665;
-    // R* / M₀ of the standard: 8.31432 / 0.0289644.
-    const R: f64 = 8.31432e3 / 28.9644;
+    // r_gas* / M₀ of the standard: 8.31432 / 0.0289644.
+    let r_gas: f64 = 8.31432e3 / molar_mass;
     let h = R0 * altitude_m / (R0 + altitude_m);
-    let mut p = 101_325.0;
+    let mut p = p0;
     let mut layer = LAYERS[0];
     for (i, &(hb, tb, lapse)) in LAYERS.iter().enumerate() {
         layer = (hb, tb, lapse);
@@ -140,21 +155,21 @@ fn us1976(altitude_m: f64) -> Result<Air, ModelError> {
         // Pressure at the next layer's base.
         let dh = top - hb;
         p *= if lapse == 0.0 {
-            (-G0 * dh / (R * tb)).exp()
+            (-G0 * dh / (r_gas * tb)).exp()
         } else {
-            (tb / (tb + lapse * dh)).powf(G0 / (R * lapse))
+            (tb / (tb + lapse * dh)).powf(G0 / (r_gas * lapse))
         };
     }
     let (hb, tb, lapse) = layer;
     let t = tb + lapse * (h - hb);
     let p = if lapse == 0.0 {
-        p * (-G0 * (h - hb) / (R * tb)).exp()
+        p * (-G0 * (h - hb) / (r_gas * tb)).exp()
     } else {
-        p * (tb / t).powf(G0 / (R * lapse))
+        p * (tb / t).powf(G0 / (r_gas * lapse))
     };
     Ok(Air {
-        density_kgpm3: p / (R * t),
-        speed_of_sound_mps: (1.4 * R * t).sqrt(),
+        density_kgpm3: p / (r_gas * t),
+        speed_of_sound_mps: (1.4 * r_gas * t).sqrt(),
     })
 }
 

@@ -18,9 +18,10 @@ pub(super) fn atmosphere(cx: &Ctx<'_>, env: &Table) -> Result<Atmosphere, ModelF
         return match env.get("atmosphere") {
             Some(Value::String(s)) if s == "stevens-lewis-adc" => Ok(Atmosphere::StevensLewisAdc),
             Some(Value::String(s)) if s == "us-standard-1976" => Ok(Atmosphere::UsStandard1976),
+            Some(Value::String(s)) if s == "jsbsim-standard" => Ok(Atmosphere::JsbsimStandard),
             _ => Err(cx.err(
                 "environment.atmosphere",
-                "\"us-standard-1976\" or \"stevens-lewis-adc\"",
+                "\"us-standard-1976\", \"jsbsim-standard\" or \"stevens-lewis-adc\"",
             )),
         };
     }

@@ -151,6 +151,11 @@ pub struct TabularAero {
     clamp: bool,
     /// The force rows (not the thrust column) are (−drag, side, −lift) in wind axes.
     wind_forces: bool,
+    /// Per axis, the range its data cover when the breakpoints reach beyond it (an import
+    /// that extends clamped tables over the physical domain).
+    data_ranges: [Option<(f64, f64)>; 7],
+    /// Where the model jumps: (axis, lo, hi), a switch tabulated as a ramp over (lo, hi).
+    jumps: Vec<(usize, f64, f64)>,
     /// The control axis some table uses, if any.
     control_axis: Option<usize>,
 }
@@ -200,6 +205,8 @@ impl TabularAero {
             extrapolate,
             clamp: false,
             wind_forces: false,
+            data_ranges: [None; 7],
+            jumps: Vec::new(),
             control_axis,
         }
     }
@@ -210,6 +217,28 @@ impl TabularAero {
 
     pub(super) fn set_wind_axis_forces(&mut self, on: bool) {
         self.wind_forces = on;
+    }
+
+    pub(super) fn set_data_ranges(&mut self, r: [Option<(f64, f64)>; 7]) {
+        self.data_ranges = r;
+    }
+
+    pub(super) fn set_jumps(&mut self, j: Vec<(usize, f64, f64)>) {
+        self.jumps = j;
+    }
+
+    /// Whether (α, β, M) lies on a jump of the model (inside the ramp that stands for a
+    /// switch): the tables there are not the source model's.
+    pub fn on_jump(&self, alpha: f64, beta: f64, mach: f64) -> bool {
+        let q = [alpha, beta, beta.abs(), mach];
+        self.jumps
+            .iter()
+            .any(|&(ax, lo, hi)| q.get(ax).is_some_and(|&x| x > lo && x < hi))
+    }
+
+    /// The jumps: (axis index, lo, hi).
+    pub fn jumps(&self) -> &[(usize, f64, f64)] {
+        &self.jumps
     }
 
     /// Whether tables hold their end values beyond their end breakpoints.
@@ -284,8 +313,12 @@ impl TabularAero {
     }
 
     /// The first and last breakpoint of axis `axis` (index into the model file's axes:
-    /// alpha, beta, abs_beta, mach, aileron, elevator, rudder), when some table uses it.
+    /// alpha, beta, abs_beta, mach, aileron, elevator, rudder), when some table uses it; its
+    /// data range instead where the builder was given one.
     pub fn axis_range(&self, axis: usize) -> Option<(f64, f64)> {
+        if let Some(r) = self.data_ranges.get(axis).copied().flatten() {
+            return self.axis_user[axis].map(|_| r);
+        }
         let bp = self.breakpoints.get(axis)?.as_deref()?;
         (self.axis_user[axis].is_some() && !bp.is_empty()).then(|| (bp[0], bp[bp.len() - 1]))
     }

@@ -228,6 +228,8 @@ pub struct TabularAeroBuilder {
     extrapolate: bool,
     clamp: bool,
     wind_forces: bool,
+    data_ranges: [Option<(f64, f64)>; 7],
+    jumps: Vec<(usize, f64, f64)>,
 }
 
 impl TabularAeroBuilder {
@@ -265,6 +267,21 @@ impl TabularAeroBuilder {
     /// with exact partials.
     pub fn wind_axis_forces(&mut self, on: bool) -> &mut Self {
         self.wind_forces = on;
+        self
+    }
+
+    /// The range the data of `axis` cover, when its breakpoints reach beyond it (clamped
+    /// tables extended over the physical domain): what [`TabularAero::axis_range`] reports,
+    /// so that trims beyond are marked extrapolated and searches stay near the data.
+    pub fn data_range(&mut self, axis: Axis, lo: f64, hi: f64) -> &mut Self {
+        self.data_ranges[axis as usize] = Some((lo, hi));
+        self
+    }
+
+    /// A jump of the source model on `axis` tabulated as a ramp over (lo, hi): a root there
+    /// is no trim of the source model ([`TabularAero::on_jump`]).
+    pub fn jump(&mut self, axis: Axis, lo: f64, hi: f64) -> &mut Self {
+        self.jumps.push((axis as usize, lo, hi));
         self
     }
 
@@ -480,6 +497,8 @@ impl TabularAeroBuilder {
         let mut t = TabularAero::new(self.breakpoints, self.elems, self.tables, self.extrapolate);
         t.set_clamp(self.clamp);
         t.set_wind_axis_forces(self.wind_forces);
+        t.set_data_ranges(self.data_ranges);
+        t.set_jumps(self.jumps);
         Ok(t)
     }
 }

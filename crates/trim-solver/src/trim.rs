@@ -57,11 +57,15 @@ pub enum RootStatus {
     /// tables, reported so under `--within-tables`: a trim of the extrapolated model only
     /// ([`Root::extrapolated`] says which inputs).
     OutsideTables = 15,
+    /// A root on a jump of the model: an imported switch (the f16's leading-edge flap at
+    /// α = 5°) tabulated as a ramp 1e-9 wide; the source model has no value between, so it
+    /// is no trim of it.
+    OnSwitch = 16,
 }
 
 impl RootStatus {
     /// Every status, in the order of their integer codes.
-    pub const ALL: [RootStatus; 16] = [
+    pub const ALL: [RootStatus; 17] = [
         RootStatus::Real,
         RootStatus::Complex,
         RootStatus::NegativeSpeedSquared,
@@ -78,6 +82,7 @@ impl RootStatus {
         RootStatus::OutsideCell,
         RootStatus::NegativeSpeed,
         RootStatus::OutsideTables,
+        RootStatus::OnSwitch,
     ];
 
     /// The stable name used in JSON and MCAP (`real`, `complex`, ...).
@@ -99,6 +104,7 @@ impl RootStatus {
             RootStatus::OutsideCell => "outside_cell",
             RootStatus::NegativeSpeed => "negative_speed",
             RootStatus::OutsideTables => "outside_tables",
+            RootStatus::OnSwitch => "on_switch",
         }
     }
 
@@ -133,6 +139,9 @@ impl RootStatus {
             }
             RootStatus::OutsideTables => {
                 "real trim of the extrapolated model: some input lies outside the model's tables (--within-tables)"
+            }
+            RootStatus::OnSwitch => {
+                "root on a jump of the model (a switch tabulated as a narrow ramp): no trim of the source model"
             }
         }
     }
@@ -327,6 +336,10 @@ pub(crate) fn finish_candidate(
             root.status = RootStatus::OutsideCell;
             return;
         }
+    }
+    if ac.on_jump(root.alpha_rad, root.beta_rad, ac.mach(root.airspeed_mps)) {
+        root.status = RootStatus::OnSwitch;
+        return;
     }
     match eom_residual(ac, root) {
         Ok(r) => {

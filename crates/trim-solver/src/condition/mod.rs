@@ -59,12 +59,11 @@ impl ConditionParams {
     /// tabulated range). Pieces of at most 0.1 rad.
     pub fn for_model(ac: &Aircraft) -> Self {
         let margin = EXTRAPOLATION_MARGIN_DEG.to_radians();
-        let range = match ac
-            .tabular()
-            .and_then(|t| t.alpha_breakpoints().map(|bp| (t, bp)))
-        {
-            Some((t, bp)) if t.extrapolates() => (bp[0] - margin, bp[bp.len() - 1] + margin),
-            Some((_, bp)) => (bp[0], bp[bp.len() - 1]),
+        // The α the data cover (an imported model's clamped tables reach the whole circle),
+        // widened where the tables answer beyond it.
+        let range = match ac.tabular().and_then(|t| t.axis_range(0).map(|r| (t, r))) {
+            Some((t, (lo, hi))) if t.extrapolates() => (lo - margin, hi + margin),
+            Some((_, r)) => r,
             None => (-0.6, 1.6),
         };
         Self {
