@@ -151,7 +151,8 @@ pub fn assemble(
         };
         let monomials = normal::expand(&f.expr, spans).map_err(refuse)?;
         let (moment, row, sign) = f.axis.place();
-        for m in monomials {
+        // A monomial with a zero factor (a property frozen at 0) adds nothing.
+        for m in monomials.into_iter().filter(|m| m.coef != 0.0) {
             placed.push(place(&m, moment, row, sign, reference, &b).map_err(refuse)?);
         }
     }
@@ -301,6 +302,13 @@ fn place(
             base * 2.0 / b[*k],
         ),
         ([], [k], 0) => (if moment { CoeffArray::Cth } else { CoeffArray::Cfh }, 1 + *k, base),
+        (_, controls, _) if controls.len() > 1 => {
+            let names: Vec<&str> = controls.iter().map(|&k| ["aileron", "elevator", "rudder"][k]).collect();
+            return Err(format!(
+                "a term quadratic in the deflections ({}): the closed form takes terms affine in each control per cell (an induced drag k·CL² whose CL holds a control term is one); not yet taken",
+                names.join(" × ")
+            ));
+        }
         (rates, controls, vt) => {
             return Err(format!(
                 "a term in {} rate(s), {} deflection(s) and the airspeed to the power {vt}: the closed form takes one rate times b/2V or c̄/2V, or one deflection, not both and nothing else",

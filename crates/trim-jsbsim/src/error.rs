@@ -21,7 +21,7 @@ pub enum ImportError {
         message: String,
     },
     /// An element missing or of the wrong shape.
-    #[error("{file}: {element}: expected {expected}")]
+    #[error("{file}: {element}\n  expected {expected}")]
     Element {
         /// The path.
         file: String,
@@ -31,7 +31,7 @@ pub enum ImportError {
         expected: String,
     },
     /// A part of the model that the closed form cannot take (yet), and why.
-    #[error("{file}: {part}: refused: {reason}")]
+    #[error("{file}: {part}\n  refused: {reason}")]
     Refused {
         /// The path.
         file: String,

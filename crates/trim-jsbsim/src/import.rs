@@ -117,7 +117,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     let prop = propulsion::propulsion(&file, root, &jsbsim_root.join("engine"))?;
     let totals = mass::mass_balance(&file, root, &prop.tanks)?;
 
-    let mut res = Resolver::new(metrics.span_ft, metrics.chord_ft);
+    let mut res = Resolver::new(metrics.span_ft, metrics.chord_ft, metrics.area_ft2);
     res.set = opts.set.clone();
     res.defaults = defaults();
     let atmosphere = Atmosphere::JsbsimStandard;
@@ -157,6 +157,15 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         docs.push((f.as_str(), d.root_element()));
     }
     collect_definitions(&mut res, &docs);
+    res.lift_functions = xml::child(root, "aerodynamics")
+        .map(|a| {
+            xml::children(a, "axis")
+                .filter(|x| x.attribute("name") == Some("LIFT"))
+                .flat_map(|x| xml::children(x, "function"))
+                .filter_map(|f| f.attribute("name").map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
     let surfaces = find_surfaces(&mut res, root);
     res.controls.insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
     for i in 0..prop.engines.len().max(1) {
@@ -313,10 +322,7 @@ fn read(path: &Path) -> Result<String, ImportError> {
 }
 
 fn parse<'i>(file: &str, text: &'i str) -> Result<Document<'i>, ImportError> {
-    Document::parse(text).map_err(|e| ImportError::Xml {
-        file: file.to_string(),
-        message: e.to_string(),
-    })
+    xml::parse_document(file, text)
 }
 
 /// Every named `<function>` (aerodynamics and systems) and every FCS component

@@ -165,7 +165,16 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
         Expr::Quotient(a, b) => {
             let num = expand(a, spans)?;
             let bv = b.vars();
-            let den = if bv.is_empty() {
+            let den_m = expand(b, spans)?;
+            let den = if let [m] = den_m.as_slice().filter_simple() {
+                // A constant times powers of q̄ and V: its inverse.
+                Monomial {
+                    coef: 1.0 / m.coef,
+                    qbar: -m.qbar,
+                    vt: -m.vt,
+                    ..Monomial::constant(1.0)
+                }
+            } else if bv.is_empty() {
                 Monomial::constant(1.0 / b.eval(&crate::expr::State::zero()))
             } else if **b == Expr::Var(Var::Vt) {
                 Monomial {
@@ -260,6 +269,20 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
             ]
         }
     })
+}
+
+/// A single monomial of only a constant and powers of q̄ and V.
+trait FilterSimple {
+    fn filter_simple(&self) -> &[Monomial];
+}
+
+impl FilterSimple for [Monomial] {
+    fn filter_simple(&self) -> &[Monomial] {
+        match self {
+            [m] if m.rates.is_empty() && m.controls.is_empty() && m.factors.is_empty() && m.coef != 0.0 => self,
+            _ => &[],
+        }
+    }
 }
 
 /// Variable names for messages.

@@ -89,10 +89,7 @@ pub fn propulsion(file: &str, root: Node<'_, '_>, engine_dir: &Path) -> Result<P
             file: path.display().to_string(),
             message: err.to_string(),
         })?;
-        let doc = roxmltree::Document::parse(&text).map_err(|err| ImportError::Xml {
-            file: path.display().to_string(),
-            message: err.to_string(),
-        })?;
+        let doc = xml::parse_document(&path.display().to_string(), &text)?;
         let levels = turbine(&path.display().to_string(), doc.root_element())?;
         out.engines.push(Turbine {
             name,
@@ -132,9 +129,8 @@ fn turbine(file: &str, root: Node<'_, '_>) -> Result<Vec<Vec<ThrustTerm>>, Impor
     if num("injected", 0.0)? != 0.0 {
         return Err(refused("water injection is transient: not taken".into()));
     }
-    if num("bleed", 0.0)? != 0.0 {
-        return Err(refused("bleed demand is not yet taken".into()));
-    }
+    // FGTurbine::Trim: (idle + milpart·N2norm²)·(1 − BleedDemand), the augmentation on top.
+    let keep = 1.0 - num("bleed", 0.0)?;
     let augmented = num("augmented", 0.0)? != 0.0;
     let method = num("augmethod", 0.0)?;
     let table = |name: &str| -> Result<ThrustTable, ImportError> {
@@ -150,6 +146,7 @@ fn turbine(file: &str, root: Node<'_, '_>) -> Result<Vec<Vec<ThrustTerm>>, Impor
     let idle = table("IdleThrust")?;
     let milt = table("MilThrust")?;
     let term = |scale: f64, tables: Vec<ThrustTable>| ThrustTerm { scale, tables };
+    let mil = mil * keep;
     let mut levels = vec![
         vec![term(mil, vec![idle.clone()])],
         // Mil·I + Mil·L − Mil·I·L: FGTurbine's milthrust = (Mil − idle)·L.

@@ -51,6 +51,11 @@ pub struct Resolver<'a, 'i> {
     pub span_ft: f64,
     /// Mean aerodynamic chord, ft.
     pub chord_ft: f64,
+    /// Wing area, ft² (for `aero/cl-squared`).
+    pub area_ft2: f64,
+    /// The functions of the LIFT axis (for `aero/cl-squared`, which FGAerodynamics computes
+    /// from their sum).
+    pub lift_functions: Vec<String>,
     memo: RefCell<HashMap<String, Expr>>,
     stack: RefCell<Vec<String>>,
     /// What was frozen or scheduled, for the report.
@@ -86,11 +91,26 @@ fn state_property(name: &str, span_ft: f64, chord_ft: f64) -> Option<Expr> {
     })
 }
 
+/// Properties JSBSim computes from the flight state: never frozen silently.
+const STATE_PREFIXES: [&str; 11] = [
+    "aero/",
+    "velocities/",
+    "accelerations/",
+    "attitude/",
+    "flight-path/",
+    "propulsion/",
+    "inertia/",
+    "atmosphere/",
+    "position/",
+    "forces/",
+    "moments/",
+];
+
 /// Properties the closed form cannot take: rates of change and the attitude, which no
 /// steady aero depends on.
 fn refused_property(name: &str) -> Option<&'static str> {
     if name.starts_with("aero/alphadot") || name.starts_with("aero/betadot") {
-        return Some("α̇ and β̇ are zero at a trim but enter the stability Jacobian: a term in them is not yet taken");
+        return Some("α̇ and β̇ are zero at a trim but enter the stability Jacobian, which does not take them yet; `--set aero/alphadot-rad_sec=0` (and betadot) trims without them, the stability then lacking their terms");
     }
     if name.starts_with("attitude/") {
         return Some("the aero of a trim cannot depend on the attitude");
@@ -100,7 +120,7 @@ fn refused_property(name: &str) -> Option<&'static str> {
 
 impl<'a, 'i> Resolver<'a, 'i> {
     /// An empty resolver for an aircraft of this span and chord (ft).
-    pub fn new(span_ft: f64, chord_ft: f64) -> Self {
+    pub fn new(span_ft: f64, chord_ft: f64, area_ft2: f64) -> Self {
         Self {
             functions: HashMap::new(),
             components: HashMap::new(),
@@ -110,6 +130,8 @@ impl<'a, 'i> Resolver<'a, 'i> {
             defaults: BTreeMap::new(),
             span_ft,
             chord_ft,
+            area_ft2,
+            lift_functions: Vec::new(),
             memo: RefCell::new(HashMap::new()),
             stack: RefCell::new(Vec::new()),
             taken: RefCell::new(BTreeMap::new()),
@@ -140,6 +162,18 @@ impl<'a, 'i> Resolver<'a, 'i> {
         if let Some(&c) = self.constants.get(name) {
             return Ok(Expr::Const(c));
         }
+        if name == "aero/cl-squared" {
+            // FGAerodynamics: (lift / (q̄ S))², the lift being the LIFT axis's sum.
+            let mut lift = Vec::new();
+            for f in &self.lift_functions {
+                lift.push(self.resolve(file, f, at)?);
+            }
+            let cl = Expr::Quotient(
+                Box::new(Expr::Sum(lift)),
+                Box::new(Expr::Product(vec![Expr::Var(Var::Qbar), Expr::Const(self.area_ft2)])),
+            );
+            return Ok(Expr::Pow(Box::new(cl), Box::new(Expr::Const(2.0))));
+        }
         if let Some(e) = self.memo.borrow().get(name) {
             return Ok(e.clone());
         }
@@ -152,14 +186,14 @@ impl<'a, 'i> Resolver<'a, 'i> {
             });
         }
         self.stack.borrow_mut().push(name.to_string());
-        let out = self.define(name);
+        let out = self.define(file, name);
         self.stack.borrow_mut().pop();
         let e = out?.fold();
         self.memo.borrow_mut().insert(name.to_string(), e.clone());
         Ok(e)
     }
 
-    fn define(&self, name: &str) -> Result<Expr, ImportError> {
+    fn define(&self, reader: &str, name: &str) -> Result<Expr, ImportError> {
         if let Some(d) = self.functions.get(name) {
             let mut resolve = |n: &str, at: Node<'_, '_>| self.resolve(d.file, n, at);
             return function::function(d.file, d.node, &mut resolve);
@@ -170,7 +204,19 @@ impl<'a, 'i> Resolver<'a, 'i> {
             self.taken.borrow_mut().insert(name.to_string(), Taken::Scheduled);
             return Ok(e);
         }
-        let x = self.defaults.get(name).copied().unwrap_or(0.0);
+        let x = match self.defaults.get(name) {
+            Some(&x) => x,
+            // Configuration (fcs/, gear/, ...) nothing defines is frozen at 0; a flight-state
+            // quantity JSBSim computes that the import does not know is refused, not guessed.
+            None if STATE_PREFIXES.iter().any(|p| name.starts_with(p)) => {
+                return Err(ImportError::Refused {
+                    file: reader.to_string(),
+                    part: format!("property {name}"),
+                    reason: "a flight-state quantity JSBSim computes that the import does not know (set it with --set to freeze it)".into(),
+                })
+            }
+            None => 0.0,
+        };
         self.taken.borrow_mut().insert(name.to_string(), Taken::Frozen(x));
         Ok(Expr::Const(x))
     }

@@ -116,3 +116,15 @@ pub fn path(node: Node<'_, '_>) -> String {
     let shown = if parts.len() > 1 { &parts[1..] } else { &parts[..] };
     format!("{} (line {line})", shown.join("/"))
 }
+
+/// Parses a document; DTDs are allowed (some of JSBSim's systems files declare one).
+pub fn parse_document<'i>(file: &str, text: &'i str) -> Result<roxmltree::Document<'i>, ImportError> {
+    let opts = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..Default::default()
+    };
+    roxmltree::Document::parse_with_options(text, opts).map_err(|e| ImportError::Xml {
+        file: file.to_string(),
+        message: e.to_string(),
+    })
+}
