@@ -2,7 +2,8 @@
 //!
 //! The `trim-mcap` command line: `solve` (one point, every trim), `generate` (a sweep into
 //! MCAP), `analyze` (sweep files into a summary, Parquet, plots and an annotated copy),
-//! `info` (what an MCAP file holds). The binary is thin: `main` calls [`run`], which
+//! `info` (what an MCAP file holds), `import` (a JSBSim aircraft: what was imported,
+//! scheduled, frozen or refused). The binary is thin: `main` calls [`run`], which
 //! parses arguments, resolves them into validated settings, does the work and maps the outcome
 //! to one of the documented exit codes.
 //!
@@ -24,6 +25,7 @@ mod analyze;
 mod cleanup;
 mod exit;
 mod generate;
+mod import;
 mod info;
 mod inputs;
 mod model_arg;
@@ -51,6 +53,8 @@ enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// What an MCAP file holds: channels, schemas, counts, time range, compression, metadata.
     Info(info::InfoArgs),
+    /// Import a JSBSim aircraft: what was imported, scheduled, frozen or refused.
+    Import(import::ImportArgs),
 }
 
 /// Parses `std::env::args`, runs the command, returns the exit code.
@@ -69,6 +73,7 @@ pub fn run() -> ExitCode {
         Command::Generate(args) => generate::run(args),
         Command::Info(args) => info::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Import(args) => import::run(args),
     };
     match outcome {
         Ok(code) => ExitCode::from(code),

@@ -96,10 +96,15 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     let mut system_texts = Vec::new();
     for s in xml::children(root, "system") {
         if let Some(name) = s.attribute("file") {
+            let file_name = if name.ends_with(".xml") {
+                name.to_string()
+            } else {
+                format!("{name}.xml")
+            };
             let candidates = [
-                aircraft_dir.join("Systems").join(format!("{name}.xml")),
-                aircraft_dir.join("systems").join(format!("{name}.xml")),
-                jsbsim_root.join("systems").join(format!("{name}.xml")),
+                aircraft_dir.join("Systems").join(&file_name),
+                aircraft_dir.join("systems").join(&file_name),
+                jsbsim_root.join("systems").join(&file_name),
             ];
             let found = candidates.iter().find(|p| p.exists()).ok_or_else(|| ImportError::Io {
                 file: candidates[0].display().to_string(),
@@ -114,7 +119,8 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         .collect::<Result<_, _>>()?;
 
     let metrics = mass::metrics(&file, root)?;
-    let prop = propulsion::propulsion(&file, root, &jsbsim_root.join("engine"))?;
+    let engine_dirs = [aircraft_dir.join("Engines"), jsbsim_root.join("engine")];
+    let prop = propulsion::propulsion(&file, root, &engine_dirs)?;
     let totals = mass::mass_balance(&file, root, &prop.tanks)?;
 
     let mut res = Resolver::new(metrics.span_ft, metrics.chord_ft, metrics.area_ft2);

@@ -35,8 +35,9 @@ pub struct Propulsion {
     pub engines: Vec<Turbine>,
 }
 
-/// Reads the tanks and the engines; engine files are found in `engine_dir`.
-pub fn propulsion(file: &str, root: Node<'_, '_>, engine_dir: &Path) -> Result<Propulsion, ImportError> {
+/// Reads the tanks and the engines; engine files are looked for in `engine_dirs` in order
+/// (the aircraft's `Engines/`, then the root's `engine/`, as JSBSim does).
+pub fn propulsion(file: &str, root: Node<'_, '_>, engine_dirs: &[PathBuf]) -> Result<Propulsion, ImportError> {
     let mut out = Propulsion::default();
     let Some(p) = xml::child(root, "propulsion") else {
         return Ok(out);
@@ -84,7 +85,11 @@ pub fn propulsion(file: &str, root: Node<'_, '_>, engine_dir: &Path) -> Result<P
             Some(l) => xml::location_in(file, l)?,
             None => [0.0; 3],
         };
-        let path = engine_file(engine_dir, &name);
+        let path = engine_dirs
+            .iter()
+            .map(|d| engine_file(d, &name))
+            .find(|p| p.exists())
+            .unwrap_or_else(|| engine_file(&engine_dirs[engine_dirs.len() - 1], &name));
         let text = std::fs::read_to_string(&path).map_err(|err| ImportError::Io {
             file: path.display().to_string(),
             message: err.to_string(),
