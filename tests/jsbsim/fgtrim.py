@@ -12,8 +12,10 @@ For each condition (calibrated airspeed × altitude, level flight and a 30° ban
   turn rate g·tan φ / V and its final β when it succeeded; β = 0 and the 30° turn rate
   otherwise), timed; every real trim within the engine's range handed to JSBSim (check.py)
   and its accelerations read;
-- whether FGTrim's trim is one of ours: α, θ, φ, elevator, aileron, rudder within 2e-3 rad
-  and the throttle within 2e-3.
+- whether FGTrim's trim holds (its own accelerations below 1e-3 ft/s², 1e-4 rad/s² after it
+  reports success: a "success" with α = 0 and throttle 0 is counted as a failure) and whether
+  it is one of ours: α, θ, φ, elevator, aileron, rudder within 2e-3 rad and the throttle within
+  2e-3.
 
 Writes OUT_JSON with every condition and a summary; prints the summary table (markdown).
 """
@@ -81,6 +83,9 @@ def fgtrim(aircraft_xml, planet, kcas, h_ft, turn):
         "throttle": fdm["fcs/throttle-cmd-norm[0]"],
         "psidot_radps": G_FTPS2 * math.tan(fdm["attitude/phi-rad"]) / vt if turn else 0.0,
         "nan": any(math.isnan(fdm[p]) for p in ("aero/alpha-rad", "fcs/throttle-cmd-norm[0]")),
+        # FGTrim's own result on the equations it trimmed (a "success" may not hold).
+        "linear_ftps2": max(abs(fdm["accelerations/%sdot-ft_sec2" % a]) for a in "uvw"),
+        "angular_radps2": max(abs(fdm["accelerations/%sdot-rad_sec2" % a]) for a in "pqr"),
     }
     return ok and not state["nan"], dt, state
 
@@ -142,11 +147,13 @@ def main():
                     sol, t_ours = ours(trim_mcap, aircraft_xml, fg["vt_fps"], h, psidot, beta, extra)
                     real = [s for s in sol["solutions"] if s["status"] == "real"]
                     in_engine = [s for s in real if not s["thrust_outside_engine"]]
+                    holds = ok and fg["linear_ftps2"] < 1e-3 and fg["angular_radps2"] < 1e-4
                     rows.append({
+                        "fgtrim_holds": holds,
                         "turn": turn, "altitude_ft": h, "kcas": kcas, "vt_fps": fg["vt_fps"],
                         "fgtrim_ok": ok, "fgtrim_s": t_fg, "fgtrim": fg,
                         "ours_s": t_ours, "ours": sol, "ours_real": len(real), "ours_in_engine": len(in_engine),
-                        "match": min((matches(fg, s) for s in real), default=None) if ok else None,
+                        "match": min((matches(fg, s) for s in real), default=None) if holds else None,
                     })
         # Every trim of ours within the engine's range, on JSBSim.
         pinned = set(rows[0]["ours"]["model"].get("jsbsim_surfaces", [])) if rows else set()
@@ -173,15 +180,18 @@ def summarize(rows):
     out = {}
     for turn in (False, True):
         rs = [r for r in rows if r["turn"] == turn]
-        ok = [r for r in rs if r["fgtrim_ok"]]
-        failed = [r for r in rs if not r["fgtrim_ok"]]
+        claimed = [r for r in rs if r["fgtrim_ok"]]
+        ok = [r for r in claimed if r["fgtrim_holds"]]
+        failed = [r for r in rs if not r["fgtrim_holds"]]
         lin = max([max(abs(a[k]) for k in ("udot_ftps2", "vdot_ftps2", "wdot_ftps2")) for r in rs for a in r["checks"]], default=0.0)
         ang = max([max(abs(a[k]) for k in ("pdot_radps2", "qdot_radps2", "rdot_radps2")) for r in rs for a in r["checks"]], default=0.0)
         out["turn" if turn else "level"] = {
             "conditions": len(rs),
             "fgtrim_ok": len(ok),
             "fgtrim_failed": len(failed),
+            "fgtrim_false_success": len(claimed) - len(ok),
             "fgtrim_ms_per_success": 1e3 * sum(r["fgtrim_s"] for r in ok) / max(len(ok), 1),
+            "fgtrim_ms_per_run": 1e3 * sum(r["fgtrim_s"] for r in rs) / max(len(rs), 1),
             "fgtrim_matched_by_ours": sum(1 for r in ok if r["match"] is not None and r["match"] < 2e-3),
             "fgtrim_worst_match": max((r["match"] for r in ok if r["match"] is not None), default=None),
             "ours_conditions_with_trims": sum(1 for r in rs if r["ours_in_engine"] > 0),
@@ -197,13 +207,13 @@ def summarize(rows):
 
 def table(s, name):
     lines = [
-        f"| {name} | conditions | FGTrim trims | FGTrim failed | FGTrim ms/trim | FGTrim trims among ours | trim-mcap conditions with trims | trim-mcap trims (in engine range) | where FGTrim failed, trim-mcap found | worst JSBSim accel. of ours (ft/s², rad/s²) |",
+        f"| {name} | conditions | FGTrim trims | FGTrim failed (of which claimed success) | FGTrim ms/trim | FGTrim trims among ours | trim-mcap conditions with trims | trim-mcap trims (in engine range) | where FGTrim failed, trim-mcap found | worst JSBSim accel. of ours (ft/s², rad/s²) |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for k in ("level", "turn"):
         v = s[k]
         lines.append(
-            f"| {k} | {v['conditions']} | {v['fgtrim_ok']} | {v['fgtrim_failed']} | {v['fgtrim_ms_per_success']:.1f} | "
+            f"| {k} | {v['conditions']} | {v['fgtrim_ok']} | {v['fgtrim_failed']} ({v['fgtrim_false_success']}) | {v['fgtrim_ms_per_success']:.1f} | "
             f"{v['fgtrim_matched_by_ours']} of {v['fgtrim_ok']} | {v['ours_conditions_with_trims']} | {v['ours_trims_in_engine']} | "
             f"{v['fgtrim_failed_where_ours_found']} of {v['fgtrim_failed']} | {v['jsbsim_worst_linear_ftps2']:.1e}, {v['jsbsim_worst_angular_radps2']:.1e} |"
         )

@@ -82,7 +82,8 @@ pub fn import_jsbsim(
         set: set.iter().cloned().collect(),
         jsbsim_root: root.map(std::path::Path::to_path_buf),
     };
-    trim_jsbsim::import(std::path::Path::new(arg), &opts).map_err(|e| CliError::error(anyhow!("{e}")))
+    trim_jsbsim::import(std::path::Path::new(arg), &opts)
+        .map_err(|e| CliError::error(anyhow!("{e}")))
 }
 
 /// A built-in name or the path of a model file (a JSBSim aircraft is imported at sea level;

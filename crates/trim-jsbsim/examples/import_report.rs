@@ -3,7 +3,9 @@
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let path = std::path::Path::new(&args[1]);
-    let altitude_m = args.get(2).map_or(0.0, |a| a.parse().expect("altitude in m"));
+    let altitude_m = args
+        .get(2)
+        .map_or(0.0, |a| a.parse().expect("altitude in m"));
     let opts = trim_jsbsim::Options {
         altitude_m,
         ..Default::default()

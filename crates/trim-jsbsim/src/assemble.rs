@@ -132,13 +132,17 @@ pub fn assemble(
     let wind = functions
         .iter()
         .any(|f| matches!(f.axis, AeroAxis::Drag | AeroAxis::Lift));
-    let body = functions
-        .iter()
-        .any(|f| matches!(f.axis, AeroAxis::X | AeroAxis::Y | AeroAxis::Z | AeroAxis::Axial | AeroAxis::Normal));
+    let body = functions.iter().any(|f| {
+        matches!(
+            f.axis,
+            AeroAxis::X | AeroAxis::Y | AeroAxis::Z | AeroAxis::Axial | AeroAxis::Normal
+        )
+    });
     if wind && body {
         return Err(Refusal {
             function: "aerodynamics".into(),
-            reason: "forces on both wind (DRAG, LIFT) and body (X, Y, Z, AXIAL, NORMAL) axes".into(),
+            reason: "forces on both wind (DRAG, LIFT) and body (X, Y, Z, AXIAL, NORMAL) axes"
+                .into(),
         });
     }
     // Every function's monomials, placed.
@@ -179,15 +183,20 @@ pub fn assemble(
     let mut ramps = Vec::new();
     for axis in Axis::ALL {
         let i = axis as usize;
-        let used = factors.iter().any(|f| f.vars().into_iter().any(|v| grid::axis_of(v) == Some(axis)));
+        let used = factors
+            .iter()
+            .any(|f| f.vars().into_iter().any(|v| grid::axis_of(v) == Some(axis)));
         if !used {
             continue;
         }
         let mut xs = hints.data[i].clone();
-        // The data's own range (what trims are marked extrapolated against).
+        // The data's own range (what trims are marked extrapolated against; a switch's
+        // threshold counts).
         let (dlo, dhi) = xs
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
         if dlo < dhi && grid::domain(axis).is_some() {
             builder.data_range(axis, dlo, dhi);
         }
@@ -195,6 +204,8 @@ pub fn assemble(
             xs.extend([lo, hi]);
             if !ramps.contains(&(axis, lo, hi)) {
                 ramps.push((axis, lo, hi));
+                // Within ε of the threshold, which side JSBSim takes is a matter of its last
+                // rounding: no trim is claimed there.
                 builder.jump(axis, lo, hi);
             }
         }
@@ -249,16 +260,26 @@ pub fn assemble(
         let mut beta_poly = vec![0.0; p.beta_power + 1];
         beta_poly[p.beta_power] = 1.0;
         let term = TermSpec {
-            table: if tables.is_empty() { None } else { Some(tables.remove(0)) },
+            table: if tables.is_empty() {
+                None
+            } else {
+                Some(tables.remove(0))
+            },
             times: tables,
             scale: p.scale,
-            beta_poly: if p.beta_power == 0 { Vec::new() } else { beta_poly },
+            beta_poly: if p.beta_power == 0 {
+                Vec::new()
+            } else {
+                beta_poly
+            },
             odd_in_beta: false,
         };
-        builder.term(p.array, p.row, p.col, term).map_err(|e| Refusal {
-            function: format!("{}[{}][{}]", p.array.name(), p.row, p.col),
-            reason: e.to_string(),
-        })?;
+        builder
+            .term(p.array, p.row, p.col, term)
+            .map_err(|e| Refusal {
+                function: format!("{}[{}][{}]", p.array.name(), p.row, p.col),
+                reason: e.to_string(),
+            })?;
         terms += 1;
     }
     extra(&mut builder).map_err(|e| Refusal {
@@ -290,7 +311,10 @@ fn place(
     b: &[f64; 3],
 ) -> Result<PlacedTerm, String> {
     if m.qbar != 1 {
-        return Err(format!("a term with q̄ to the power {} (exactly one: coefficients times q̄S)", m.qbar));
+        return Err(format!(
+            "a term with q̄ to the power {} (exactly one: coefficients times q̄S)",
+            m.qbar
+        ));
     }
     let len = if moment { b[row] } else { 1.0 };
     let base = sign * m.coef / (r.area_ft2 * len);
@@ -345,7 +369,12 @@ struct PlacedTerm {
 
 /// A factor's values on the grid of `axes` (first outermost), the calibrated airspeed
 /// following Mach.
-fn tabulate(f: &Factor, axes: &[Axis], grids: &[Vec<f64>; 7], vc_of_mach: &dyn Fn(f64) -> f64) -> Vec<f64> {
+fn tabulate(
+    f: &Factor,
+    axes: &[Axis],
+    grids: &[Vec<f64>; 7],
+    vc_of_mach: &dyn Fn(f64) -> f64,
+) -> Vec<f64> {
     let dims: Vec<&[f64]> = axes.iter().map(|a| grids[*a as usize].as_slice()).collect();
     let n: usize = dims.iter().map(|d| d.len()).product();
     let mut out = Vec::with_capacity(n);

@@ -20,9 +20,15 @@ pub const EXACT: f64 = 1e-9;
 
 /// Ratio of specific heats.
 const GAMMA: f64 = 1.4;
-/// JSBSim's standard sea-level pressure, lbf/ft², and speed of sound, ft/s.
+/// JSBSim's standard sea-level pressure, lbf/ft².
 const P_SL_PSF: f64 = 2116.228;
-const A_SL_FPS: f64 = 1116.4499;
+
+/// JSBSim's standard sea-level speed of sound, ft/s: √(γ R T₀) with R = R*/M_air in ft²/(s² °R)
+/// (8.31432 J/(mol K), 28.9645 g/mol, 1.8 °R/K, 0.3048 m/ft) and T₀ = 518.67 °R.
+fn a_sl_fps() -> f64 {
+    let r = 8.31432 / (1.8 * 0.3048 * 0.3048 * 0.028_964_5);
+    (GAMMA * r * 518.67).sqrt()
+}
 
 /// Total pressure behind a pitot (normal shock above Mach 1: the Rayleigh formula).
 fn pitot_total(mach: f64, p: f64) -> f64 {
@@ -46,7 +52,8 @@ fn mach_from_impact(qc: f64, p: f64) -> f64 {
     let b = (GAMMA - 1.0) / GAMMA;
     let c = 2.0 / b;
     let d = 0.5 * a;
-    let coeff = (0.5 * (GAMMA + 1.0)).powf(-0.25 * c) * (0.5 * (GAMMA + 1.0) / GAMMA).powf(-0.5 * d);
+    let coeff =
+        (0.5 * (GAMMA + 1.0)).powf(-0.25 * c) * (0.5 * (GAMMA + 1.0) / GAMMA).powf(-0.5 * d);
     let big_a = qc / p + 1.0;
     let mut m = (a * (big_a.powf(b) - 1.0)).sqrt();
     if m > 1.0 {
@@ -60,7 +67,7 @@ fn mach_from_impact(qc: f64, p: f64) -> f64 {
 /// Calibrated airspeed, kt, at Mach `mach` and static pressure `p_psf`.
 pub fn vc_of_mach(mach: f64, p_psf: f64) -> f64 {
     let qc = pitot_total(mach, p_psf) - p_psf;
-    A_SL_FPS * mach_from_impact(qc, P_SL_PSF) / 1.687_809_857_101_195_6
+    a_sl_fps() * mach_from_impact(qc, P_SL_PSF) / 1.687_809_857_101_195_6
 }
 
 /// The Mach number at which the calibrated airspeed is `vc_kts` (bisection; it rises with
@@ -97,7 +104,10 @@ struct Lcg(u64);
 
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
@@ -185,12 +195,18 @@ pub fn compare(
         if wind {
             let (sa, ca) = s.alpha.sin_cos();
             let (sb, cb) = s.beta.sin_cos();
-            let t = [[ca * cb, -ca * sb, -sa], [sb, cb, 0.0], [sa * cb, -sa * sb, ca]];
+            let t = [
+                [ca * cb, -ca * sb, -sa],
+                [sb, cb, 0.0],
+                [sa * cb, -sa * sb, ca],
+            ];
             force = std::array::from_fn(|i| (0..3).map(|k| t[i][k] * native[k]).sum());
         }
         // The model: C^{f0} + C^{fω} ω̂ + C^{fh} (0, δ), moments alike, times q̄S (B).
         let defl = s.controls;
-        let cell = aero.cell_control().map_or(0, |col| aero.cell_of(defl[col - 1]));
+        let cell = aero
+            .cell_control()
+            .map_or(0, |col| aero.cell_of(defl[col - 1]));
         let c = aero
             .coeffs(s.alpha, s.beta, s.mach, cell)
             .map_err(|e| format!("the imported tables at α {:.3}: {e}", s.alpha))?;
@@ -198,11 +214,23 @@ pub fn compare(
         let h = [0.0, defl[0], defl[1], defl[2]];
         for i in 0..6 {
             let (c0, cw, ch, len) = if i < 3 {
-                (c.cf0[i], c.cfw.row(i).into_owned(), c.cfh.row(i).into_owned(), 1.0)
+                (
+                    c.cf0[i],
+                    c.cfw.row(i).into_owned(),
+                    c.cfh.row(i).into_owned(),
+                    1.0,
+                )
             } else {
-                (c.ct0[i - 3], c.ctw.row(i - 3).into_owned(), c.cth.row(i - 3).into_owned(), b[i - 3])
+                (
+                    c.ct0[i - 3],
+                    c.ctw.row(i - 3).into_owned(),
+                    c.cth.row(i - 3).into_owned(),
+                    b[i - 3],
+                )
             };
-            let model = c0 + (0..3).map(|k| cw[k] * w_hat[k]).sum::<f64>() + (1..4).map(|k| ch[k] * h[k]).sum::<f64>();
+            let model = c0
+                + (0..3).map(|k| cw[k] * w_hat[k]).sum::<f64>()
+                + (1..4).map(|k| ch[k] * h[k]).sum::<f64>();
             let direct = if i < 3 { force[i] } else { native[i] } / (qbar * r.area_ft2 * len);
             let e = (model - direct).abs();
             if e > worst.error {

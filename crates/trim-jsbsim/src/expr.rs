@@ -356,11 +356,9 @@ impl Expr {
             Expr::Abs(a) => Expr::Abs(Box::new(a.fold())),
             Expr::Sin(a) => Expr::Sin(Box::new(a.fold())),
             Expr::Cos(a) => Expr::Cos(Box::new(a.fold())),
-            Expr::Clip(a, lo, hi) => Expr::Clip(
-                Box::new(a.fold()),
-                Box::new(lo.fold()),
-                Box::new(hi.fold()),
-            ),
+            Expr::Clip(a, lo, hi) => {
+                Expr::Clip(Box::new(a.fold()), Box::new(lo.fold()), Box::new(hi.fold()))
+            }
             Expr::ZeroCentered { x, up, down } => Expr::ZeroCentered {
                 x: Box::new(x.fold()),
                 up,

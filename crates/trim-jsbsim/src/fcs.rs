@@ -20,7 +20,11 @@ pub fn name_property(name: &str) -> String {
     } else {
         let mut s = String::from("fcs/");
         for c in name.trim().chars() {
-            s.push(if c == ' ' { '-' } else { c.to_ascii_lowercase() });
+            s.push(if c == ' ' {
+                '-'
+            } else {
+                c.to_ascii_lowercase()
+            });
         }
         s
     }
@@ -39,7 +43,11 @@ pub fn outputs(node: Node<'_, '_>) -> Vec<String> {
 }
 
 /// A number or a property (`-` negates), as FGParameterValue reads it.
-fn parameter(text: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
+fn parameter(
+    text: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
     let t = text.trim();
     match t.parse::<f64>() {
         Ok(x) => Ok(Expr::Const(x)),
@@ -48,17 +56,29 @@ fn parameter(text: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Resul
 }
 
 /// The `i`-th `<input>`.
-fn input(file: &str, node: Node<'_, '_>, i: usize, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
-    let el = xml::children(node, "input").nth(i).ok_or_else(|| ImportError::Element {
-        file: file.to_string(),
-        element: xml::path(node),
-        expected: format!("an <input> (number {})", i + 1),
-    })?;
+fn input(
+    file: &str,
+    node: Node<'_, '_>,
+    i: usize,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
+    let el = xml::children(node, "input")
+        .nth(i)
+        .ok_or_else(|| ImportError::Element {
+            file: file.to_string(),
+            element: xml::path(node),
+            expected: format!("an <input> (number {})", i + 1),
+        })?;
     parameter(el.text().unwrap_or(""), el, resolve)
 }
 
 /// The component's `<clipto>` applied to `x`.
-fn clip(file: &str, node: Node<'_, '_>, x: Expr, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
+fn clip(
+    file: &str,
+    node: Node<'_, '_>,
+    x: Expr,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
     let Some(c) = xml::child(node, "clipto") else {
         return Ok(x);
     };
@@ -90,7 +110,11 @@ fn number_or(file: &str, node: Node<'_, '_>, name: &str, default: f64) -> Result
 }
 
 /// The steady-state output of a component.
-pub fn component(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
+pub fn component(
+    file: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
     let kind = node.tag_name().name();
     let refused = |reason: String| ImportError::Refused {
         file: file.to_string(),
@@ -186,7 +210,10 @@ pub fn component(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> R
 fn aerosurface_scale(file: &str, node: Node<'_, '_>, x: Expr) -> Result<Expr, ImportError> {
     let pair = |name: &str, d: (f64, f64)| -> Result<(f64, f64), ImportError> {
         match xml::child(node, name) {
-            Some(el) => Ok((number_or(file, el, "min", d.0)?, number_or(file, el, "max", d.1)?)),
+            Some(el) => Ok((
+                number_or(file, el, "min", d.0)?,
+                number_or(file, el, "max", d.1)?,
+            )),
             None => Ok(d),
         }
     };
@@ -235,7 +262,11 @@ fn switch(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<E
 
 /// FGCondition: data lines `a op b` and nested elements of the same tag, joined by the
 /// `logic` attribute (AND by default).
-pub fn condition(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Cond, ImportError> {
+pub fn condition(
+    file: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Cond, ImportError> {
     let mut parts = Vec::new();
     let text: String = node
         .children()

@@ -12,16 +12,27 @@ use crate::xml;
 pub type Resolve<'r> = dyn FnMut(&str, Node<'_, '_>) -> Result<Expr, ImportError> + 'r;
 
 /// A property reference with an optional leading minus.
-pub fn property(name: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
+pub fn property(
+    name: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
     let name = name.trim();
     match name.strip_prefix('-') {
-        Some(rest) => Ok(Expr::Product(vec![Expr::Const(-1.0), resolve(rest.trim(), node)?])),
+        Some(rest) => Ok(Expr::Product(vec![
+            Expr::Const(-1.0),
+            resolve(rest.trim(), node)?,
+        ])),
         None => resolve(name, node),
     }
 }
 
 /// The single operation inside a `<function>` element.
-pub fn function(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
+pub fn function(
+    file: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
     let ops: Vec<Node> = xml::elements(node)
         .filter(|c| c.tag_name().name() != "description")
         .collect();
@@ -36,7 +47,11 @@ pub fn function(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Re
 }
 
 /// One operation element and its arguments.
-pub fn operation(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Expr, ImportError> {
+pub fn operation(
+    file: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Expr, ImportError> {
     let tag = node.tag_name().name();
     let mut args = || -> Result<Vec<Expr>, ImportError> {
         xml::elements(node)
@@ -111,7 +126,11 @@ pub fn operation(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> R
 }
 
 /// A `<table>`: independent variables by lookup (row, column, table) and its data.
-pub fn table(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Result<Table, ImportError> {
+pub fn table(
+    file: &str,
+    node: Node<'_, '_>,
+    resolve: &mut Resolve<'_>,
+) -> Result<Table, ImportError> {
     let err = |expected: String| ImportError::Element {
         file: file.to_string(),
         element: xml::path(node),
@@ -123,20 +142,28 @@ pub fn table(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Resul
             "row" => 0,
             "column" => 1,
             "table" => 2,
-            other => return Err(err(format!("lookup row, column or table (found `{other}`)"))),
+            other => {
+                return Err(err(format!(
+                    "lookup row, column or table (found `{other}`)"
+                )))
+            }
         };
         inputs[slot] = Some(property(v.text().unwrap_or(""), v, resolve)?);
     }
     let dims = inputs.iter().take_while(|i| i.is_some()).count();
     if dims == 0 || inputs[dims..].iter().any(Option::is_some) {
-        return Err(err("independent variables row, then column, then table".into()));
+        return Err(err(
+            "independent variables row, then column, then table".into()
+        ));
     }
     let datas: Vec<Node> = xml::children(node, "tableData").collect();
     let parse = |d: Node| -> Result<Vec<Vec<f64>>, ImportError> {
         let mut rows = Vec::new();
         for line in d.text().unwrap_or("").lines() {
-            let nums: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse::<f64>).collect();
-            let nums = nums.map_err(|_| err(format!("numbers in tableData (line `{}`)", line.trim())))?;
+            let nums: Result<Vec<f64>, _> =
+                line.split_whitespace().map(str::parse::<f64>).collect();
+            let nums =
+                nums.map_err(|_| err(format!("numbers in tableData (line `{}`)", line.trim())))?;
             if !nums.is_empty() {
                 rows.push(nums);
             }
@@ -174,7 +201,9 @@ pub fn table(file: &str, node: Node<'_, '_>, resolve: &mut Resolve<'_>) -> Resul
             t.columns = cols.clone();
             t.rows = rows;
         } else if *cols != t.columns || rows != t.rows {
-            return Err(err("the same row and column breakpoints in every layer".into()));
+            return Err(err(
+                "the same row and column breakpoints in every layer".into()
+            ));
         }
         Ok(())
     };

@@ -7,7 +7,7 @@
 
 use trim_model::Axis;
 
-use crate::expr::{Cond, Expr, Var};
+use crate::expr::{Cmp, Cond, Expr, Var};
 
 /// Width of the ramp that stands for a switch's jump, relative to the threshold.
 pub const RAMP: f64 = 1e-9;
@@ -63,7 +63,7 @@ pub struct Hints {
 impl Hints {
     /// Collects the points of `e`; `mach_of_vc` converts a calibrated airspeed (kt) to Mach.
     pub fn collect(&mut self, e: &Expr, mach_of_vc: &dyn Fn(f64) -> f64) {
-        let add = |hints: &mut Hints, input: &Expr, xs: &[f64], ramp: bool| {
+        let add = |hints: &mut Hints, input: &Expr, xs: &[f64], ramp: Option<i8>| {
             let (abs, inner) = match input {
                 Expr::Abs(x) => (true, &**x),
                 x => (false, x),
@@ -84,20 +84,25 @@ impl Hints {
                     if !p.is_finite() {
                         continue;
                     }
-                    if ramp {
-                        let eps = RAMP * p.abs().max(1.0);
-                        hints.ramps[axis as usize].push((p - eps, p + eps));
-                    } else {
-                        hints.data[axis as usize].push(p);
+                    match ramp {
+                        // Nodes at t − ε, t and t + ε: exact on both sides and at the threshold
+                        // itself (whichever side JSBSim's rounding puts it on); the ramps
+                        // between stand for the jump.
+                        Some(_) => {
+                            let eps = RAMP * p.abs().max(1.0);
+                            hints.ramps[axis as usize].push((p - eps, p + eps));
+                            hints.data[axis as usize].push(p);
+                        }
+                        None => hints.data[axis as usize].push(p),
                     }
                 }
             }
         };
-        let mut pending: Vec<(Expr, Vec<f64>, bool)> = Vec::new();
+        let mut pending: Vec<(Expr, Vec<f64>, Option<i8>)> = Vec::new();
         e.visit(&mut |x| match x {
             Expr::Table(t) => {
                 for (i, input) in t.inputs.iter().enumerate() {
-                    pending.push((input.clone(), t.breakpoints(i).to_vec(), false));
+                    pending.push((input.clone(), t.breakpoints(i).to_vec(), None));
                 }
             }
             Expr::Switch(tests, _) => {
@@ -105,10 +110,12 @@ impl Hints {
                     thresholds(c, &mut pending);
                 }
             }
-            Expr::ZeroCentered { x, .. } | Expr::Abs(x) => pending.push(((**x).clone(), vec![0.0], false)),
+            Expr::ZeroCentered { x, .. } | Expr::Abs(x) => {
+                pending.push(((**x).clone(), vec![0.0], None))
+            }
             Expr::Clip(x, lo, hi) => {
                 if let (Expr::Const(lo), Expr::Const(hi)) = (&**lo, &**hi) {
-                    pending.push(((**x).clone(), vec![*lo, *hi], false));
+                    pending.push(((**x).clone(), vec![*lo, *hi], None));
                 }
             }
             _ => {}
@@ -119,11 +126,19 @@ impl Hints {
     }
 }
 
-/// A condition's comparisons of a variable with a constant.
-fn thresholds(c: &Cond, out: &mut Vec<(Expr, Vec<f64>, bool)>) {
+/// A condition's comparisons of a variable with a constant, each with the side of the
+/// threshold its value changes on (+1 above: `gt`, `le`; −1 below: `lt`, `ge`; 0 both).
+fn thresholds(c: &Cond, out: &mut Vec<(Expr, Vec<f64>, Option<i8>)>) {
+    let side = |op: Cmp| match op {
+        Cmp::Gt | Cmp::Le => 1,
+        Cmp::Lt | Cmp::Ge => -1,
+        Cmp::Eq | Cmp::Ne => 0,
+    };
     match c {
-        Cond::Compare(a, _, b) => match (&**a, &**b) {
-            (x, Expr::Const(t)) | (Expr::Const(t), x) => out.push((x.clone(), vec![*t], true)),
+        Cond::Compare(a, op, b) => match (&**a, &**b) {
+            (x, Expr::Const(t)) => out.push((x.clone(), vec![*t], Some(side(*op)))),
+            // `t op x` is `x op' t` with the sides swapped.
+            (Expr::Const(t), x) => out.push((x.clone(), vec![*t], Some(-side(*op)))),
             _ => {}
         },
         Cond::All(cs) | Cond::Any(cs) => cs.iter().for_each(|c| thresholds(c, out)),

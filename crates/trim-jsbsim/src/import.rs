@@ -9,7 +9,8 @@ use nalgebra::Vector3;
 use roxmltree::{Document, Node};
 use trim_model::units::{FT_M, LBF_N, SLUG_KG};
 use trim_model::{
-    Aero, Aircraft, AircraftParts, Atmosphere, CoeffArray, Engine, GearSegment, MassGeometry, TermSpec,
+    Aero, Aircraft, AircraftParts, Atmosphere, CoeffArray, Engine, GearSegment, MassGeometry,
+    TermSpec,
 };
 
 use crate::assemble::{self, AeroAxis, AxisFunction, Reference};
@@ -106,10 +107,16 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
                 aircraft_dir.join("systems").join(&file_name),
                 jsbsim_root.join("systems").join(&file_name),
             ];
-            let found = candidates.iter().find(|p| p.exists()).ok_or_else(|| ImportError::Io {
-                file: candidates[0].display().to_string(),
-                message: format!("system file `{name}` not found (also looked in {})", candidates[2].display()),
-            })?;
+            let found = candidates
+                .iter()
+                .find(|p| p.exists())
+                .ok_or_else(|| ImportError::Io {
+                    file: candidates[0].display().to_string(),
+                    message: format!(
+                        "system file `{name}` not found (also looked in {})",
+                        candidates[2].display()
+                    ),
+                })?;
             system_texts.push((found.display().to_string(), read(found)?));
         }
     }
@@ -127,11 +134,14 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     res.set = opts.set.clone();
     res.defaults = defaults();
     let atmosphere = Atmosphere::JsbsimStandard;
-    let air = atmosphere.air(opts.altitude_m).map_err(|e| ImportError::Model {
-        file: file.clone(),
-        message: format!("altitude {} m: {e}", opts.altitude_m),
-    })?;
-    let pressure_psf = air.density_kgpm3 * air.speed_of_sound_mps.powi(2) / 1.4 / 47.880_258_980_335_84;
+    let air = atmosphere
+        .air(opts.altitude_m)
+        .map_err(|e| ImportError::Model {
+            file: file.clone(),
+            message: format!("altitude {} m: {e}", opts.altitude_m),
+        })?;
+    let pressure_psf =
+        air.density_kgpm3 * air.speed_of_sound_mps.powi(2) / 1.4 / 47.880_258_980_335_84;
     let h_ft = opts.altitude_m / FT_M;
     for (k, v) in [
         ("metrics/Sw-sqft", metrics.area_ft2),
@@ -140,7 +150,10 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         ("position/h-sl-ft", h_ft),
         ("position/h-agl-ft", h_ft),
         ("atmosphere/P-psf", pressure_psf),
-        ("atmosphere/rho-slugs_ft3", air.density_kgpm3 / SLUG_KG * FT_M.powi(3)),
+        (
+            "atmosphere/rho-slugs_ft3",
+            air.density_kgpm3 / SLUG_KG * FT_M.powi(3),
+        ),
         ("inertia/weight-lbs", totals.weight_lbs),
         ("inertia/mass-slugs", totals.weight_lbs * LB_TO_SLUG),
     ] {
@@ -173,9 +186,13 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         })
         .unwrap_or_default();
     let surfaces = find_surfaces(&mut res, root);
-    res.controls.insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
+    res.controls
+        .insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
     for i in 0..prop.engines.len().max(1) {
-        res.controls.insert(format!("fcs/throttle-cmd-norm[{i}]"), Expr::Var(Var::Throttle));
+        res.controls.insert(
+            format!("fcs/throttle-cmd-norm[{i}]"),
+            Expr::Var(Var::Throttle),
+        );
     }
 
     let functions = axis_functions(&file, root, &res)?;
@@ -197,16 +214,17 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         }
         Some(r)
     };
-    let thrust_terms = |b: &mut trim_model::TabularAeroBuilder| -> Result<(), trim_model::TableBuildError> {
-        // Thrust along body x through the engines' mean point: force column (1, 0, 0), moment
-        // column r × x̂ = (0, r_z, −r_y), over B.
-        b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))?;
-        if let Some(r) = mean_thruster {
-            b.term(CoeffArray::Cth, 1, 0, TermSpec::constant(r.z / b_ft[1]))?;
-            b.term(CoeffArray::Cth, 2, 0, TermSpec::constant(-r.y / b_ft[2]))?;
-        }
-        Ok(())
-    };
+    let thrust_terms =
+        |b: &mut trim_model::TabularAeroBuilder| -> Result<(), trim_model::TableBuildError> {
+            // Thrust along body x through the engines' mean point: force column (1, 0, 0), moment
+            // column r × x̂ = (0, r_z, −r_y), over B.
+            b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))?;
+            if let Some(r) = mean_thruster {
+                b.term(CoeffArray::Cth, 1, 0, TermSpec::constant(r.z / b_ft[1]))?;
+                b.term(CoeffArray::Cth, 2, 0, TermSpec::constant(-r.y / b_ft[2]))?;
+            }
+            Ok(())
+        };
     let ranges: [Option<(f64, f64)>; 3] = std::array::from_fn(|c| {
         surfaces
             .iter()
@@ -214,12 +232,19 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
             .and_then(|s| s.range_rad)
     });
     let spans = ranges.map(|r| r.unwrap_or((-0.01, 0.01)));
-    let assembled = assemble::assemble(&functions, reference, &mach_of_vc, &vc_of_mach, &thrust_terms, &spans)
-        .map_err(|r| ImportError::Refused {
-            file: file.clone(),
-            part: format!("function {}", r.function),
-            reason: r.reason,
-        })?;
+    let assembled = assemble::assemble(
+        &functions,
+        reference,
+        &mach_of_vc,
+        &vc_of_mach,
+        &thrust_terms,
+        &spans,
+    )
+    .map_err(|r| ImportError::Refused {
+        file: file.clone(),
+        part: format!("function {}", r.function),
+        reason: r.reason,
+    })?;
     let engine = engine(&file, &res, &prop)?;
 
     let j = totals.inertia_slugft2 * (SLUG_KG * FT_M * FT_M);
@@ -235,7 +260,10 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     };
     // The CG from the aero reference point, body axes, m.
     let cg_m = -mass::structural_to_body(totals.cg_in, metrics.aero_rp_in) * FT_M;
-    let name = root.attribute("name").unwrap_or("jsbsim-aircraft").to_string();
+    let name = root
+        .attribute("name")
+        .unwrap_or("jsbsim-aircraft")
+        .to_string();
     let ac = Aircraft::from_parts(AircraftParts {
         name: name.clone(),
         mass,
@@ -251,10 +279,11 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         message: e.to_string(),
     })?;
     let mut ac = ac;
-    let worst = check::compare(&functions, &assembled.aero, reference, pressure_psf, ranges).map_err(|m| ImportError::Model {
-        file: file.clone(),
-        message: m,
-    })?;
+    let worst = check::compare(&functions, &assembled.aero, reference, pressure_psf, ranges)
+        .map_err(|m| ImportError::Model {
+            file: file.clone(),
+            message: m,
+        })?;
     if worst.error > check::TOLERANCE {
         return Err(ImportError::Model {
             file,
@@ -317,7 +346,10 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         },
         check: worst,
     };
-    Ok(Imported { aircraft: ac, report })
+    Ok(Imported {
+        aircraft: ac,
+        report,
+    })
 }
 
 fn read(path: &Path) -> Result<String, ImportError> {
@@ -337,10 +369,14 @@ fn collect_definitions<'a, 'i>(res: &mut Resolver<'a, 'i>, docs: &[(&'a str, Nod
     for &(file, root) in docs {
         for n in root.descendants().filter(|n| n.is_element()) {
             let tag = n.tag_name().name();
-            let parent = n.parent_element().map(|p| p.tag_name().name()).unwrap_or("");
+            let parent = n
+                .parent_element()
+                .map(|p| p.tag_name().name())
+                .unwrap_or("");
             if tag == "function" && parent != "fcs_function" {
                 if let Some(name) = n.attribute("name") {
-                    res.functions.insert(name.to_string(), Def { file, node: n });
+                    res.functions
+                        .insert(name.to_string(), Def { file, node: n });
                 }
             } else if parent == "channel" {
                 for out in fcs::outputs(n) {
@@ -358,8 +394,14 @@ fn find_surfaces(res: &mut Resolver<'_, '_>, root: Node<'_, '_>) -> Vec<Surface>
     let read: std::collections::BTreeSet<String> = xml::child(root, "aerodynamics")
         .map(|a| {
             a.descendants()
-                .filter(|n| n.is_element() && matches!(n.tag_name().name(), "property" | "p" | "independentVar"))
-                .filter_map(|n| n.text().map(|t| t.trim().trim_start_matches('-').to_string()))
+                .filter(|n| {
+                    n.is_element()
+                        && matches!(n.tag_name().name(), "property" | "p" | "independentVar")
+                })
+                .filter_map(|n| {
+                    n.text()
+                        .map(|t| t.trim().trim_start_matches('-').to_string())
+                })
                 .collect()
         })
         .unwrap_or_default();
@@ -426,7 +468,8 @@ fn linear_component(node: Node<'_, '_>) -> Option<(String, f64)> {
         return None;
     };
     let name = input.text()?.trim().to_string();
-    if name.starts_with('-') || name.parse::<f64>().is_ok() || xml::child(node, "clipto").is_some() {
+    if name.starts_with('-') || name.parse::<f64>().is_ok() || xml::child(node, "clipto").is_some()
+    {
         return None;
     }
     let num = |el: Node, tag: &str, d: f64| {
@@ -439,7 +482,8 @@ fn linear_component(node: Node<'_, '_>) -> Option<(String, f64)> {
         "pure_gain" => num(node, "gain", 1.0),
         "aerosurface_scale" => {
             let (dom, ran) = (xml::child(node, "domain"), xml::child(node, "range")?);
-            let (in_min, in_max) = dom.map_or((-1.0, 1.0), |d| (num(d, "min", -1.0), num(d, "max", 1.0)));
+            let (in_min, in_max) =
+                dom.map_or((-1.0, 1.0), |d| (num(d, "min", -1.0), num(d, "max", 1.0)));
             let (out_min, out_max) = (num(ran, "min", 0.0), num(ran, "max", 0.0));
             let (up, down) = (out_max / in_max, out_min / in_min);
             if (up - down).abs() > 1e-12 * up.abs() || xml::child(node, "zero_centered").is_some() {
@@ -462,7 +506,11 @@ fn linear_component(node: Node<'_, '_>) -> Option<(String, f64)> {
 }
 
 /// The functions of `<aerodynamics>`' axes, resolved.
-fn axis_functions(file: &str, root: Node<'_, '_>, res: &Resolver<'_, '_>) -> Result<Vec<AxisFunction>, ImportError> {
+fn axis_functions(
+    file: &str,
+    root: Node<'_, '_>,
+    res: &Resolver<'_, '_>,
+) -> Result<Vec<AxisFunction>, ImportError> {
     let aero = xml::child(root, "aerodynamics").ok_or_else(|| ImportError::Element {
         file: file.to_string(),
         element: "aerodynamics".into(),
@@ -493,7 +541,11 @@ fn axis_functions(file: &str, root: Node<'_, '_>, res: &Resolver<'_, '_>) -> Res
                 }
             }
             let e = res.resolve(file, &name, f)?;
-            out.push(AxisFunction { axis: a, name, expr: e });
+            out.push(AxisFunction {
+                axis: a,
+                name,
+                expr: e,
+            });
         }
     }
     Ok(out)
@@ -501,7 +553,11 @@ fn axis_functions(file: &str, root: Node<'_, '_>, res: &Resolver<'_, '_>) -> Res
 
 /// The engines as one [`Engine`]: identical turbines (thrust × their number) and the
 /// throttle gearing the FCS gives (ThrottlePos = k · throttle-cmd-norm).
-fn engine(file: &str, res: &Resolver<'_, '_>, prop: &propulsion::Propulsion) -> Result<Option<Engine>, ImportError> {
+fn engine(
+    file: &str,
+    res: &Resolver<'_, '_>,
+    prop: &propulsion::Propulsion,
+) -> Result<Option<Engine>, ImportError> {
     let Some(first) = prop.engines.first() else {
         return Ok(None);
     };

@@ -79,14 +79,26 @@ fn parallel_axis(mass_slug: f64, v: Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Reads `<mass_balance>` and totals it with `extra` (the tanks' fuel).
-pub fn mass_balance(file: &str, root: Node<'_, '_>, extra: &[PointMass]) -> Result<MassTotals, ImportError> {
+pub fn mass_balance(
+    file: &str,
+    root: Node<'_, '_>,
+    extra: &[PointMass],
+) -> Result<MassTotals, ImportError> {
     let mb = xml::child(root, "mass_balance").ok_or_else(|| ImportError::Element {
         file: file.to_string(),
         element: "mass_balance".into(),
         expected: "a <mass_balance> section".into(),
     })?;
-    let get = |n: &str| -> Result<f64, ImportError> { Ok(xml::child_value(file, mb, n)?.unwrap_or(0.0)) };
-    let (ixx, iyy, izz, ixy, ixz, iyz) = (get("ixx")?, get("iyy")?, get("izz")?, get("ixy")?, get("ixz")?, get("iyz")?);
+    let get =
+        |n: &str| -> Result<f64, ImportError> { Ok(xml::child_value(file, mb, n)?.unwrap_or(0.0)) };
+    let (ixx, iyy, izz, ixy, ixz, iyz) = (
+        get("ixx")?,
+        get("iyy")?,
+        get("izz")?,
+        get("ixy")?,
+        get("ixz")?,
+        get("iyz")?,
+    );
     // FGMassBalance::ReadInertiaMatrix: the products' signs as the attribute says.
     let base = if mb.attribute("negated_crossproduct_inertia") == Some("false") {
         Matrix3::new(ixx, ixy, -ixz, ixy, iyy, iyz, -ixz, iyz, izz)
@@ -125,11 +137,19 @@ pub fn mass_balance(file: &str, root: Node<'_, '_>, extra: &[PointMass]) -> Resu
     let weight = empty + masses.iter().map(|m| m.weight_lbs).sum::<f64>();
     let mut cg = [0.0; 3];
     for k in 0..3 {
-        cg[k] = (empty * empty_cg[k] + masses.iter().map(|m| m.weight_lbs * m.location_in[k]).sum::<f64>()) / weight;
+        cg[k] = (empty * empty_cg[k]
+            + masses
+                .iter()
+                .map(|m| m.weight_lbs * m.location_in[k])
+                .sum::<f64>())
+            / weight;
     }
     let mut j = base + parallel_axis(LB_TO_SLUG * empty, structural_to_body(cg, empty_cg));
     for m in &masses {
-        j += parallel_axis(LB_TO_SLUG * m.weight_lbs, structural_to_body(cg, m.location_in));
+        j += parallel_axis(
+            LB_TO_SLUG * m.weight_lbs,
+            structural_to_body(cg, m.location_in),
+        );
     }
     Ok(MassTotals {
         weight_lbs: weight,

@@ -143,7 +143,11 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
                 Var::Vt => m.vt = 1,
                 Var::Rate(k) => m.rates.push(*k),
                 Var::Control(k) => m.controls.push(*k),
-                Var::Throttle => return Err("a term in the throttle command (thrust belongs to the engine)".into()),
+                Var::Throttle => {
+                    return Err(
+                        "a term in the throttle command (thrust belongs to the engine)".into(),
+                    )
+                }
                 _ => unreachable!("airflow variables are factors"),
             }
             vec![m]
@@ -210,17 +214,27 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
             acc
         }
         Expr::Table(t) => {
-            let controls: Vec<Var> = vars.iter().copied().filter(|v| matches!(v, Var::Control(_))).collect();
+            let controls: Vec<Var> = vars
+                .iter()
+                .copied()
+                .filter(|v| matches!(v, Var::Control(_)))
+                .collect();
             let others: Vec<Var> = vars
                 .iter()
                 .copied()
                 .filter(|v| !is_airflow(v) && !matches!(v, Var::Control(_)))
                 .collect();
             if !others.is_empty() {
-                return Err(format!("a table over {} (only over α, β, Mach and one deflection)", names(&others)));
+                return Err(format!(
+                    "a table over {} (only over α, β, Mach and one deflection)",
+                    names(&others)
+                ));
             }
             if controls.len() > 1 {
-                return Err(format!("a table over two deflections ({})", names(&controls)));
+                return Err(format!(
+                    "a table over two deflections ({})",
+                    names(&controls)
+                ));
             }
             // Piecewise linear in the deflection: a control axis, if the deflection is the
             // table's input itself (or a multiple of it).
@@ -229,7 +243,10 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
                     continue;
                 }
                 if crate::grid::linear_in(input).is_none() {
-                    return Err("a table over a function of a deflection (only over the deflection itself)".into());
+                    return Err(
+                        "a table over a function of a deflection (only over the deflection itself)"
+                            .into(),
+                    );
                 }
             }
             vec![Monomial::factor(Factor::Expr(e.clone()))]
@@ -279,7 +296,13 @@ trait FilterSimple {
 impl FilterSimple for [Monomial] {
     fn filter_simple(&self) -> &[Monomial] {
         match self {
-            [m] if m.rates.is_empty() && m.controls.is_empty() && m.factors.is_empty() && m.coef != 0.0 => self,
+            [m] if m.rates.is_empty()
+                && m.controls.is_empty()
+                && m.factors.is_empty()
+                && m.coef != 0.0 =>
+            {
+                self
+            }
             _ => &[],
         }
     }

@@ -37,7 +37,11 @@ pub struct Propulsion {
 
 /// Reads the tanks and the engines; engine files are looked for in `engine_dirs` in order
 /// (the aircraft's `Engines/`, then the root's `engine/`, as JSBSim does).
-pub fn propulsion(file: &str, root: Node<'_, '_>, engine_dirs: &[PathBuf]) -> Result<Propulsion, ImportError> {
+pub fn propulsion(
+    file: &str,
+    root: Node<'_, '_>,
+    engine_dirs: &[PathBuf],
+) -> Result<Propulsion, ImportError> {
     let mut out = Propulsion::default();
     let Some(p) = xml::child(root, "propulsion") else {
         return Ok(out);
@@ -128,7 +132,9 @@ fn turbine(file: &str, root: Node<'_, '_>) -> Result<Vec<Vec<ThrustTerm>>, Impor
             other => format!("a {other} is not yet taken (turbine engines are)"),
         }));
     }
-    let num = |n: &str, d: f64| -> Result<f64, ImportError> { Ok(xml::child_value(file, root, n)?.unwrap_or(d)) };
+    let num = |n: &str, d: f64| -> Result<f64, ImportError> {
+        Ok(xml::child_value(file, root, n)?.unwrap_or(d))
+    };
     let mil = num("milthrust", 0.0)? * LBF_N;
     let max = num("maxthrust", 0.0)? * LBF_N;
     if num("injected", 0.0)? != 0.0 {
@@ -180,26 +186,37 @@ fn mach_altitude_table(file: &str, f: Node<'_, '_>) -> Result<ThrustTable, Impor
         part: xml::path(f),
         reason: expected.to_string(),
     };
-    let t = xml::child(f, "table").ok_or_else(|| err("a single <table> over Mach and density altitude is taken"))?;
+    let t = xml::child(f, "table")
+        .ok_or_else(|| err("a single <table> over Mach and density altitude is taken"))?;
     let mut vars = Vec::new();
     for v in xml::children(t, "independentVar") {
-        vars.push((v.attribute("lookup").unwrap_or("row").to_string(), v.text().unwrap_or("").trim().to_string()));
+        vars.push((
+            v.attribute("lookup").unwrap_or("row").to_string(),
+            v.text().unwrap_or("").trim().to_string(),
+        ));
     }
     let mut resolve = |_: &str, _: Node<'_, '_>| Ok(crate::expr::Expr::Const(0.0));
     let tab = crate::function::table(file, t, &mut resolve)?;
     let is = |lookup: &str, name: &str| vars.iter().any(|(l, n)| l == lookup && n == name);
-    let (mach, alt, transpose) = if is("row", "velocities/mach") && is("column", "atmosphere/density-altitude") {
-        (tab.rows.clone(), tab.columns.clone(), false)
-    } else if is("column", "velocities/mach") && is("row", "atmosphere/density-altitude") {
-        (tab.columns.clone(), tab.rows.clone(), true)
-    } else {
-        return Err(err("a table over velocities/mach and atmosphere/density-altitude is taken"));
-    };
+    let (mach, alt, transpose) =
+        if is("row", "velocities/mach") && is("column", "atmosphere/density-altitude") {
+            (tab.rows.clone(), tab.columns.clone(), false)
+        } else if is("column", "velocities/mach") && is("row", "atmosphere/density-altitude") {
+            (tab.columns.clone(), tab.rows.clone(), true)
+        } else {
+            return Err(err(
+                "a table over velocities/mach and atmosphere/density-altitude is taken",
+            ));
+        };
     let (nm, na) = (mach.len(), alt.len());
     let mut values = vec![0.0; nm * na];
     for i in 0..nm {
         for j in 0..na {
-            values[i * na + j] = if transpose { tab.data[j * nm + i] } else { tab.data[i * na + j] };
+            values[i * na + j] = if transpose {
+                tab.data[j * nm + i]
+            } else {
+                tab.data[i * na + j]
+            };
         }
     }
     Ok(ThrustTable {

@@ -72,7 +72,10 @@ impl Report {
             s.push_str(&l);
             s.push('\n');
         };
-        line(format!("imported {} from {} at {} m", self.name, self.file, self.altitude_m));
+        line(format!(
+            "imported {} from {} at {} m",
+            self.name, self.file, self.altitude_m
+        ));
         line(format!(
             "aero: {} functions as {} terms over {} tables; tables reproduce the functions to {:.2e} (coefficient units, {} random states)",
             self.functions.len(),
@@ -85,11 +88,18 @@ impl Report {
             "mass: {:.1} lbf, CG ({:.3}, {:.3}, {:.3}) in (structural frame)",
             self.weight_lbs, self.cg_in[0], self.cg_in[1], self.cg_in[2]
         ));
-        line(format!("engines: {}", if self.engines.is_empty() { "none".into() } else { self.engines.join(", ") }));
+        line(format!(
+            "engines: {}",
+            if self.engines.is_empty() {
+                "none".into()
+            } else {
+                self.engines.join(", ")
+            }
+        ));
         for sfc in &self.surfaces {
-            let range = sfc
-                .range_rad
-                .map_or(String::new(), |(lo, hi)| format!(" (range {lo} to {hi} rad)"));
+            let range = sfc.range_rad.map_or(String::new(), |(lo, hi)| {
+                format!(" (range {lo} to {hi} rad)")
+            });
             line(format!(
                 "surface: {} = {} × {}{range}",
                 sfc.property,
@@ -104,7 +114,10 @@ impl Report {
             line(format!("frozen: {p} = {v}"));
         }
         for (a, lo, hi) in &self.ramps {
-            line(format!("switch on {}: a jump, tabulated as a ramp over [{lo}, {hi}]", a.name()));
+            line(format!(
+                "switch on {}: a jump, tabulated as a ramp over [{lo}, {hi}]",
+                a.name()
+            ));
         }
         s
     }

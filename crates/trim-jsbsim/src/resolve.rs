@@ -86,7 +86,9 @@ fn state_property(name: &str, span_ft: f64, chord_ft: f64) -> Option<Expr> {
         "velocities/q-aero-rad_sec" | "velocities/q-rad_sec" => v(Var::Rate(1)),
         "velocities/r-aero-rad_sec" | "velocities/r-rad_sec" => v(Var::Rate(2)),
         "aero/bi2vel" => Expr::Quotient(Box::new(Expr::Const(span_ft / 2.0)), Box::new(v(Var::Vt))),
-        "aero/ci2vel" => Expr::Quotient(Box::new(Expr::Const(chord_ft / 2.0)), Box::new(v(Var::Vt))),
+        "aero/ci2vel" => {
+            Expr::Quotient(Box::new(Expr::Const(chord_ft / 2.0)), Box::new(v(Var::Vt)))
+        }
         _ => return None,
     })
 }
@@ -142,7 +144,9 @@ impl<'a, 'i> Resolver<'a, 'i> {
     /// The expression of property `name`, read at `at` (for errors).
     pub fn resolve(&self, file: &str, name: &str, at: Node<'_, '_>) -> Result<Expr, ImportError> {
         if let Some(&x) = self.set.get(name) {
-            self.taken.borrow_mut().insert(name.to_string(), Taken::Frozen(x));
+            self.taken
+                .borrow_mut()
+                .insert(name.to_string(), Taken::Frozen(x));
             return Ok(Expr::Const(x));
         }
         if let Some(e) = self.controls.get(name) {
@@ -170,7 +174,10 @@ impl<'a, 'i> Resolver<'a, 'i> {
             }
             let cl = Expr::Quotient(
                 Box::new(Expr::Sum(lift)),
-                Box::new(Expr::Product(vec![Expr::Var(Var::Qbar), Expr::Const(self.area_ft2)])),
+                Box::new(Expr::Product(vec![
+                    Expr::Var(Var::Qbar),
+                    Expr::Const(self.area_ft2),
+                ])),
             );
             return Ok(Expr::Pow(Box::new(cl), Box::new(Expr::Const(2.0))));
         }
@@ -201,7 +208,9 @@ impl<'a, 'i> Resolver<'a, 'i> {
         if let Some(d) = self.components.get(name) {
             let mut resolve = |n: &str, at: Node<'_, '_>| self.resolve(d.file, n, at);
             let e = fcs::component(d.file, d.node, &mut resolve)?;
-            self.taken.borrow_mut().insert(name.to_string(), Taken::Scheduled);
+            self.taken
+                .borrow_mut()
+                .insert(name.to_string(), Taken::Scheduled);
             return Ok(e);
         }
         let x = match self.defaults.get(name) {
@@ -217,7 +226,9 @@ impl<'a, 'i> Resolver<'a, 'i> {
             }
             None => 0.0,
         };
-        self.taken.borrow_mut().insert(name.to_string(), Taken::Frozen(x));
+        self.taken
+            .borrow_mut()
+            .insert(name.to_string(), Taken::Frozen(x));
         Ok(Expr::Const(x))
     }
 }

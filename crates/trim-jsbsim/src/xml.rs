@@ -113,12 +113,19 @@ pub fn path(node: Node<'_, '_>) -> String {
     parts.reverse();
     let line = node.document().text_pos_at(node.range().start).row;
     // The root (fdm_config) adds nothing.
-    let shown = if parts.len() > 1 { &parts[1..] } else { &parts[..] };
+    let shown = if parts.len() > 1 {
+        &parts[1..]
+    } else {
+        &parts[..]
+    };
     format!("{} (line {line})", shown.join("/"))
 }
 
 /// Parses a document; DTDs are allowed (some of JSBSim's systems files declare one).
-pub fn parse_document<'i>(file: &str, text: &'i str) -> Result<roxmltree::Document<'i>, ImportError> {
+pub fn parse_document<'i>(
+    file: &str,
+    text: &'i str,
+) -> Result<roxmltree::Document<'i>, ImportError> {
     let opts = roxmltree::ParsingOptions {
         allow_dtd: true,
         ..Default::default()

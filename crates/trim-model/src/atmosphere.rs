@@ -78,7 +78,9 @@ impl Atmosphere {
                 speed_of_sound_mps,
             }),
             Atmosphere::StevensLewisAdc => adc(altitude_m),
-            Atmosphere::UsStandard1976 => us1976(altitude_m, 28.9644, 101_325.0, "us-standard-1976"),
+            Atmosphere::UsStandard1976 => {
+                us1976(altitude_m, 28.9644, 101_325.0, "us-standard-1976")
+            }
             Atmosphere::JsbsimStandard => us1976(
                 altitude_m,
                 28.9645,

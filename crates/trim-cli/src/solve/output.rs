@@ -96,7 +96,10 @@ pub(super) fn solution_json(
 /// A trim as JSBSim's initial-condition and control properties: airspeed, angles, body
 /// rates (ω = ψ̇ e3 on a vertical helix), altitude, every surface property the aero reads
 /// (and the FCS nodes that are images of them), the throttle per engine.
-pub(super) fn jsbsim_properties(names: &trim_solver::model::SourceNames, r: &Root) -> serde_json::Value {
+pub(super) fn jsbsim_properties(
+    names: &trim_solver::model::SourceNames,
+    r: &Root,
+) -> serde_json::Value {
     let ft = trim_solver::model::units::FT_M;
     let mut m = serde_json::Map::new();
     let mut put = |k: &str, x: f64| {
@@ -108,7 +111,10 @@ pub(super) fn jsbsim_properties(names: &trim_solver::model::SourceNames, r: &Roo
     put("ic/phi-rad", r.phi_rad);
     put("ic/theta-rad", r.theta_rad);
     put("ic/psi-true-rad", 0.0);
-    for (k, axis) in ["ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"].iter().enumerate() {
+    for (k, axis) in ["ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"]
+        .iter()
+        .enumerate()
+    {
         put(axis, r.turn_rate_radps * r.e3[k]);
     }
     put("ic/h-sl-ft", r.altitude_m / ft);

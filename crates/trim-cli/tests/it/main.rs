@@ -10,6 +10,7 @@ mod generate;
 mod hostile;
 mod hostile_records;
 mod info;
+mod jsbsim;
 mod schema_rules;
 mod solve;
 mod viewer;
