@@ -87,7 +87,7 @@ pub fn import_jsbsim(
 }
 
 /// A built-in name or the path of a model file (a JSBSim aircraft is imported at sea level;
-/// [`ModelArgs::resolve`] imports it at `--altitude-m`).
+/// `ModelArgs::resolve` imports it at `--altitude-m`).
 pub fn resolve_model(arg: &str) -> Result<Aircraft, CliError> {
     if is_jsbsim(arg) && std::path::Path::new(arg).exists() {
         return Ok(import_jsbsim(arg, 0.0, &[], None)?.aircraft);

@@ -167,12 +167,12 @@ pub fn assemble(
     for p in &placed {
         for f in &p.factors {
             let key = format!("{f:?}");
-            if !keys.contains_key(&key) {
+            if let std::collections::hash_map::Entry::Vacant(slot) = keys.entry(key) {
                 let e = match f {
                     Factor::Expr(e) | Factor::Affine { expr: e, .. } => e,
                 };
                 hints.collect(e, mach_of_vc);
-                keys.insert(key, factors.len());
+                slot.insert(factors.len());
                 factors.push(f.clone());
             }
         }

@@ -7,19 +7,16 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 use roxmltree::{Document, Node};
-use trim_model::units::{FT_M, LBF_N, SLUG_KG};
-use trim_model::{
-    Aero, Aircraft, AircraftParts, Atmosphere, CoeffArray, Engine, GearSegment, MassGeometry,
-    TermSpec,
-};
+use trim_model::units::{FT_M, SLUG_KG};
+use trim_model::{Aero, Aircraft, AircraftParts, Atmosphere, CoeffArray, MassGeometry, TermSpec};
 
 use crate::assemble::{self, AeroAxis, AxisFunction, Reference};
 use crate::error::ImportError;
 use crate::expr::{Expr, Var};
 use crate::mass::{self, LB_TO_SLUG};
-use crate::report::{Report, Surface};
+use crate::report::Report;
 use crate::resolve::{Def, Resolver, Taken};
-use crate::{check, fcs, propulsion, xml};
+use crate::{check, fcs, propulsion, surfaces, xml};
 
 /// Standard gravity, m/s² (JSBSim's g0 of its standard atmosphere; the checks on JSBSim fly
 /// a planet whose surface gravity is this).
@@ -61,19 +58,6 @@ fn defaults() -> BTreeMap<String, f64> {
     .map(|(k, v)| (k.to_string(), v))
     .collect()
 }
-
-/// The surfaces the aero may read, as (property, control, factor): the property is
-/// factor × the deflection in rad.
-const SURFACES: [(&str, usize, f64); 8] = [
-    ("fcs/aileron-pos-rad", 0, 1.0),
-    ("fcs/left-aileron-pos-rad", 0, 1.0),
-    ("fcs/right-aileron-pos-rad", 0, -1.0),
-    ("fcs/elevator-pos-rad", 1, 1.0),
-    ("fcs/rudder-pos-rad", 2, 1.0),
-    ("fcs/aileron-pos-deg", 0, 180.0 / std::f64::consts::PI),
-    ("fcs/elevator-pos-deg", 1, 180.0 / std::f64::consts::PI),
-    ("fcs/rudder-pos-deg", 2, 180.0 / std::f64::consts::PI),
-];
 
 /// Imports the aircraft file at `path`.
 pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
@@ -185,7 +169,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
                 .collect()
         })
         .unwrap_or_default();
-    let surfaces = find_surfaces(&mut res, root);
+    let surfaces = surfaces::find_surfaces(&mut res, root);
     res.controls
         .insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
     for i in 0..prop.engines.len().max(1) {
@@ -245,7 +229,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         part: format!("function {}", r.function),
         reason: r.reason,
     })?;
-    let engine = engine(&file, &res, &prop)?;
+    let engine = propulsion::engine(&file, &res, &prop)?;
 
     let j = totals.inertia_slugft2 * (SLUG_KG * FT_M * FT_M);
     let mass = MassGeometry {
@@ -387,124 +371,6 @@ fn collect_definitions<'a, 'i>(res: &mut Resolver<'a, 'i>, docs: &[(&'a str, Nod
     }
 }
 
-/// The surfaces the trim solves for, and the FCS nodes that are linear images of them (an
-/// aerosurface_scale, a gain or a kinematic back from the surface), so that FCS-scheduled
-/// surfaces computed from them follow the trim's deflection.
-fn find_surfaces(res: &mut Resolver<'_, '_>, root: Node<'_, '_>) -> Vec<Surface> {
-    let read: std::collections::BTreeSet<String> = xml::child(root, "aerodynamics")
-        .map(|a| {
-            a.descendants()
-                .filter(|n| {
-                    n.is_element()
-                        && matches!(n.tag_name().name(), "property" | "p" | "independentVar")
-                })
-                .filter_map(|n| {
-                    n.text()
-                        .map(|t| t.trim().trim_start_matches('-').to_string())
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    let mut out = Vec::new();
-    for (prop, control, factor) in SURFACES {
-        if !read.contains(prop) {
-            continue;
-        }
-        res.controls.insert(
-            prop.to_string(),
-            Expr::Product(vec![Expr::Const(factor), Expr::Var(Var::Control(control))]),
-        );
-        let range_rad = res
-            .components
-            .get(prop)
-            .filter(|d| d.node.tag_name().name() == "aerosurface_scale")
-            .and_then(|d| xml::child(d.node, "range"))
-            .and_then(|r| {
-                let get = |t: &str| xml::child(r, t)?.text()?.trim().parse::<f64>().ok();
-                Some((get("min")? / factor, get("max")? / factor))
-            });
-        out.push(Surface {
-            property: prop.to_string(),
-            control,
-            factor,
-            range_rad,
-        });
-        // Walk back from a surface the aero reads through components linear in their input:
-        // those nodes are the same deflection, scaled, for whatever else reads them.
-        let mut current = prop.to_string();
-        let mut k = factor;
-        for _ in 0..8 {
-            let Some(def) = res.components.get(&current) else {
-                break;
-            };
-            let Some((input, gain)) = linear_component(def.node) else {
-                break;
-            };
-            k /= gain;
-            if res.controls.contains_key(&input) {
-                break;
-            }
-            res.controls.insert(
-                input.clone(),
-                Expr::Product(vec![Expr::Const(k), Expr::Var(Var::Control(control))]),
-            );
-            out.push(Surface {
-                property: input.clone(),
-                control,
-                factor: k,
-                range_rad: None,
-            });
-            current = input;
-        }
-    }
-    out
-}
-
-/// A component whose output is `gain × input` for a property input: a pure gain with a
-/// numeric gain, a symmetric zero-centred aerosurface_scale, a kinematic (steady state).
-fn linear_component(node: Node<'_, '_>) -> Option<(String, f64)> {
-    let inputs: Vec<Node> = xml::children(node, "input").collect();
-    let [input] = inputs.as_slice() else {
-        return None;
-    };
-    let name = input.text()?.trim().to_string();
-    if name.starts_with('-') || name.parse::<f64>().is_ok() || xml::child(node, "clipto").is_some()
-    {
-        return None;
-    }
-    let num = |el: Node, tag: &str, d: f64| {
-        xml::child(el, tag)
-            .and_then(|c| c.text())
-            .and_then(|t| t.trim().parse::<f64>().ok())
-            .unwrap_or(d)
-    };
-    let gain = match node.tag_name().name() {
-        "pure_gain" => num(node, "gain", 1.0),
-        "aerosurface_scale" => {
-            let (dom, ran) = (xml::child(node, "domain"), xml::child(node, "range")?);
-            let (in_min, in_max) =
-                dom.map_or((-1.0, 1.0), |d| (num(d, "min", -1.0), num(d, "max", 1.0)));
-            let (out_min, out_max) = (num(ran, "min", 0.0), num(ran, "max", 0.0));
-            let (up, down) = (out_max / in_max, out_min / in_min);
-            if (up - down).abs() > 1e-12 * up.abs() || xml::child(node, "zero_centered").is_some() {
-                return None;
-            }
-            up * num(node, "gain", 1.0)
-        }
-        "kinematic" => {
-            if xml::child(node, "noscale").is_some() {
-                1.0
-            } else {
-                let t = xml::child(node, "traverse")?;
-                let last = xml::children(t, "setting").last()?;
-                num(last, "position", 1.0)
-            }
-        }
-        _ => return None,
-    };
-    (gain != 0.0 && gain.is_finite()).then_some((name, gain))
-}
-
 /// The functions of `<aerodynamics>`' axes, resolved.
 fn axis_functions(
     file: &str,
@@ -549,79 +415,4 @@ fn axis_functions(
         }
     }
     Ok(out)
-}
-
-/// The engines as one [`Engine`]: identical turbines (thrust × their number) and the
-/// throttle gearing the FCS gives (ThrottlePos = k · throttle-cmd-norm).
-fn engine(
-    file: &str,
-    res: &Resolver<'_, '_>,
-    prop: &propulsion::Propulsion,
-) -> Result<Option<Engine>, ImportError> {
-    let Some(first) = prop.engines.first() else {
-        return Ok(None);
-    };
-    if prop.engines.iter().any(|e| e.levels != first.levels) {
-        return Err(ImportError::Refused {
-            file: file.to_string(),
-            part: "propulsion".into(),
-            reason: "engines of different kinds (one throttle for all is taken)".into(),
-        });
-    }
-    let root_node = res.functions.values().next().map(|d| d.node);
-    let pos = match (res.components.get("fcs/throttle-pos-norm"), root_node) {
-        (Some(d), _) => {
-            let mut resolve = |n: &str, at: Node<'_, '_>| res.resolve(d.file, n, at);
-            fcs::component(d.file, d.node, &mut resolve)?.fold()
-        }
-        // FGFCS copies the command to the position when no component writes it.
-        _ => Expr::Var(Var::Throttle),
-    };
-    let at = |x: f64| {
-        let mut s = crate::expr::State::zero();
-        s.throttle = x;
-        pos.eval(&s)
-    };
-    let k = at(1.0) - at(0.0);
-    if at(0.0) != 0.0 || (at(0.5) - 0.5 * k).abs() > 1e-12 || !(k > 0.0) {
-        return Err(ImportError::Refused {
-            file: file.to_string(),
-            part: "fcs/throttle-pos-norm".into(),
-            reason: "a throttle position that is not a positive multiple of the command".into(),
-        });
-    }
-    let n = prop.engines.len() as f64;
-    let levels: Vec<Vec<trim_model::ThrustTerm>> = first
-        .levels
-        .iter()
-        .map(|l| {
-            l.iter()
-                .map(|t| trim_model::ThrustTerm {
-                    scale: t.scale * n,
-                    tables: t.tables.clone(),
-                })
-                .collect()
-        })
-        .collect();
-    // Power s: N2norm² = (k·cmd)² up to the military power (k·cmd = 1), then 1 + the
-    // augmentation command (k·cmd − 1) up to s = 2, the command at most 1.
-    let mut gearing = vec![GearSegment {
-        upto: (1.0 / k).min(1.0),
-        slope: k,
-        offset: 0.0,
-        squared: true,
-    }];
-    let mut power_levels = vec![0.0, 1.0];
-    if levels.len() == 3 && k > 1.0 {
-        gearing.push(GearSegment::linear((2.0 / k).min(1.0), k, 0.0));
-        power_levels.push(2.0);
-    }
-    let levels = levels.into_iter().take(power_levels.len()).collect();
-    let _ = LBF_N;
-    Engine::from_terms(power_levels, levels, gearing)
-        .map(Some)
-        .map_err(|e| ImportError::Model {
-            file: file.to_string(),
-            message: e.to_string(),
-        })
 }

@@ -28,6 +28,7 @@ pub mod normal;
 pub mod propulsion;
 pub mod report;
 pub mod resolve;
+pub mod surfaces;
 pub mod xml;
 
 pub use error::ImportError;

@@ -9,7 +9,11 @@ use std::path::{Path, PathBuf};
 
 use roxmltree::Node;
 use trim_model::units::{FT_M, LBF_N};
-use trim_model::{ThrustTable, ThrustTerm};
+use trim_model::{Engine, GearSegment, ThrustTable, ThrustTerm};
+
+use crate::expr::{Expr, Var};
+use crate::fcs;
+use crate::resolve::Resolver;
 
 use crate::error::ImportError;
 use crate::mass::PointMass;
@@ -224,4 +228,78 @@ fn mach_altitude_table(file: &str, f: Node<'_, '_>) -> Result<ThrustTable, Impor
         altitude_m: alt.iter().map(|h| h * FT_M).collect(),
         values,
     })
+}
+
+/// The engines as one [`Engine`]: identical turbines (thrust × their number) and the
+/// throttle gearing the FCS gives (ThrottlePos = k · throttle-cmd-norm).
+pub fn engine(
+    file: &str,
+    res: &Resolver<'_, '_>,
+    prop: &Propulsion,
+) -> Result<Option<Engine>, ImportError> {
+    let Some(first) = prop.engines.first() else {
+        return Ok(None);
+    };
+    if prop.engines.iter().any(|e| e.levels != first.levels) {
+        return Err(ImportError::Refused {
+            file: file.to_string(),
+            part: "propulsion".into(),
+            reason: "engines of different kinds (one throttle for all is taken)".into(),
+        });
+    }
+    let root_node = res.functions.values().next().map(|d| d.node);
+    let pos = match (res.components.get("fcs/throttle-pos-norm"), root_node) {
+        (Some(d), _) => {
+            let mut resolve = |n: &str, at: Node<'_, '_>| res.resolve(d.file, n, at);
+            fcs::component(d.file, d.node, &mut resolve)?.fold()
+        }
+        // FGFCS copies the command to the position when no component writes it.
+        _ => Expr::Var(Var::Throttle),
+    };
+    let at = |x: f64| {
+        let mut s = crate::expr::State::zero();
+        s.throttle = x;
+        pos.eval(&s)
+    };
+    let k = at(1.0) - at(0.0);
+    if at(0.0) != 0.0 || (at(0.5) - 0.5 * k).abs() > 1e-12 || !(k > 0.0) {
+        return Err(ImportError::Refused {
+            file: file.to_string(),
+            part: "fcs/throttle-pos-norm".into(),
+            reason: "a throttle position that is not a positive multiple of the command".into(),
+        });
+    }
+    let n = prop.engines.len() as f64;
+    let levels: Vec<Vec<trim_model::ThrustTerm>> = first
+        .levels
+        .iter()
+        .map(|l| {
+            l.iter()
+                .map(|t| trim_model::ThrustTerm {
+                    scale: t.scale * n,
+                    tables: t.tables.clone(),
+                })
+                .collect()
+        })
+        .collect();
+    // Power s: N2norm² = (k·cmd)² up to the military power (k·cmd = 1), then 1 + the
+    // augmentation command (k·cmd − 1) up to s = 2, the command at most 1.
+    let mut gearing = vec![GearSegment {
+        upto: (1.0 / k).min(1.0),
+        slope: k,
+        offset: 0.0,
+        squared: true,
+    }];
+    let mut power_levels = vec![0.0, 1.0];
+    if levels.len() == 3 && k > 1.0 {
+        gearing.push(GearSegment::linear((2.0 / k).min(1.0), k, 0.0));
+        power_levels.push(2.0);
+    }
+    let levels = levels.into_iter().take(power_levels.len()).collect();
+    Engine::from_terms(power_levels, levels, gearing)
+        .map(Some)
+        .map_err(|e| ImportError::Model {
+            file: file.to_string(),
+            message: e.to_string(),
+        })
 }

@@ -29,8 +29,10 @@ pub mod paper;
 pub mod ranges;
 pub mod table;
 pub mod table_builder;
+mod table_term;
 pub mod tabulate;
 pub mod units;
+mod wind_axes;
 
 pub use aircraft::{Aero, Aircraft, AircraftParts, SourceNames};
 pub use atmosphere::{Air, Atmosphere};
@@ -48,6 +50,8 @@ pub use tabulate::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter, 
 
 #[cfg(test)]
 mod build_tests;
+#[cfg(test)]
+mod engine_tests;
 #[cfg(test)]
 mod file_tests;
 

@@ -12,6 +12,8 @@
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 
 use super::coeffs::{AeroCoeffs, ModelError};
+use super::table_term::Term;
+use super::wind_axes::rotate_wind_forces;
 
 /// Axis names in model files, in index order.
 pub(super) const AXES: [&str; 7] = [
@@ -44,41 +46,6 @@ pub(super) const COEFF_SHAPES: [(&str, usize, usize); 6] = [
     ("cth", 3, 4),
 ];
 pub(super) const N_ELEMS: usize = 48;
-
-/// One term of an element: `scale · table(…) · poly(β) · (sign β if odd)`.
-#[derive(Debug, Clone, PartialEq)]
-pub(super) struct Term {
-    /// Index of a table, or none (the term is `scale · poly(β)`).
-    pub(super) table: Option<usize>,
-    /// More tables multiplied in, each interpolated on its own.
-    pub(super) times: Vec<usize>,
-    pub(super) scale: f64,
-    /// Coefficients of a polynomial in β (rad), constant first; empty means 1.
-    pub(super) beta_poly: Vec<f64>,
-    /// Multiplied by sign(β) (with sign(0) = +1): tables over |β| of odd functions.
-    pub(super) odd_in_beta: bool,
-}
-
-impl Term {
-    /// The factor and its derivative in β (sign(β) is constant away from 0).
-    fn factor_and_slope(&self, beta: f64) -> (f64, f64) {
-        let (mut f, mut df) = (self.scale, 0.0);
-        if !self.beta_poly.is_empty() {
-            // Horner for the polynomial and its derivative together.
-            let (mut p, mut dp) = (0.0, 0.0);
-            for c in self.beta_poly.iter().rev() {
-                dp = dp * beta + p;
-                p = p * beta + c;
-            }
-            df = f * dp;
-            f *= p;
-        }
-        if self.odd_in_beta && beta < 0.0 {
-            (f, df) = (-f, -df);
-        }
-        (f, df)
-    }
-}
 
 /// One named table over one to three axes.
 #[derive(Debug, Clone, PartialEq)]
@@ -375,7 +342,7 @@ impl TabularAero {
             };
             let bp = self.bp(ax);
             let (lo, hi) = (bp[0], bp[bp.len() - 1]);
-            let clamped = self.clamp && !(x_in(q[ax], lo, hi));
+            let clamped = self.clamp && !(q[ax] >= lo && q[ax] <= hi);
             let x = if self.clamp {
                 q[ax].clamp(lo, hi)
             } else {
@@ -608,11 +575,6 @@ impl TabularAero {
     }
 }
 
-/// Whether `x` lies in [lo, hi].
-fn x_in(x: f64, lo: f64, hi: f64) -> bool {
-    x >= lo && x <= hi
-}
-
 /// The product of two values with their partials [v, ∂α, ∂β, ∂M].
 fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     [
@@ -621,53 +583,6 @@ fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
         a[2] * b[0] + a[0] * b[2],
         a[3] * b[0] + a[0] * b[3],
     ]
-}
-
-/// T_w→b(α, β), the wind-to-body rotation JSBSim uses (FGAuxiliary: columns are the wind
-/// axes in body axes), and its derivatives in α and β.
-fn wind_to_body(alpha: f64, beta: f64) -> [[[f64; 3]; 3]; 3] {
-    let (sa, ca) = alpha.sin_cos();
-    let (sb, cb) = beta.sin_cos();
-    let t = [
-        [ca * cb, -ca * sb, -sa],
-        [sb, cb, 0.0],
-        [sa * cb, -sa * sb, ca],
-    ];
-    let da = [
-        [-sa * cb, sa * sb, -ca],
-        [0.0, 0.0, 0.0],
-        [ca * cb, -ca * sb, -sa],
-    ];
-    let db = [
-        [-ca * sb, -ca * cb, 0.0],
-        [cb, -sb, 0.0],
-        [-sa * sb, -sa * cb, 0.0],
-    ];
-    [t, da, db]
-}
-
-/// Rotates the force rows given in wind axes into body axes: for each force column (C^{f0},
-/// the three of C^{fω}, the control columns of C^{fh}, not its thrust column) body =
-/// T·wind, ∂body/∂α = T_α·wind + T·∂wind/∂α (β alike), ∂body/∂M = T·∂wind/∂M.
-fn rotate_wind_forces(out: &mut [[f64; N_ELEMS]; 4], alpha: f64, beta: f64, grad: bool) {
-    let [t, ta, tb] = wind_to_body(alpha, beta);
-    // (first element, stride between rows) of each force column.
-    let columns = [(0, 1), (6, 3), (7, 3), (8, 3), (25, 4), (26, 4), (27, 4)];
-    for (first, stride) in columns {
-        let idx = [first, first + stride, first + 2 * stride];
-        let w: [[f64; 3]; 4] = std::array::from_fn(|d| idx.map(|i| out[d][i]));
-        let rot = |m: &[[f64; 3]; 3], v: &[f64; 3], r: usize| {
-            m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2]
-        };
-        for r in 0..3 {
-            out[0][idx[r]] = rot(&t, &w[0], r);
-            if grad {
-                out[1][idx[r]] = rot(&ta, &w[0], r) + rot(&t, &w[1], r);
-                out[2][idx[r]] = rot(&tb, &w[0], r) + rot(&t, &w[2], r);
-                out[3][idx[r]] = rot(&t, &w[3], r);
-            }
-        }
-    }
 }
 
 fn unpack(x: &[f64; N_ELEMS]) -> AeroCoeffs {

@@ -7,8 +7,9 @@
 use std::collections::BTreeMap;
 
 use super::table::{
-    NamedTable, TabularAero, Term, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS, N_ELEMS,
+    NamedTable, TabularAero, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS, N_ELEMS,
 };
+use super::table_term::Term;
 
 /// An independent variable of a table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

@@ -450,6 +450,7 @@ mod status_tests {
                 (13, "outside_cell"),
                 (14, "negative_speed"),
                 (15, "outside_tables"),
+                (16, "on_switch"),
             ]
         );
         for (k, s) in RootStatus::ALL.iter().enumerate() {
