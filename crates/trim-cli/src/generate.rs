@@ -246,8 +246,28 @@ fn sweep_and_model(
     } else {
         base.join(&spec.model).display().to_string()
     };
-    let ac = resolve_model(&model_arg)
-        .map_err(|e| CliError::error(anyhow!("{name}: field `model`: {:#}", e.error)))?;
+    if let Some(h) = a.altitude_m {
+        spec.altitudes_m = Some(vec![h]);
+    }
+    let ac = if crate::model_arg::is_jsbsim(&model_arg) && Path::new(&model_arg).exists() {
+        // Imported at the sweep's altitude: its switches on calibrated airspeed are exact
+        // there only, so a JSBSim sweep has one altitude.
+        let h = match spec.altitudes_m.as_deref() {
+            None => 0.0,
+            Some([h]) => *h,
+            Some(_) => {
+                return Err(CliError::error(anyhow!(
+                    "{name}: field `altitude_m` or `axes.altitude`: one altitude for a JSBSim model (it is imported at the altitude, whose calibrated airspeed its switches read); sweep one altitude per file"
+                )))
+            }
+        };
+        crate::model_arg::import_jsbsim(&model_arg, h, &[], None)
+            .map_err(|e| CliError::error(anyhow!("{name}: field `model`: {:#}", e.error)))?
+            .aircraft
+    } else {
+        resolve_model(&model_arg)
+            .map_err(|e| CliError::error(anyhow!("{name}: field `model`: {:#}", e.error)))?
+    };
     let cg_field = format!("{name}: field `cg_m`");
     let cg = match (a.cg_m, spec.cg_m) {
         (Some(c), _) => Some((c, "--cg-m")),
@@ -255,9 +275,6 @@ fn sweep_and_model(
         (None, None) => None,
     };
     let ac = place(ac, cg, None)?;
-    if let Some(h) = a.altitude_m {
-        spec.altitudes_m = Some(vec![h]);
-    }
     // Every altitude checked against the model's atmosphere before any work.
     for &h in spec.altitudes_m.iter().flatten() {
         let source = if a.altitude_m.is_some() {

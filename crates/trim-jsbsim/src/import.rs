@@ -283,6 +283,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     surfaces.retain(|s| used.contains(&s.property));
     ac.source_names = Some(trim_model::SourceNames {
         format: "jsbsim".into(),
+        file: file.clone(),
         controls: surfaces
             .iter()
             .map(|s| (s.property.clone(), s.control, s.factor))

@@ -29,6 +29,8 @@ pub enum Aero {
 pub struct SourceNames {
     /// The tool (`jsbsim`).
     pub format: String,
+    /// The file the model was imported from.
+    pub file: String,
     /// (property, control, factor): the property is factor × the deflection (rad) of control
     /// 0 aileron, 1 elevator, 2 rudder.
     pub controls: Vec<(String, usize, f64)>,

@@ -93,12 +93,18 @@ pub(crate) fn write_file_records<W: Write>(
     meta.insert("model_sha256".to_string(), model_hash(ac));
     meta.insert(
         "model_source".to_string(),
-        if ac.source_text.is_some() {
-            spec.model.clone()
-        } else {
-            "built-in".into()
+        match (&ac.source_text, &ac.source_names) {
+            (Some(_), _) => spec.model.clone(),
+            (None, Some(n)) => format!("{} (imported from {})", n.file, n.format),
+            (None, None) => "built-in".into(),
         },
     );
+    if let Some(n) = &ac.source_names {
+        meta.insert(
+            "model_built_at_altitude_m".to_string(),
+            format!("{:?}", n.built_at_altitude_m),
+        );
+    }
     meta.insert("vc_mps".to_string(), format!("{:?}", ac.vc_mps()));
     insert_grid(&mut meta, spec, ac, axes);
     meta.insert("atmosphere".to_string(), ac.atmosphere.name().to_string());
