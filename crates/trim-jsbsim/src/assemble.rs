@@ -228,6 +228,9 @@ pub fn assemble(
     }
     // Tabulate each factor that is not a power of β.
     let mut ids: Vec<Option<TableId>> = vec![None; factors.len()];
+    // Factors that depend on nothing tabulated (an affine part of a function of a deflection
+    // alone) are numbers: they join the term's scale.
+    let mut constant: Vec<Option<f64>> = vec![None; factors.len()];
     for (k, f) in factors.iter().enumerate() {
         if *f == Factor::Expr(Expr::Var(Var::Beta)) {
             continue;
@@ -235,6 +238,12 @@ pub fn assemble(
         let mut axes: Vec<Axis> = f.vars().into_iter().filter_map(grid::axis_of).collect();
         axes.sort();
         axes.dedup();
+        if axes.is_empty() && f.vars().is_empty() {
+            let mut s = State::zero();
+            s.vt_fps = 1.0;
+            constant[k] = Some(f.eval(&s));
+            continue;
+        }
         if axes.is_empty() || axes.len() > 3 {
             return Err(Refusal {
                 function: format!("factor {k}"),
@@ -257,6 +266,11 @@ pub fn assemble(
             .iter()
             .filter_map(|f| ids[keys[&format!("{f:?}")]])
             .collect();
+        let scale_k: f64 = p
+            .factors
+            .iter()
+            .filter_map(|f| constant[keys[&format!("{f:?}")]])
+            .product();
         let mut beta_poly = vec![0.0; p.beta_power + 1];
         beta_poly[p.beta_power] = 1.0;
         let term = TermSpec {
@@ -266,7 +280,7 @@ pub fn assemble(
                 Some(tables.remove(0))
             },
             times: tables,
-            scale: p.scale,
+            scale: p.scale * scale_k,
             beta_poly: if p.beta_power == 0 {
                 Vec::new()
             } else {

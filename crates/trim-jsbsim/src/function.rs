@@ -212,12 +212,14 @@ pub fn table(
             let [d] = datas.as_slice() else {
                 return Err(err("one tableData".into()));
             };
-            for r in parse(*d)? {
-                if r.len() != 2 {
-                    return Err(err("two numbers per line (key, value)".into()));
-                }
-                t.rows.push(r[0]);
-                t.data.push(r[1]);
+            // FGTable reads a 1-D table as a stream of (key, value) pairs, lines or not.
+            let nums: Vec<f64> = parse(*d)?.into_iter().flatten().collect();
+            if nums.len() % 2 != 0 || nums.is_empty() {
+                return Err(err("(key, value) pairs".into()));
+            }
+            for pair in nums.chunks(2) {
+                t.rows.push(pair[0]);
+                t.data.push(pair[1]);
             }
             increasing(&t.rows, "row")?;
         }

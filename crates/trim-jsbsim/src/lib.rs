@@ -31,6 +31,9 @@ pub mod resolve;
 pub mod surfaces;
 pub mod xml;
 
+#[cfg(test)]
+mod tests;
+
 pub use error::ImportError;
 pub use import::{import, Imported, Options};
 pub use report::{Report, Surface};
