@@ -27,6 +27,11 @@ pub struct ImportArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    /// Also write the imported model as a model file (TOML, format 2; docs/model-format.md),
+    /// which `--model` reads back to the same model (without the JSBSim names of its
+    /// variables).
+    #[arg(short = 'o', long = "out", value_name = "MODEL.toml")]
+    out: Option<PathBuf>,
 }
 
 const CONTROLS: [&str; 3] = ["aileron_rad", "elevator_rad", "rudder_rad"];
@@ -42,6 +47,9 @@ pub fn run(a: ImportArgs) -> Result<u8, CliError> {
     let import_ms = t.elapsed().as_secs_f64() * 1e3;
     let r = &imported.report;
     let ac = &imported.aircraft;
+    if let Some(out) = &a.out {
+        write_model_file(out, &a, ac, r)?;
+    }
     let mut out = std::io::stdout().lock();
     if a.json {
         let v = json!({
@@ -78,4 +86,39 @@ pub fn run(a: ImportArgs) -> Result<u8, CliError> {
         writeln!(out, "imported in {import_ms:.1} ms")?;
     }
     Ok(EXIT_OK)
+}
+
+/// The model file, written under a temporary name and renamed into place whole.
+fn write_model_file(
+    out: &std::path::Path,
+    a: &ImportArgs,
+    ac: &trim_solver::model::Aircraft,
+    r: &trim_jsbsim::Report,
+) -> Result<(), CliError> {
+    let target = crate::outputs::check_output(out, "--out", &[a.file.as_path()])?;
+    crate::cleanup::watch_all(std::slice::from_ref(&target));
+    let sets: Vec<String> = a.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let header = format!(
+        "# Imported from {} by `trim-mcap import` at {} m{}.\n# The JSBSim aircraft keeps its licence; this file is derived from it. docs/jsbsim.md.\n",
+        r.file,
+        r.altitude_m,
+        if sets.is_empty() { String::new() } else { format!(" with --set {}", sets.join(" --set ")) },
+    );
+    let text = trim_solver::model::write_model(ac, &header)
+        .ok_or_else(|| CliError::error(anyhow::anyhow!("--out: the model is not tabular")))?;
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = target.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, text.as_bytes())
+        .and_then(|_| std::fs::rename(&tmp, &target))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            CliError::error(anyhow::anyhow!(
+                "--out {}: cannot write: {e}",
+                out.display()
+            ))
+        })?;
+    Ok(())
 }

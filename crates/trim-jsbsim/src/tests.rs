@@ -250,3 +250,49 @@ fn refusals_name_the_part_and_why() {
     opts.set.insert("aero/Re".into(), 0.0);
     assert!(run(dir.path(), &opts).is_ok());
 }
+
+/// The import written as a model file (format 2) reads back to the same model: coefficients
+/// with their partials at random states on every cell, thrust and throttle, jumps, ranges.
+#[test]
+fn the_model_file_written_reads_back_the_same() {
+    let dir = root(AIRCRAFT);
+    let ac = run(dir.path(), &Options::default()).unwrap().aircraft;
+    let text = trim_model::write_model(&ac, "# test\n").unwrap();
+    let back = trim_model::parse_model(&text, "written.toml").unwrap();
+    assert_eq!(back.cell_count(), ac.cell_count());
+    assert_eq!(back.cg_m, ac.cg_m);
+    assert_eq!(back.mass.inertia_kgm2, ac.mass.inertia_kgm2);
+    let mut x = 0.123_f64;
+    let mut next = || {
+        x = (x * 9301.0 + 49297.0) % 233280.0;
+        x / 233280.0
+    };
+    for _ in 0..500 {
+        let (a, b, m) = (next() * 1.6 - 0.5, next() * 0.8 - 0.4, next() * 1.2);
+        for cell in 0..ac.cell_count() {
+            let p = ac.coeffs_with_partials(a, b, m, cell).unwrap();
+            let q = back.coeffs_with_partials(a, b, m, cell).unwrap();
+            for k in 0..4 {
+                let (d, _) = p[k].max_difference(&q[k]);
+                assert!(d < 1e-12, "α {a} β {b} M {m} cell {cell} part {k}: {d}");
+            }
+        }
+        assert_eq!(ac.on_jump(a, b, m), back.on_jump(a, b, m));
+        let (e, f) = (ac.engine.as_ref().unwrap(), back.engine.as_ref().unwrap());
+        let t = e.thrust_at_power(2.0 * next(), m, 3000.0 * next());
+        let (s1, s2) = (e.throttle_for(t, m, 1000.0), f.throttle_for(t, m, 1000.0));
+        assert_eq!(s1.map(|s| s.throttle), s2.map(|s| s.throttle));
+    }
+    assert!(back.on_jump(0.1, 0.0, 0.3));
+    let far = [2.0, 0.9, 0.9, 3.0, 20_000.0, 0.5, 0.5];
+    let (r1, r2) = (
+        trim_model::TableRanges::of(&ac).details(&far),
+        trim_model::TableRanges::of(&back).details(&far),
+    );
+    assert!(!r1.is_empty());
+    assert_eq!(format!("{r1:?}"), format!("{r2:?}"));
+    assert_eq!(
+        ac.tabular().unwrap().axis_range(0),
+        back.tabular().unwrap().axis_range(0)
+    );
+}

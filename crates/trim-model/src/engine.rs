@@ -103,7 +103,7 @@ pub struct ThrustTerm {
 
 /// One power level's thrust over (Mach, altitude).
 #[derive(Debug, Clone, PartialEq)]
-enum Level {
+pub(super) enum Level {
     /// On the engine's own breakpoints, N, Mach outer (bilinear, extrapolating).
     Grid(Vec<f64>),
     /// A sum of products of clamped tables.
@@ -114,15 +114,15 @@ enum Level {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Engine {
     /// Mach breakpoints (strictly increasing).
-    mach: Vec<f64>,
+    pub(super) mach: Vec<f64>,
     /// Altitude breakpoints, m (strictly increasing).
-    altitude_m: Vec<f64>,
+    pub(super) altitude_m: Vec<f64>,
     /// Power levels of the tables, increasing (the F-16: 0, 50, 100).
-    power_levels: Vec<f64>,
+    pub(super) power_levels: Vec<f64>,
     /// Per power level, thrust in N over (Mach, altitude).
-    levels: Vec<Level>,
+    pub(super) levels: Vec<Level>,
     /// Throttle → power, segments in increasing throttle; throttle 0 to the last `upto`.
-    gearing: Vec<GearSegment>,
+    pub(super) gearing: Vec<GearSegment>,
 }
 
 /// Which part of an engine is wrong, and what was expected.

@@ -209,6 +209,8 @@ fn breakpoints(
             .map(Axis::breakpoint_key)
             .chain((cx.format >= 2).then_some("extrapolate"))
             .chain((cx.format >= 2).then_some("clamp"))
+            .chain((cx.format >= 2).then_some("data_range"))
+            .chain((cx.format >= 2).then_some("jumps"))
             .collect();
         cx.known_keys(bp_t, "breakpoints", &keys)?;
         if let Some(v) = bp_t.get("extrapolate") {
@@ -229,6 +231,7 @@ fn breakpoints(
             }
             b.clamp(on);
         }
+        file_parts::data_ranges_and_jumps(cx, bp_t, b)?;
         for axis in Axis::ALL {
             let Some(v) = bp_t.get(axis.breakpoint_key()) else {
                 continue;

@@ -7,6 +7,7 @@ use toml::{Table, Value};
 
 use super::atmosphere::Atmosphere;
 use super::engine::{Engine, EngineError, GearSegment};
+use super::engine::{ThrustTable, ThrustTerm};
 use super::file_ctx::{Ctx, ModelFileError};
 use super::table_builder::{TableId, TabularAeroBuilder, TermSpec};
 
@@ -176,6 +177,13 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
     let Value::Table(t) = v else {
         return Err(cx.err(p, "a table"));
     };
+    let momentum = match t.get("angular_momentum_kgm2ps") {
+        Some(v) => vector3(cx, v, "engine.angular_momentum_kgm2ps")?,
+        None => Vector3::zeros(),
+    };
+    if t.contains_key("levels") {
+        return Ok((engine_terms(cx, t)?, momentum));
+    }
     cx.known_keys(
         t,
         p,
@@ -188,10 +196,6 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
             "throttle_to_power",
         ],
     )?;
-    let momentum = match t.get("angular_momentum_kgm2ps") {
-        Some(v) => vector3(cx, v, "engine.angular_momentum_kgm2ps")?,
-        None => Vector3::zeros(),
-    };
     let mach = numbers(cx, t, "mach", p)?;
     let altitude_m = numbers(cx, t, "altitude_m", p)?;
     let power_levels = numbers(cx, t, "power_levels", p)?;
@@ -242,14 +246,175 @@ pub(super) fn engine(cx: &Ctx<'_>, v: &Value) -> Result<(Engine, Vector3<f64>), 
 fn gearing(cx: &Ctx<'_>, t: &Table) -> Result<Vec<GearSegment>, ModelFileError> {
     let gp = "engine.throttle_to_power";
     let g = cx.table(t, "throttle_to_power", "engine")?;
-    cx.known_keys(g, gp, &["upto", "slope", "offset"])?;
+    cx.known_keys(g, gp, &["upto", "slope", "offset", "squared"])?;
     let upto = numbers(cx, g, "upto", gp)?;
     let slope = numbers(cx, g, "slope", gp)?;
     let offset = numbers(cx, g, "offset", gp)?;
     if slope.len() != upto.len() || offset.len() != upto.len() {
         return Err(cx.err(gp, "`upto`, `slope` and `offset` of the same length"));
     }
+    let mut squared = vec![false; upto.len()];
+    if let Some(v) = g.get("squared") {
+        let f = format!("{gp}.squared");
+        let a = cx.array(v, &f, Some(upto.len()))?;
+        for (i, x) in a.iter().enumerate() {
+            squared[i] = x
+                .as_bool()
+                .ok_or_else(|| cx.err(format!("{f}[{i}]"), "true or false"))?;
+        }
+    }
     Ok((0..upto.len())
-        .map(|i| GearSegment::linear(upto[i], slope[i], offset[i]))
+        .map(|i| GearSegment {
+            squared: squared[i],
+            ..GearSegment::linear(upto[i], slope[i], offset[i])
+        })
         .collect())
+}
+
+/// An engine whose levels are sums of products of clamped tables (`Engine::from_terms`):
+/// `power_levels`, `levels` (per level, terms `{ scale, tables = [names] }`), `[engine.tables.NAME]`
+/// (`mach`, `altitude_m`, `values` Mach outer) and the gearing.
+fn engine_terms(cx: &Ctx<'_>, t: &Table) -> Result<Engine, ModelFileError> {
+    let p = "engine";
+    cx.known_keys(
+        t,
+        p,
+        &[
+            "angular_momentum_kgm2ps",
+            "power_levels",
+            "levels",
+            "tables",
+            "throttle_to_power",
+        ],
+    )?;
+    let power_levels = numbers(cx, t, "power_levels", p)?;
+    let tables_t = cx.table(t, "tables", p)?;
+    let mut tables = std::collections::BTreeMap::new();
+    for (name, v) in tables_t {
+        let f = format!("engine.tables.{name}");
+        let Value::Table(tt) = v else {
+            return Err(cx.err(f, "a table with mach, altitude_m and values"));
+        };
+        cx.known_keys(tt, &f, &["mach", "altitude_m", "values"])?;
+        let mach = numbers(cx, tt, "mach", &f)?;
+        let alt = numbers(cx, tt, "altitude_m", &f)?;
+        let fv = format!("{f}.values");
+        let rows = cx.array(
+            tt.get("values")
+                .ok_or_else(|| cx.err(&fv, "a Mach × altitude array (missing)"))?,
+            &fv,
+            Some(mach.len()),
+        )?;
+        let mut values = Vec::new();
+        for (i, r) in rows.iter().enumerate() {
+            let fr = format!("{fv}[{i}]");
+            for (j, x) in cx.array(r, &fr, Some(alt.len()))?.iter().enumerate() {
+                values.push(cx.number(x, &format!("{fr}[{j}]"))?);
+            }
+        }
+        tables.insert(
+            name.clone(),
+            ThrustTable {
+                mach,
+                altitude_m: alt,
+                values,
+            },
+        );
+    }
+    let lv = t.get("levels").expect("checked by the caller");
+    let mut levels = Vec::new();
+    for (k, l) in cx
+        .array(lv, "engine.levels", Some(power_levels.len()))?
+        .iter()
+        .enumerate()
+    {
+        let fl = format!("engine.levels[{k}]");
+        let mut terms = Vec::new();
+        for (i, x) in cx.array(l, &fl, None)?.iter().enumerate() {
+            let ft = format!("{fl}[{i}]");
+            let Value::Table(tt) = x else {
+                return Err(cx.err(ft, "a term { scale, tables }"));
+            };
+            cx.known_keys(tt, &ft, &["scale", "tables"])?;
+            let scale = match tt.get("scale") {
+                Some(v) => cx.number(v, &format!("{ft}.scale"))?,
+                None => 1.0,
+            };
+            let mut tabs = Vec::new();
+            if let Some(v) = tt.get("tables") {
+                for (j, n) in cx
+                    .array(v, &format!("{ft}.tables"), None)?
+                    .iter()
+                    .enumerate()
+                {
+                    let fj = format!("{ft}.tables[{j}]");
+                    let found = n.as_str().and_then(|n| tables.get(n));
+                    tabs.push(
+                        found.cloned().ok_or_else(|| {
+                            cx.err(fj, "the name of a table under [engine.tables]")
+                        })?,
+                    );
+                }
+            }
+            terms.push(ThrustTerm {
+                scale,
+                tables: tabs,
+            });
+        }
+        levels.push(terms);
+    }
+    let gearing = gearing(cx, t)?;
+    Engine::from_terms(power_levels, levels, gearing).map_err(|e| cx.err(p, e.expected()))
+}
+
+/// `[breakpoints]`' `data_range = { alpha_rad = [lo, hi], ... }` and
+/// `jumps = [{ axis, lo, hi }]` (imported models: the tables' own range, and switches).
+pub(super) fn data_ranges_and_jumps(
+    cx: &Ctx<'_>,
+    bp: &Table,
+    b: &mut TabularAeroBuilder,
+) -> Result<(), ModelFileError> {
+    if let Some(v) = bp.get("data_range") {
+        let Value::Table(r) = v else {
+            return Err(cx.err("breakpoints.data_range", "a table of [lo, hi] per axis"));
+        };
+        for (k, v) in r {
+            let f = format!("breakpoints.data_range.{k}");
+            let axis = super::table_builder::Axis::ALL
+                .into_iter()
+                .find(|a| a.breakpoint_key() == k)
+                .ok_or_else(|| cx.err(&f, "an axis's breakpoint key (alpha_rad, mach, ...)"))?;
+            let a = cx.array(v, &f, Some(2))?;
+            b.data_range(
+                axis,
+                cx.number(&a[0], &format!("{f}[0]"))?,
+                cx.number(&a[1], &format!("{f}[1]"))?,
+            );
+        }
+    }
+    if let Some(v) = bp.get("jumps") {
+        for (i, j) in cx.array(v, "breakpoints.jumps", None)?.iter().enumerate() {
+            let f = format!("breakpoints.jumps[{i}]");
+            let Value::Table(jt) = j else {
+                return Err(cx.err(f, "{ axis, lo, hi }"));
+            };
+            cx.known_keys(jt, &f, &["axis", "lo", "hi"])?;
+            let axis = jt
+                .get("axis")
+                .and_then(Value::as_str)
+                .and_then(super::table_builder::Axis::from_name)
+                .ok_or_else(|| {
+                    cx.err(format!("{f}.axis"), "an axis name (alpha, beta, mach, ...)")
+                })?;
+            let get = |k: &str| -> Result<f64, ModelFileError> {
+                cx.number(
+                    jt.get(k)
+                        .ok_or_else(|| cx.err(format!("{f}.{k}"), "a number (missing)"))?,
+                    &format!("{f}.{k}"),
+                )
+            };
+            b.jump(axis, get("lo")?, get("hi")?);
+        }
+    }
+    Ok(())
 }

@@ -100,31 +100,31 @@ impl Layout {
 /// [`crate::TabularAeroBuilder`], which checks every part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TabularAero {
-    breakpoints: [Option<Vec<f64>>; 7],
+    pub(super) breakpoints: [Option<Vec<f64>>; 7],
     /// Per element, the range of its terms in `terms`.
-    elems: [(usize, usize); N_ELEMS],
-    terms: Vec<Term>,
-    tables: Vec<NamedTable>,
+    pub(super) elems: [(usize, usize); N_ELEMS],
+    pub(super) terms: Vec<Term>,
+    pub(super) tables: Vec<NamedTable>,
     /// Per table, where its values lie (precomputed: interpolation runs per trim).
     layouts: Vec<Layout>,
     /// The sum of each element's terms when all are plain constants (no table, no β factor);
     /// zero for the others, which are listed in `live` and evaluated per call.
-    constants: [f64; N_ELEMS],
-    live: Vec<usize>,
+    pub(super) constants: [f64; N_ELEMS],
+    pub(super) live: Vec<usize>,
     /// For each axis, the first table that uses it (for error messages and range checks).
-    axis_user: [Option<usize>; 7],
-    extrapolate: bool,
+    pub(super) axis_user: [Option<usize>; 7],
+    pub(super) extrapolate: bool,
     /// Tables hold their end values beyond their end breakpoints (JSBSim's rule).
-    clamp: bool,
+    pub(super) clamp: bool,
     /// The force rows (not the thrust column) are (−drag, side, −lift) in wind axes.
-    wind_forces: bool,
+    pub(super) wind_forces: bool,
     /// Per axis, the range its data cover when the breakpoints reach beyond it (an import
     /// that extends clamped tables over the physical domain).
-    data_ranges: [Option<(f64, f64)>; 7],
+    pub(super) data_ranges: [Option<(f64, f64)>; 7],
     /// Where the model jumps: (axis, lo, hi), a switch tabulated as a ramp over (lo, hi).
-    jumps: Vec<(usize, f64, f64)>,
+    pub(super) jumps: Vec<(usize, f64, f64)>,
     /// The control axis some table uses, if any.
-    control_axis: Option<usize>,
+    pub(super) control_axis: Option<usize>,
 }
 
 impl TabularAero {
