@@ -46,6 +46,10 @@ pub(super) struct ConditionArgs {
     /// with status `outside_tables` (see `solve mach --help`).
     #[arg(long)]
     within_tables: bool,
+    /// JSBSim models: write one JSBSim initialization file per trim into DIR
+    /// (`trim-K.xml`, the K-th trim of the output).
+    #[arg(long, value_name = "DIR")]
+    jsbsim_ic: Option<std::path::PathBuf>,
 }
 
 /// The condition of the arguments, each number checked (finite, physical, within range).
@@ -114,6 +118,9 @@ pub(super) fn run(a: ConditionArgs) -> Result<u8, CliError> {
         "turn_rate_radps": turn, "beta_rad": beta, "mach": ac.mach(airspeed),
     });
     let trims: Vec<_> = sol.trims.iter().map(|t| t.root).collect();
+    if let Some(dir) = &a.jsbsim_ic {
+        super::jsbsim_ic::write(dir, &ac, &trims)?;
+    }
     let stab = stabilities(&ac, &trims, a.stability);
     let with_gamma = |r: &ConditionRoot, s: &Option<Result<_, String>>| {
         let mut v = solution_json(&ac, &r.root, s);

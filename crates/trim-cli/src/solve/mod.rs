@@ -12,6 +12,7 @@ use crate::model_arg::ModelArgs;
 
 mod checks;
 mod condition;
+mod jsbsim_ic;
 mod output;
 
 use checks::{finite, within, MAX_AIRSPEED_MPS, MAX_ANGLE_RAD, MAX_TURN_RATE_RADPS};

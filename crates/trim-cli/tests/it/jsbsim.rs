@@ -232,3 +232,134 @@ fn refusals_name_the_part_and_why() {
         "{e}"
     );
 }
+
+/// `--jsbsim-ic DIR`: each trim's initialization file, loaded by JSBSim (`load_ic`), gives
+/// the trim's airspeed, angles, body rates and altitude (its `jsbsim` object) to 1e-9.
+#[test]
+fn initialization_files_load_in_jsbsim() {
+    let Some(w) = wheel() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let ics = dir.path().join("ics");
+    let json = dir.path().join("trims.json");
+    let out = bin()
+        .args([
+            "solve",
+            "condition",
+            "--model",
+            &aircraft(&w, "f16"),
+            "--json",
+        ])
+        .args([
+            "--altitude-m",
+            "3048",
+            "--airspeed-mps",
+            "150",
+            "--turn-rate-radps",
+            "0.1",
+        ])
+        .arg("--jsbsim-ic")
+        .arg(&ics)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(&json, &out.stdout).unwrap();
+    let script = format!(
+        "import jsbsim, json\n\
+         d = json.load(open({json:?}))\n\
+         f = jsbsim.FGFDMExec(None); f.set_debug_level(0); f.load_model('f16')\n\
+         worst = 0.0\n\
+         for k, s in enumerate(d['solutions']):\n\
+         \x20   f.load_ic({ics:?} + '/trim-%d.xml' % k, False); f.run_ic()\n\
+         \x20   for p in ['ic/vt-fps', 'ic/alpha-rad', 'ic/beta-rad', 'ic/phi-rad', 'ic/theta-rad', 'ic/p-rad_sec', 'ic/q-rad_sec', 'ic/r-rad_sec', 'ic/h-sl-ft']:\n\
+         \x20       worst = max(worst, abs(f[p] - s['jsbsim'][p]) / max(1.0, abs(s['jsbsim'][p])))\n\
+         print(json.dumps({{'trims': len(d['solutions']), 'worst': worst}}))\n",
+        json = json.display().to_string(),
+        ics = ics.display().to_string(),
+    );
+    let py = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .output()
+        .unwrap();
+    assert!(
+        py.status.success(),
+        "{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let text = String::from_utf8_lossy(&py.stdout);
+    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert!(v["trims"].as_u64().unwrap() >= 1, "{v}");
+    assert!(v["worst"].as_f64().unwrap() < 1e-9, "{v}");
+}
+
+/// A Mach sweep of the imported f16 and `analyze` on it: sweeps work on JSBSim models as on
+/// the built-in ones (the model imported at the sweep's altitude, its file named in the
+/// metadata).
+#[test]
+fn a_jsbsim_model_sweeps_and_analyzes() {
+    let Some(w) = wheel() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("s.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "mode = \"mach\"\nmodel = {:?}\naltitude_m = 3000.0\n\
+             [axes.speed]\nunit = \"mps\"\nstart = 100.0\nstop = 200.0\ncount = 5\n\
+             [axes.alpha]\nunit = \"deg\"\nstart = -5.0\nstop = 25.0\ncount = 13\n\
+             [axes.beta]\nunit = \"deg\"\nvalues = [0.0]\n\
+             [axes.turn_rate]\nunit = \"radps\"\nstart = -0.2\nstop = 0.2\ncount = 5\n",
+            aircraft(&w, "f16")
+        ),
+    )
+    .unwrap();
+    let mcap = dir.path().join("s.mcap");
+    let out = bin()
+        .args(["generate", "-q", "--sweep"])
+        .arg(&sweep)
+        .arg("-o")
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let info = bin().arg("info").arg(&mcap).arg("--json").output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    let text = v.to_string();
+    assert!(
+        text.contains("imported from jsbsim") && text.contains("model_built_at_altitude_m"),
+        "{text}"
+    );
+    let out = bin().arg("analyze").arg(&mcap).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("cruise"), "{s}");
+    // Two altitudes are refused: the import is exact at one.
+    std::fs::write(
+        &sweep,
+        std::fs::read_to_string(&sweep).unwrap().replace(
+            "altitude_m = 3000.0\n",
+            "[axes.altitude]\nunit = \"m\"\nvalues = [0.0, 3000.0]\n",
+        ),
+    )
+    .unwrap();
+    let out = bin()
+        .args(["generate", "-q", "--sweep"])
+        .arg(&sweep)
+        .arg("-o")
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("one altitude for a JSBSim model"));
+}
