@@ -278,6 +278,13 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         });
     }
     let taken = res.taken.borrow().clone();
+    let frozen: Vec<(String, f64)> = taken
+        .iter()
+        .filter_map(|(k, t)| match t {
+            Taken::Frozen(v) => Some((k.clone(), *v)),
+            Taken::Scheduled => None,
+        })
+        .collect();
     let used = res.used_controls.borrow().clone();
     let mut surfaces = surfaces;
     surfaces.retain(|s| used.contains(&s.property));
@@ -292,13 +299,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
             .map(|i| format!("fcs/throttle-cmd-norm[{i}]"))
             .collect(),
         built_at_altitude_m: opts.altitude_m,
-        frozen: taken
-            .iter()
-            .filter_map(|(k, t)| match t {
-                Taken::Frozen(v) => Some((k.clone(), *v)),
-                Taken::Scheduled => None,
-            })
-            .collect(),
+        frozen: frozen.clone(),
     });
     let report = Report {
         name,
@@ -308,13 +309,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         terms: assembled.terms,
         tables: assembled.tables,
         surfaces,
-        frozen: taken
-            .iter()
-            .filter_map(|(k, t)| match t {
-                Taken::Frozen(v) => Some((k.clone(), *v)),
-                Taken::Scheduled => None,
-            })
-            .collect(),
+        frozen,
         scheduled: taken
             .iter()
             .filter(|(_, t)| **t == Taken::Scheduled)

@@ -117,6 +117,23 @@ fn is_airflow(v: &Var) -> bool {
     matches!(v, Var::Alpha | Var::Beta | Var::Mach | Var::VcKts)
 }
 
+/// The deflections among `vars`, and the variables that are neither airflow nor deflection.
+fn split_controls(vars: &[Var]) -> (Vec<usize>, Vec<Var>) {
+    let controls = vars
+        .iter()
+        .filter_map(|v| match v {
+            Var::Control(k) => Some(*k),
+            _ => None,
+        })
+        .collect();
+    let others = vars
+        .iter()
+        .copied()
+        .filter(|v| !is_airflow(v) && !matches!(v, Var::Control(_)))
+        .collect();
+    (controls, others)
+}
+
 fn product(a: Vec<Monomial>, b: &[Monomial]) -> Vec<Monomial> {
     let mut out = Vec::with_capacity(a.len() * b.len());
     for x in &a {
@@ -214,16 +231,7 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
             acc
         }
         Expr::Table(t) => {
-            let controls: Vec<Var> = vars
-                .iter()
-                .copied()
-                .filter(|v| matches!(v, Var::Control(_)))
-                .collect();
-            let others: Vec<Var> = vars
-                .iter()
-                .copied()
-                .filter(|v| !is_airflow(v) && !matches!(v, Var::Control(_)))
-                .collect();
+            let (controls, others) = split_controls(&vars);
             if !others.is_empty() {
                 return Err(format!(
                     "a table over {} (only over α, β, Mach and one deflection)",
@@ -231,10 +239,8 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
                 ));
             }
             if controls.len() > 1 {
-                return Err(format!(
-                    "a table over two deflections ({})",
-                    names(&controls)
-                ));
+                let c: Vec<Var> = controls.iter().map(|&k| Var::Control(k)).collect();
+                return Err(format!("a table over two deflections ({})", names(&c)));
             }
             // Piecewise linear in the deflection: a control axis, if the deflection is the
             // table's input itself (or a multiple of it).
@@ -252,18 +258,7 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
             vec![Monomial::factor(Factor::Expr(e.clone()))]
         }
         _ => {
-            let controls: Vec<usize> = vars
-                .iter()
-                .filter_map(|v| match v {
-                    Var::Control(k) => Some(*k),
-                    _ => None,
-                })
-                .collect();
-            let others: Vec<Var> = vars
-                .iter()
-                .copied()
-                .filter(|v| !is_airflow(v) && !matches!(v, Var::Control(_)))
-                .collect();
+            let (controls, others) = split_controls(&vars);
             if !others.is_empty() || controls.len() != 1 {
                 return Err(format!(
                     "a nonlinear function (abs, min, max, clip, switch, sin, cos, pow) of {}: only of α, β, Mach and at most one deflection, in which it must be affine",

@@ -36,6 +36,23 @@ fn wheel() -> Option<PathBuf> {
     }
 }
 
+/// Runs a Python script and reads the JSON object on its last line of output (JSBSim prints
+/// its banner first).
+fn python_json(script: &str) -> serde_json::Value {
+    let py = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .output()
+        .unwrap();
+    assert!(
+        py.status.success(),
+        "{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let text = String::from_utf8_lossy(&py.stdout);
+    serde_json::from_str(text.lines().last().unwrap()).unwrap()
+}
+
 fn aircraft(w: &Path, name: &str) -> String {
     w.join("aircraft")
         .join(name)
@@ -59,23 +76,12 @@ fn f16_mass_balance_is_jsbsims() {
         String::from_utf8_lossy(&out.stderr)
     );
     let ours: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let py = Command::new("python3")
-        .arg("-c")
-        .arg(
-            "import jsbsim, json\n\
+    let j = python_json(
+        "import jsbsim, json\n\
              f = jsbsim.FGFDMExec(None); f.set_debug_level(0); f.load_model('f16'); f.run_ic()\n\
              print(json.dumps({k: f[k] for k in ['inertia/weight-lbs', 'inertia/cg-x-in', 'inertia/cg-y-in', 'inertia/cg-z-in',\n\
                'inertia/ixx-slugs_ft2', 'inertia/iyy-slugs_ft2', 'inertia/izz-slugs_ft2', 'inertia/ixz-slugs_ft2']}))",
-        )
-        .output()
-        .unwrap();
-    assert!(
-        py.status.success(),
-        "{}",
-        String::from_utf8_lossy(&py.stderr)
     );
-    let text = String::from_utf8_lossy(&py.stdout);
-    let j: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
     let close = |a: f64, b: f64, what: &str| {
         assert!(
             (a - b).abs() <= 1e-9 * b.abs().max(1.0),
@@ -280,18 +286,7 @@ fn initialization_files_load_in_jsbsim() {
         json = json.display().to_string(),
         ics = ics.display().to_string(),
     );
-    let py = Command::new("python3")
-        .arg("-c")
-        .arg(script)
-        .output()
-        .unwrap();
-    assert!(
-        py.status.success(),
-        "{}",
-        String::from_utf8_lossy(&py.stderr)
-    );
-    let text = String::from_utf8_lossy(&py.stdout);
-    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    let v = python_json(&script);
     assert!(v["trims"].as_u64().unwrap() >= 1, "{v}");
     assert!(v["worst"].as_f64().unwrap() < 1e-9, "{v}");
 }
