@@ -111,10 +111,18 @@ def accelerations(fdm, props, pinned):
         "qdot_radps2": fdm["accelerations/qdot-rad_sec2"],
         "rdot_radps2": fdm["accelerations/rdot-rad_sec2"],
         "thrust_lbs": sum(fdm["propulsion/engine[%d]/thrust-lbs" % i] for i in range(fdm.get_propulsion().get_num_engines())),
-        "lef_rad": fdm["fcs/lef-pos-rad"],
-        "flaperon_rad": fdm["fcs/flaperon-mix-rad"],
-        "gear": fdm["gear/gear-pos-norm"],
+        # The f16's scheduled surfaces, where the aircraft has them.
+        "lef_rad": optional(fdm, "fcs/lef-pos-rad"),
+        "flaperon_rad": optional(fdm, "fcs/flaperon-mix-rad"),
+        "gear": optional(fdm, "gear/gear-pos-norm"),
     }
+
+
+def optional(fdm, name):
+    try:
+        return fdm[name]
+    except KeyError:
+        return None
 
 
 def main():

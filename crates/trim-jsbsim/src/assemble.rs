@@ -128,6 +128,7 @@ pub fn assemble(
     vc_of_mach: &dyn Fn(f64) -> f64,
     extra: &dyn Fn(&mut TabularAeroBuilder) -> Result<(), trim_model::TableBuildError>,
     spans: &[(f64, f64); 3],
+    ranges: &[Option<(f64, f64)>; 3],
 ) -> Result<Assembled, Refusal> {
     let wind = functions
         .iter()
@@ -147,13 +148,14 @@ pub fn assemble(
     }
     // Every function's monomials, placed.
     let b = [reference.span_ft, reference.chord_ft, reference.span_ft];
+    let cell_control = cell_control(functions);
     let mut placed = Vec::new();
     for f in functions {
         let refuse = |reason: String| Refusal {
             function: f.name.clone(),
             reason,
         };
-        let monomials = normal::expand(&f.expr, spans).map_err(refuse)?;
+        let monomials = normal::expand(&f.expr, spans, cell_control).map_err(refuse)?;
         let (moment, row, sign) = f.axis.place();
         // A monomial with a zero factor (a property frozen at 0) adds nothing.
         for m in monomials.into_iter().filter(|m| m.coef != 0.0) {
@@ -212,6 +214,17 @@ pub fn assemble(
         if let Some((lo, hi)) = grid::domain(axis) {
             xs.retain(|x| *x >= lo && *x <= hi);
             xs.extend([lo, hi]);
+        }
+        // A control axis reaches the surface's stated range (the tables clamp beyond their
+        // ends, so the cells added there are exact); a function bent in the deflection with
+        // no stated range gets the default travel.
+        if axis.is_control() {
+            let k = axis as usize - Axis::Aileron as usize;
+            match ranges[k] {
+                Some((lo, hi)) => xs.extend([lo, hi]),
+                None if xs.len() < 2 => xs.extend([spans[k].0, spans[k].1]),
+                None => {}
+            }
         }
         let xs = grid::merge(xs);
         if xs.len() < 2 {
@@ -311,6 +324,41 @@ pub fn assemble(
         tables: n_tables,
         ramps,
     })
+}
+
+/// The deflection the control cells divide: the one some table is over (the f16's elevator),
+/// else the one a function bends in (an elevator drag in |δe|), else none.
+fn cell_control(functions: &[AxisFunction]) -> Option<usize> {
+    let mut tables = None;
+    let mut bent = None;
+    for f in functions {
+        f.expr.visit(&mut |e| {
+            let vars = e.vars();
+            let controls: Vec<usize> = vars
+                .iter()
+                .filter_map(|v| match v {
+                    Var::Control(k) => Some(*k),
+                    _ => None,
+                })
+                .collect();
+            match e {
+                Expr::Table(_) if controls.len() == 1 => {
+                    tables.get_or_insert(controls[0]);
+                }
+                Expr::Abs(_)
+                | Expr::Clip(..)
+                | Expr::ZeroCentered { .. }
+                | Expr::Min(_)
+                | Expr::Max(_)
+                    if controls.len() == 1 =>
+                {
+                    bent.get_or_insert(controls[0]);
+                }
+                _ => {}
+            }
+        });
+    }
+    tables.or(bent)
 }
 
 /// Where a monomial goes and its normalised scale. The forms of eqs (1)–(3): q̄ once; then a

@@ -46,9 +46,9 @@ pub struct Imported {
 }
 
 /// The defaults of properties nothing defines: gear up, flaps, speed brake and spoilers
-/// retracted, out of ground effect, no weight on wheels.
-fn defaults() -> BTreeMap<String, f64> {
-    [
+/// retracted, out of ground effect, no weight on wheels, thrust reversers stowed.
+fn defaults(engines: usize) -> BTreeMap<String, f64> {
+    let mut d: BTreeMap<String, f64> = [
         ("gear/gear-pos-norm", 0.0),
         ("gear/gear-cmd-norm", 0.0),
         ("aero/h_b-mac-ft", 1000.0),
@@ -56,7 +56,11 @@ fn defaults() -> BTreeMap<String, f64> {
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
-    .collect()
+    .collect();
+    for i in 0..engines {
+        d.insert(format!("propulsion/engine[{i}]/reverser-angle-rad"), 0.0);
+    }
+    d
 }
 
 /// Imports the aircraft file at `path`.
@@ -116,7 +120,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
 
     let mut res = Resolver::new(metrics.span_ft, metrics.chord_ft, metrics.area_ft2);
     res.set = opts.set.clone();
-    res.defaults = defaults();
+    res.defaults = defaults(prop.engines.len());
     let atmosphere = Atmosphere::JsbsimStandard;
     let air = atmosphere
         .air(opts.altitude_m)
@@ -215,7 +219,8 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
             .find(|s| s.control == c && s.range_rad.is_some())
             .and_then(|s| s.range_rad)
     });
-    let spans = ranges.map(|r| r.unwrap_or((-0.01, 0.01)));
+    // Without a stated range, ±0.5 rad (29°) stands for a surface's travel.
+    let spans = ranges.map(|r| r.unwrap_or((-0.5, 0.5)));
     let assembled = assemble::assemble(
         &functions,
         reference,
@@ -223,6 +228,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         &vc_of_mach,
         &thrust_terms,
         &spans,
+        &ranges,
     )
     .map_err(|r| ImportError::Refused {
         file: file.clone(),
@@ -294,6 +300,17 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         controls: surfaces
             .iter()
             .map(|s| (s.property.clone(), s.control, s.factor))
+            .collect(),
+        magnitudes: res
+            .magnitudes
+            .borrow()
+            .iter()
+            .filter_map(|(m, base)| {
+                surfaces
+                    .iter()
+                    .find(|s| &s.property == base)
+                    .map(|s| (m.clone(), s.control, s.factor))
+            })
             .collect(),
         throttles: (0..prop.engines.len())
             .map(|i| format!("fcs/throttle-cmd-norm[{i}]"))

@@ -145,7 +145,14 @@ fn product(a: Vec<Monomial>, b: &[Monomial]) -> Vec<Monomial> {
 }
 
 /// Expands `e` into monomials; `Err` says why it cannot be.
-pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String> {
+/// `spans`: per deflection, the range the secant of an affine part is taken over;
+/// `cell_control`: the deflection the model's control cells divide (a function of it alone,
+/// however bent, is tabulated over it: piecewise linear, exact per cell).
+pub fn expand(
+    e: &Expr,
+    spans: &[(f64, f64); 3],
+    cell_control: Option<usize>,
+) -> Result<Vec<Monomial>, String> {
     let vars = e.vars();
     // A function of the airflow alone is one factor, whatever its shape.
     if !vars.is_empty() && vars.iter().all(is_airflow) {
@@ -172,21 +179,21 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
         Expr::Sum(xs) => {
             let mut out = Vec::new();
             for x in xs {
-                out.extend(expand(x, spans)?);
+                out.extend(expand(x, spans, cell_control)?);
             }
             out
         }
         Expr::Product(xs) => {
             let mut acc = vec![Monomial::constant(1.0)];
             for x in xs {
-                acc = product(acc, &expand(x, spans)?);
+                acc = product(acc, &expand(x, spans, cell_control)?);
             }
             acc
         }
         Expr::Quotient(a, b) => {
-            let num = expand(a, spans)?;
+            let num = expand(a, spans, cell_control)?;
             let bv = b.vars();
-            let den_m = expand(b, spans)?;
+            let den_m = expand(b, spans, cell_control)?;
             let den = if let [m] = den_m.as_slice().filter_simple() {
                 // A constant times powers of q̄ and V: its inverse.
                 Monomial {
@@ -223,7 +230,7 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
                     names(&a.vars())
                 ));
             }
-            let base = expand(a, spans)?;
+            let base = expand(a, spans, cell_control)?;
             let mut acc = vec![Monomial::constant(1.0)];
             for _ in 0..n as usize {
                 acc = product(acc, &base);
@@ -266,6 +273,11 @@ pub fn expand(e: &Expr, spans: &[(f64, f64); 3]) -> Result<Vec<Monomial>, String
                 ));
             }
             let control = controls[0];
+            if Some(control) == cell_control {
+                // Piecewise linear in the cells' deflection (abs, clips of it): a table over
+                // the control axis, its kinks among the axis's breakpoints.
+                return Ok(vec![Monomial::factor(Factor::Expr(e.clone()))]);
+            }
             let part = |slope| Factor::Affine {
                 expr: e.clone(),
                 control,

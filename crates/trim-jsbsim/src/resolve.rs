@@ -62,6 +62,8 @@ pub struct Resolver<'a, 'i> {
     pub taken: RefCell<BTreeMap<String, Taken>>,
     /// The entries of `controls` some definition read.
     pub used_controls: RefCell<std::collections::BTreeSet<String>>,
+    /// `fcs/mag-…` properties read, with the surface each is the magnitude of.
+    pub magnitudes: RefCell<BTreeMap<String, String>>,
 }
 
 /// The flight-state properties JSBSim's aero functions read, as variables.
@@ -138,6 +140,7 @@ impl<'a, 'i> Resolver<'a, 'i> {
             stack: RefCell::new(Vec::new()),
             taken: RefCell::new(BTreeMap::new()),
             used_controls: RefCell::new(Default::default()),
+            magnitudes: RefCell::new(BTreeMap::new()),
         }
     }
 
@@ -155,6 +158,15 @@ impl<'a, 'i> Resolver<'a, 'i> {
         }
         if let Some(e) = state_property(name, self.span_ft, self.chord_ft) {
             return Ok(e);
+        }
+        // FGFCS's own `fcs/mag-…-pos-rad`: the magnitude of a surface the trim solves for.
+        if let Some(base) = name.strip_prefix("fcs/mag-") {
+            let base = format!("fcs/{base}");
+            if self.controls.contains_key(&base) {
+                let e = self.resolve(file, &base, at)?;
+                self.magnitudes.borrow_mut().insert(name.to_string(), base);
+                return Ok(Expr::Abs(Box::new(e)));
+            }
         }
         if let Some(reason) = refused_property(name) {
             return Err(ImportError::Refused {

@@ -49,15 +49,26 @@ pub fn find_surfaces(res: &mut Resolver<'_, '_>, root: Node<'_, '_>) -> Vec<Surf
             prop.to_string(),
             Expr::Product(vec![Expr::Const(factor), Expr::Var(Var::Control(control))]),
         );
+        // The aerosurface_scale writing the surface: its range times its (numeric) gain.
         let range_rad = res
             .components
             .get(prop)
             .filter(|d| d.node.tag_name().name() == "aerosurface_scale")
-            .and_then(|d| xml::child(d.node, "range"))
-            .and_then(|r| {
-                let get = |t: &str| xml::child(r, t)?.text()?.trim().parse::<f64>().ok();
-                Some((get("min")? / factor, get("max")? / factor))
-            });
+            .and_then(|d| {
+                let num = |el: Node, t: &str| xml::child(el, t)?.text()?.trim().parse::<f64>().ok();
+                let gain = match xml::child(d.node, "gain") {
+                    Some(_) => num(d.node, "gain")?,
+                    None => 1.0,
+                };
+                let r = xml::child(d.node, "range")?;
+                let (lo, hi) = (
+                    num(r, "min")? * gain / factor,
+                    num(r, "max")? * gain / factor,
+                );
+                Some((lo.min(hi), lo.max(hi)))
+            })
+            // Only plausible deflections (a range in degrees without a gain is not one).
+            .filter(|(lo, hi)| lo.abs() <= 1.5 && hi.abs() <= 1.5 && lo < hi);
         out.push(Surface {
             property: prop.to_string(),
             control,

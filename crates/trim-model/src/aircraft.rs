@@ -34,6 +34,9 @@ pub struct SourceNames {
     /// (property, control, factor): the property is factor × the deflection (rad) of control
     /// 0 aileron, 1 elevator, 2 rudder.
     pub controls: Vec<(String, usize, f64)>,
+    /// (property, control, factor): the property is |factor × the deflection| (JSBSim's
+    /// `fcs/mag-elevator-pos-rad`).
+    pub magnitudes: Vec<(String, usize, f64)>,
     /// Properties set to the trim's throttle (one per engine).
     pub throttles: Vec<String>,
     /// Properties the import froze (the configuration: gear, flaps, speed brake), and at

@@ -26,7 +26,12 @@ pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
     if let Some(n) = ac.source_names.as_ref().filter(|n| n.format == "jsbsim") {
         // The properties each trim's `jsbsim` object pins: the surfaces and the FCS nodes
         // that are images of them (a check keeps the FCS off them).
-        v["jsbsim_surfaces"] = json!(n.controls.iter().map(|c| &c.0).collect::<Vec<_>>());
+        v["jsbsim_surfaces"] = json!(n
+            .controls
+            .iter()
+            .chain(&n.magnitudes)
+            .map(|c| &c.0)
+            .collect::<Vec<_>>());
         v["jsbsim_built_at_altitude_m"] = json!(n.built_at_altitude_m);
     }
     v
@@ -121,6 +126,9 @@ pub(super) fn jsbsim_properties(
     let defl = [r.aileron_rad, r.elevator_rad, r.rudder_rad];
     for (prop, control, factor) in &names.controls {
         put(prop, factor * defl[*control]);
+    }
+    for (prop, control, factor) in &names.magnitudes {
+        put(prop, (factor * defl[*control]).abs());
     }
     for t in &names.throttles {
         put(t, r.throttle);

@@ -358,3 +358,46 @@ fn a_jsbsim_model_sweeps_and_analyzes() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("one altitude for a JSBSim model"));
 }
+
+/// An airliner: the A320 with α̇ and β̇ frozen at 0 (its Cmadot term; exact at a trim), its
+/// elevator drag in |δe| (FGFCS's `fcs/mag-elevator-pos-rad`, two cells at δe = 0), two
+/// turbines: every FGTrim trim is one of ours and every one of ours holds on JSBSim to
+/// FGTrim's tolerances.
+#[test]
+fn a320_trims_hold_on_jsbsim_beside_fgtrim() {
+    let Some(w) = wheel() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out_json = dir.path().join("fgtrim.json");
+    let out = Command::new("python3")
+        .arg(scripts().join("fgtrim.py"))
+        .arg(env!("CARGO_BIN_EXE_trim-mcap"))
+        .arg(aircraft(&w, "A320"))
+        .arg(&out_json)
+        .args(["--speeds-kcas", "185:335:50", "--altitudes-ft", "10000"])
+        .args([
+            "--extra-args",
+            "--set aero/alphadot-rad_sec=0 --set aero/betadot-rad_sec=0",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out_json).unwrap()).unwrap();
+    let s = &v["summary"];
+    for mode in ["level", "turn"] {
+        let m = &s[mode];
+        assert!(m["fgtrim_ok"].as_u64().unwrap() >= 3, "{mode}: {m}");
+        assert_eq!(m["fgtrim_matched_by_ours"], m["fgtrim_ok"], "{mode}: {m}");
+        assert!(
+            m["jsbsim_worst_linear_ftps2"].as_f64().unwrap() < 1e-3,
+            "{mode}: {m}"
+        );
+        assert!(
+            m["jsbsim_worst_angular_radps2"].as_f64().unwrap() < 1e-4,
+            "{mode}: {m}"
+        );
+    }
+}
