@@ -130,115 +130,13 @@ pub fn assemble(
     spans: &[(f64, f64); 3],
     ranges: &[Option<(f64, f64)>; 3],
 ) -> Result<Assembled, Refusal> {
-    let wind = functions
-        .iter()
-        .any(|f| matches!(f.axis, AeroAxis::Drag | AeroAxis::Lift));
-    let body = functions.iter().any(|f| {
-        matches!(
-            f.axis,
-            AeroAxis::X | AeroAxis::Y | AeroAxis::Z | AeroAxis::Axial | AeroAxis::Normal
-        )
-    });
-    if wind && body {
-        return Err(Refusal {
-            function: "aerodynamics".into(),
-            reason: "forces on both wind (DRAG, LIFT) and body (X, Y, Z, AXIAL, NORMAL) axes"
-                .into(),
-        });
-    }
-    // Every function's monomials, placed.
-    let b = [reference.span_ft, reference.chord_ft, reference.span_ft];
-    let cell_control = cell_control(functions);
-    let mut placed = Vec::new();
-    for f in functions {
-        let refuse = |reason: String| Refusal {
-            function: f.name.clone(),
-            reason,
-        };
-        let monomials = normal::expand(&f.expr, spans, cell_control).map_err(refuse)?;
-        let (moment, row, sign) = f.axis.place();
-        // A monomial with a zero factor (a property frozen at 0) adds nothing.
-        for m in monomials.into_iter().filter(|m| m.coef != 0.0) {
-            placed.push(place(&m, moment, row, sign, reference, &b).map_err(refuse)?);
-        }
-    }
+    let wind = wind_frame(functions)?;
+    let placed = place_functions(functions, reference, spans)?;
     // Factors, deduplicated, and the grid they need.
-    let mut hints = Hints::default();
-    let mut keys: HashMap<String, usize> = HashMap::new();
-    let mut factors: Vec<Factor> = Vec::new();
-    for p in &placed {
-        for f in &p.factors {
-            let key = format!("{f:?}");
-            if let std::collections::hash_map::Entry::Vacant(slot) = keys.entry(key) {
-                let e = match f {
-                    Factor::Expr(e) | Factor::Affine { expr: e, .. } => e,
-                };
-                hints.collect(e, mach_of_vc);
-                slot.insert(factors.len());
-                factors.push(f.clone());
-            }
-        }
-    }
+    let (keys, factors, hints) = unique_factors(&placed, mach_of_vc);
     let mut builder = TabularAeroBuilder::new();
     builder.clamp(true).wind_axis_forces(wind);
-    let mut grids: [Vec<f64>; 7] = Default::default();
-    let mut ramps = Vec::new();
-    for axis in Axis::ALL {
-        let i = axis as usize;
-        let used = factors
-            .iter()
-            .any(|f| f.vars().into_iter().any(|v| grid::axis_of(v) == Some(axis)));
-        if !used {
-            continue;
-        }
-        let mut xs = hints.data[i].clone();
-        // The data's own range (what trims are marked extrapolated against; a switch's
-        // threshold counts).
-        let (dlo, dhi) = xs
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
-        if dlo < dhi && grid::domain(axis).is_some() {
-            builder.data_range(axis, dlo, dhi);
-        }
-        for &(lo, hi) in &hints.ramps[i] {
-            xs.extend([lo, hi]);
-            if !ramps.contains(&(axis, lo, hi)) {
-                ramps.push((axis, lo, hi));
-                // Within ε of the threshold, which side JSBSim takes is a matter of its last
-                // rounding: no trim is claimed there.
-                builder.jump(axis, lo, hi);
-            }
-        }
-        if let Some((lo, hi)) = grid::domain(axis) {
-            xs.retain(|x| *x >= lo && *x <= hi);
-            xs.extend([lo, hi]);
-        }
-        // A control axis reaches the surface's stated range (the tables clamp beyond their
-        // ends, so the cells added there are exact); a function bent in the deflection with
-        // no stated range gets the default travel.
-        if axis.is_control() {
-            let k = axis as usize - Axis::Aileron as usize;
-            match ranges[k] {
-                Some((lo, hi)) => xs.extend([lo, hi]),
-                None if xs.len() < 2 => xs.extend([spans[k].0, spans[k].1]),
-                None => {}
-            }
-        }
-        let xs = grid::merge(xs);
-        if xs.len() < 2 {
-            return Err(Refusal {
-                function: "aerodynamics".into(),
-                reason: format!("no breakpoints for the {} axis", axis.name()),
-            });
-        }
-        builder.breakpoints(axis, xs.clone()).map_err(|e| Refusal {
-            function: "aerodynamics".into(),
-            reason: e.to_string(),
-        })?;
-        grids[i] = xs;
-    }
+    let (grids, ramps) = axis_grids(&mut builder, &factors, &hints, spans, ranges)?;
     // Tabulate each factor that is not a power of β.
     let mut ids: Vec<Option<TableId>> = vec![None; factors.len()];
     // Factors that depend on nothing tabulated (an affine part of a function of a deflection
@@ -324,6 +222,148 @@ pub fn assemble(
         tables: n_tables,
         ramps,
     })
+}
+
+/// Whether the forces are in wind axes (a function on DRAG or LIFT, JSBSim's rule); forces on
+/// both wind and body axes are refused.
+fn wind_frame(functions: &[AxisFunction]) -> Result<bool, Refusal> {
+    let wind = functions
+        .iter()
+        .any(|f| matches!(f.axis, AeroAxis::Drag | AeroAxis::Lift));
+    let body = functions.iter().any(|f| {
+        matches!(
+            f.axis,
+            AeroAxis::X | AeroAxis::Y | AeroAxis::Z | AeroAxis::Axial | AeroAxis::Normal
+        )
+    });
+    if wind && body {
+        return Err(Refusal {
+            function: "aerodynamics".into(),
+            reason: "forces on both wind (DRAG, LIFT) and body (X, Y, Z, AXIAL, NORMAL) axes"
+                .into(),
+        });
+    }
+    Ok(wind)
+}
+
+/// Every function's monomials, placed in the arrays.
+fn place_functions(
+    functions: &[AxisFunction],
+    reference: Reference,
+    spans: &[(f64, f64); 3],
+) -> Result<Vec<PlacedTerm>, Refusal> {
+    let b = [reference.span_ft, reference.chord_ft, reference.span_ft];
+    let cell_control = cell_control(functions);
+    let mut placed = Vec::new();
+    for f in functions {
+        let refuse = |reason: String| Refusal {
+            function: f.name.clone(),
+            reason,
+        };
+        let monomials = normal::expand(&f.expr, spans, cell_control).map_err(refuse)?;
+        let (moment, row, sign) = f.axis.place();
+        // A monomial with a zero factor (a property frozen at 0) adds nothing.
+        for m in monomials.into_iter().filter(|m| m.coef != 0.0) {
+            placed.push(place(&m, moment, row, sign, reference, &b).map_err(refuse)?);
+        }
+    }
+    Ok(placed)
+}
+
+/// The distinct factors (by their printed form), each with its index, and the points of
+/// interest they give the grid.
+fn unique_factors(
+    placed: &[PlacedTerm],
+    mach_of_vc: &dyn Fn(f64) -> f64,
+) -> (HashMap<String, usize>, Vec<Factor>, Hints) {
+    let mut hints = Hints::default();
+    let mut keys: HashMap<String, usize> = HashMap::new();
+    let mut factors: Vec<Factor> = Vec::new();
+    for p in placed {
+        for f in &p.factors {
+            let key = format!("{f:?}");
+            if let std::collections::hash_map::Entry::Vacant(slot) = keys.entry(key) {
+                let e = match f {
+                    Factor::Expr(e) | Factor::Affine { expr: e, .. } => e,
+                };
+                hints.collect(e, mach_of_vc);
+                slot.insert(factors.len());
+                factors.push(f.clone());
+            }
+        }
+    }
+    (keys, factors, hints)
+}
+
+/// The breakpoints of every axis some factor uses (its data, the switches' nodes, the physical
+/// domain, a control's stated range), given to the builder with the data ranges and jumps.
+#[allow(clippy::type_complexity)]
+fn axis_grids(
+    builder: &mut TabularAeroBuilder,
+    factors: &[Factor],
+    hints: &Hints,
+    spans: &[(f64, f64); 3],
+    ranges: &[Option<(f64, f64)>; 3],
+) -> Result<([Vec<f64>; 7], Vec<(Axis, f64, f64)>), Refusal> {
+    let mut grids: [Vec<f64>; 7] = Default::default();
+    let mut ramps = Vec::new();
+    for axis in Axis::ALL {
+        let i = axis as usize;
+        let used = factors
+            .iter()
+            .any(|f| f.vars().into_iter().any(|v| grid::axis_of(v) == Some(axis)));
+        if !used {
+            continue;
+        }
+        let mut xs = hints.data[i].clone();
+        // The data's own range (what trims are marked extrapolated against; a switch's
+        // threshold counts).
+        let (dlo, dhi) = xs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        if dlo < dhi && grid::domain(axis).is_some() {
+            builder.data_range(axis, dlo, dhi);
+        }
+        for &(lo, hi) in &hints.ramps[i] {
+            xs.extend([lo, hi]);
+            if !ramps.contains(&(axis, lo, hi)) {
+                ramps.push((axis, lo, hi));
+                // Within ε of the threshold, which side JSBSim takes is a matter of its last
+                // rounding: no trim is claimed there.
+                builder.jump(axis, lo, hi);
+            }
+        }
+        if let Some((lo, hi)) = grid::domain(axis) {
+            xs.retain(|x| *x >= lo && *x <= hi);
+            xs.extend([lo, hi]);
+        }
+        // A control axis reaches the surface's stated range (the tables clamp beyond their
+        // ends, so the cells added there are exact); a function bent in the deflection with
+        // no stated range gets the default travel.
+        if axis.is_control() {
+            let k = axis as usize - Axis::Aileron as usize;
+            match ranges[k] {
+                Some((lo, hi)) => xs.extend([lo, hi]),
+                None if xs.len() < 2 => xs.extend([spans[k].0, spans[k].1]),
+                None => {}
+            }
+        }
+        let xs = grid::merge(xs);
+        if xs.len() < 2 {
+            return Err(Refusal {
+                function: "aerodynamics".into(),
+                reason: format!("no breakpoints for the {} axis", axis.name()),
+            });
+        }
+        builder.breakpoints(axis, xs.clone()).map_err(|e| Refusal {
+            function: "aerodynamics".into(),
+            reason: e.to_string(),
+        })?;
+        grids[i] = xs;
+    }
+    Ok((grids, ramps))
 }
 
 /// The deflection the control cells divide: the one some table is over (the f16's elevator),

@@ -63,7 +63,8 @@ fn defaults(engines: usize) -> BTreeMap<String, f64> {
     d
 }
 
-/// Imports the aircraft file at `path`.
+/// Imports the aircraft file at `path`: the steps in order, each a call (documents, mass,
+/// resolver, functions, assembly, engine, aircraft, check, report).
 pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     let file = path.display().to_string();
     let text = read(path)?;
@@ -82,32 +83,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         .clone()
         .unwrap_or_else(|| aircraft_dir.join("..").join(".."));
     // Systems files: their functions and components may be read by the aero.
-    let mut system_texts = Vec::new();
-    for s in xml::children(root, "system") {
-        if let Some(name) = s.attribute("file") {
-            let file_name = if name.ends_with(".xml") {
-                name.to_string()
-            } else {
-                format!("{name}.xml")
-            };
-            let candidates = [
-                aircraft_dir.join("Systems").join(&file_name),
-                aircraft_dir.join("systems").join(&file_name),
-                jsbsim_root.join("systems").join(&file_name),
-            ];
-            let found = candidates
-                .iter()
-                .find(|p| p.exists())
-                .ok_or_else(|| ImportError::Io {
-                    file: candidates[0].display().to_string(),
-                    message: format!(
-                        "system file `{name}` not found (also looked in {})",
-                        candidates[2].display()
-                    ),
-                })?;
-            system_texts.push((found.display().to_string(), read(found)?));
-        }
-    }
+    let system_texts = system_files(root, aircraft_dir, &jsbsim_root)?;
     let system_docs: Vec<(String, Document)> = system_texts
         .iter()
         .map(|(f, t)| parse(f, t).map(|d| (f.clone(), d)))
@@ -130,58 +106,22 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         })?;
     let pressure_psf =
         air.density_kgpm3 * air.speed_of_sound_mps.powi(2) / 1.4 / 47.880_258_980_335_84;
-    let h_ft = opts.altitude_m / FT_M;
-    for (k, v) in [
-        ("metrics/Sw-sqft", metrics.area_ft2),
-        ("metrics/bw-ft", metrics.span_ft),
-        ("metrics/cbarw-ft", metrics.chord_ft),
-        ("position/h-sl-ft", h_ft),
-        ("position/h-agl-ft", h_ft),
-        ("atmosphere/P-psf", pressure_psf),
-        (
-            "atmosphere/rho-slugs_ft3",
-            air.density_kgpm3 / SLUG_KG * FT_M.powi(3),
-        ),
-        ("inertia/weight-lbs", totals.weight_lbs),
-        ("inertia/mass-slugs", totals.weight_lbs * LB_TO_SLUG),
-    ] {
-        res.constants.insert(k.to_string(), v);
-    }
-    if let Some(m) = xml::child(root, "metrics") {
-        for (tag, prop) in [
-            ("htailarea", "metrics/Sh-sqft"),
-            ("htailarm", "metrics/lh-ft"),
-            ("vtailarea", "metrics/Sv-sqft"),
-            ("vtailarm", "metrics/lv-ft"),
-        ] {
-            if let Some(v) = xml::child_value(&file, m, tag)? {
-                res.constants.insert(prop.into(), v);
-            }
-        }
-    }
+    flight_constants(
+        &mut res,
+        &file,
+        root,
+        metrics,
+        &totals,
+        &air,
+        opts.altitude_m,
+        pressure_psf,
+    )?;
     let mut docs: Vec<(&str, Node)> = vec![(file.as_str(), root)];
     for (f, d) in &system_docs {
         docs.push((f.as_str(), d.root_element()));
     }
     collect_definitions(&mut res, &docs);
-    res.lift_functions = xml::child(root, "aerodynamics")
-        .map(|a| {
-            xml::children(a, "axis")
-                .filter(|x| x.attribute("name") == Some("LIFT"))
-                .flat_map(|x| xml::children(x, "function"))
-                .filter_map(|f| f.attribute("name").map(str::to_string))
-                .collect()
-        })
-        .unwrap_or_default();
-    let surfaces = surfaces::find_surfaces(&mut res, root);
-    res.controls
-        .insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
-    for i in 0..prop.engines.len().max(1) {
-        res.controls.insert(
-            format!("fcs/throttle-cmd-norm[{i}]"),
-            Expr::Var(Var::Throttle),
-        );
-    }
+    let surfaces = pin_controls(&mut res, root, prop.engines.len());
 
     let functions = axis_functions(&file, root, &res)?;
     let mach_of_vc = |vc: f64| check::mach_of_vc(vc, pressure_psf);
@@ -191,28 +131,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         span_ft: metrics.span_ft,
         chord_ft: metrics.chord_ft,
     };
-    let b_ft = [metrics.span_ft, metrics.chord_ft, metrics.span_ft];
-    let mean_thruster = if prop.engines.is_empty() {
-        None
-    } else {
-        let n = prop.engines.len() as f64;
-        let mut r = Vector3::zeros();
-        for e in &prop.engines {
-            r += mass::structural_to_body(totals.cg_in, e.location_in) / n;
-        }
-        Some(r)
-    };
-    let thrust_terms =
-        |b: &mut trim_model::TabularAeroBuilder| -> Result<(), trim_model::TableBuildError> {
-            // Thrust along body x through the engines' mean point: force column (1, 0, 0), moment
-            // column r × x̂ = (0, r_z, −r_y), over B.
-            b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))?;
-            if let Some(r) = mean_thruster {
-                b.term(CoeffArray::Cth, 1, 0, TermSpec::constant(r.z / b_ft[1]))?;
-                b.term(CoeffArray::Cth, 2, 0, TermSpec::constant(-r.y / b_ft[2]))?;
-            }
-            Ok(())
-        };
+    let thrust_terms = thrust_terms(&prop, &totals, metrics);
     let ranges: [Option<(f64, f64)>; 3] = std::array::from_fn(|c| {
         surfaces
             .iter()
@@ -237,17 +156,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     })?;
     let engine = propulsion::engine(&file, &res, &prop)?;
 
-    let j = totals.inertia_slugft2 * (SLUG_KG * FT_M * FT_M);
-    let mass = MassGeometry {
-        mass_kg: totals.weight_lbs * LB_TO_SLUG * SLUG_KG,
-        inertia_kgm2: j,
-        wing_area_m2: metrics.area_ft2 * FT_M * FT_M,
-        span_m: metrics.span_ft * FT_M,
-        chord_m: metrics.chord_ft * FT_M,
-        air_density_kgpm3: air.density_kgpm3,
-        gravity_mps2: GRAVITY_MPS2,
-        speed_of_sound_mps: air.speed_of_sound_mps,
-    };
+    let mass = mass_geometry(&totals, metrics, &air);
     // The CG from the aero reference point, body axes, m.
     let cg_m = -mass::structural_to_body(totals.cg_in, metrics.aero_rp_in) * FT_M;
     let name = root
@@ -269,20 +178,14 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
         message: e.to_string(),
     })?;
     let mut ac = ac;
-    let worst = check::compare(&functions, &assembled.aero, reference, pressure_psf, ranges)
-        .map_err(|m| ImportError::Model {
-            file: file.clone(),
-            message: m,
-        })?;
-    if worst.error > check::TOLERANCE {
-        return Err(ImportError::Model {
-            file,
-            message: format!(
-                "the imported model differs from the functions by {:.3e} (coefficient units) at {}: a function is not of the form the tables reproduce exactly",
-                worst.error, worst.at
-            ),
-        });
-    }
+    let worst = checked(
+        &file,
+        &functions,
+        &assembled.aero,
+        reference,
+        pressure_psf,
+        ranges,
+    )?;
     let taken = res.taken.borrow().clone();
     let frozen: Vec<(String, f64)> = taken
         .iter()
@@ -294,30 +197,14 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     let used = res.used_controls.borrow().clone();
     let mut surfaces = surfaces;
     surfaces.retain(|s| used.contains(&s.property));
-    ac.source_names = Some(trim_model::SourceNames {
-        format: "jsbsim".into(),
-        file: file.clone(),
-        controls: surfaces
-            .iter()
-            .map(|s| (s.property.clone(), s.control, s.factor))
-            .collect(),
-        magnitudes: res
-            .magnitudes
-            .borrow()
-            .iter()
-            .filter_map(|(m, base)| {
-                surfaces
-                    .iter()
-                    .find(|s| &s.property == base)
-                    .map(|s| (m.clone(), s.control, s.factor))
-            })
-            .collect(),
-        throttles: (0..prop.engines.len())
-            .map(|i| format!("fcs/throttle-cmd-norm[{i}]"))
-            .collect(),
-        built_at_altitude_m: opts.altitude_m,
-        frozen: frozen.clone(),
-    });
+    ac.source_names = Some(source_names(
+        &file,
+        &res,
+        &surfaces,
+        prop.engines.len(),
+        opts.altitude_m,
+        &frozen,
+    ));
     let report = Report {
         name,
         file: file.clone(),
@@ -358,6 +245,224 @@ fn read(path: &Path) -> Result<String, ImportError> {
 
 fn parse<'i>(file: &str, text: &'i str) -> Result<Document<'i>, ImportError> {
     xml::parse_document(file, text)
+}
+
+/// The thrust's columns of C^{fh} and C^{τh}: along body x through the engines' mean point,
+/// force (1, 0, 0), moment r × x̂ = (0, r_z, −r_y) over B.
+fn thrust_terms(
+    prop: &propulsion::Propulsion,
+    totals: &mass::MassTotals,
+    metrics: mass::Metrics,
+) -> impl Fn(&mut trim_model::TabularAeroBuilder) -> Result<(), trim_model::TableBuildError> {
+    let b_ft = [metrics.span_ft, metrics.chord_ft, metrics.span_ft];
+    let n = prop.engines.len();
+    let mean = (n > 0).then(|| {
+        prop.engines
+            .iter()
+            .map(|e| mass::structural_to_body(totals.cg_in, e.location_in))
+            .sum::<Vector3<f64>>()
+            / n as f64
+    });
+    move |b| {
+        b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))?;
+        if let Some(r) = mean {
+            b.term(CoeffArray::Cth, 1, 0, TermSpec::constant(r.z / b_ft[1]))?;
+            b.term(CoeffArray::Cth, 2, 0, TermSpec::constant(-r.y / b_ft[2]))?;
+        }
+        Ok(())
+    }
+}
+
+/// Mass, inertia and geometry in SI, with the air at the import's altitude.
+fn mass_geometry(
+    totals: &mass::MassTotals,
+    metrics: mass::Metrics,
+    air: &trim_model::Air,
+) -> MassGeometry {
+    MassGeometry {
+        mass_kg: totals.weight_lbs * LB_TO_SLUG * SLUG_KG,
+        inertia_kgm2: totals.inertia_slugft2 * (SLUG_KG * FT_M * FT_M),
+        wing_area_m2: metrics.area_ft2 * FT_M * FT_M,
+        span_m: metrics.span_ft * FT_M,
+        chord_m: metrics.chord_ft * FT_M,
+        air_density_kgpm3: air.density_kgpm3,
+        gravity_mps2: GRAVITY_MPS2,
+        speed_of_sound_mps: air.speed_of_sound_mps,
+    }
+}
+
+/// The JSBSim names of a trim's variables: the surfaces (and their FCS images), the
+/// magnitudes FGFCS computes of them, the throttle per engine, the frozen configuration.
+fn source_names(
+    file: &str,
+    res: &Resolver<'_, '_>,
+    surfaces: &[crate::report::Surface],
+    engines: usize,
+    altitude_m: f64,
+    frozen: &[(String, f64)],
+) -> trim_model::SourceNames {
+    trim_model::SourceNames {
+        format: "jsbsim".into(),
+        file: file.to_string(),
+        controls: surfaces
+            .iter()
+            .map(|s| (s.property.clone(), s.control, s.factor))
+            .collect(),
+        magnitudes: res
+            .magnitudes
+            .borrow()
+            .iter()
+            .filter_map(|(m, base)| {
+                surfaces
+                    .iter()
+                    .find(|s| &s.property == base)
+                    .map(|s| (m.clone(), s.control, s.factor))
+            })
+            .collect(),
+        throttles: (0..engines)
+            .map(|i| format!("fcs/throttle-cmd-norm[{i}]"))
+            .collect(),
+        built_at_altitude_m: altitude_m,
+        frozen: frozen.to_vec(),
+    }
+}
+
+/// The tables against the functions; a model not reproduced within [`check::TOLERANCE`] is
+/// refused with where it differs most.
+fn checked(
+    file: &str,
+    functions: &[AxisFunction],
+    aero: &trim_model::TabularAero,
+    reference: Reference,
+    pressure_psf: f64,
+    ranges: [Option<(f64, f64)>; 3],
+) -> Result<check::Worst, ImportError> {
+    let worst = check::compare(functions, aero, reference, pressure_psf, ranges).map_err(|m| {
+        ImportError::Model {
+            file: file.to_string(),
+            message: m,
+        }
+    })?;
+    if worst.error > check::TOLERANCE {
+        return Err(ImportError::Model {
+            file: file.to_string(),
+            message: format!(
+                "the imported model differs from the functions by {:.3e} (coefficient units) at {}: a function is not of the form the tables reproduce exactly",
+                worst.error, worst.at
+            ),
+        });
+    }
+    Ok(worst)
+}
+
+/// The texts of the `<system file=…>` documents: the aircraft's `Systems/` (or `systems/`),
+/// then the root's `systems/`, as JSBSim looks for them.
+fn system_files(
+    root: Node<'_, '_>,
+    aircraft_dir: &Path,
+    jsbsim_root: &Path,
+) -> Result<Vec<(String, String)>, ImportError> {
+    let mut out = Vec::new();
+    for s in xml::children(root, "system") {
+        let Some(name) = s.attribute("file") else {
+            continue;
+        };
+        let file_name = if name.ends_with(".xml") {
+            name.to_string()
+        } else {
+            format!("{name}.xml")
+        };
+        let candidates = [
+            aircraft_dir.join("Systems").join(&file_name),
+            aircraft_dir.join("systems").join(&file_name),
+            jsbsim_root.join("systems").join(&file_name),
+        ];
+        let found = candidates
+            .iter()
+            .find(|p| p.exists())
+            .ok_or_else(|| ImportError::Io {
+                file: candidates[0].display().to_string(),
+                message: format!(
+                    "system file `{name}` not found (also looked in {})",
+                    candidates[2].display()
+                ),
+            })?;
+        out.push((found.display().to_string(), read(found)?));
+    }
+    Ok(out)
+}
+
+/// The constants the aero may read: metrics, the altitude and its air, the weight.
+#[allow(clippy::too_many_arguments)]
+fn flight_constants(
+    res: &mut Resolver<'_, '_>,
+    file: &str,
+    root: Node<'_, '_>,
+    metrics: mass::Metrics,
+    totals: &mass::MassTotals,
+    air: &trim_model::Air,
+    altitude_m: f64,
+    pressure_psf: f64,
+) -> Result<(), ImportError> {
+    let h_ft = altitude_m / FT_M;
+    for (k, v) in [
+        ("metrics/Sw-sqft", metrics.area_ft2),
+        ("metrics/bw-ft", metrics.span_ft),
+        ("metrics/cbarw-ft", metrics.chord_ft),
+        ("position/h-sl-ft", h_ft),
+        ("position/h-agl-ft", h_ft),
+        ("atmosphere/P-psf", pressure_psf),
+        (
+            "atmosphere/rho-slugs_ft3",
+            air.density_kgpm3 / SLUG_KG * FT_M.powi(3),
+        ),
+        ("inertia/weight-lbs", totals.weight_lbs),
+        ("inertia/mass-slugs", totals.weight_lbs * LB_TO_SLUG),
+    ] {
+        res.constants.insert(k.to_string(), v);
+    }
+    if let Some(m) = xml::child(root, "metrics") {
+        for (tag, prop) in [
+            ("htailarea", "metrics/Sh-sqft"),
+            ("htailarm", "metrics/lh-ft"),
+            ("vtailarea", "metrics/Sv-sqft"),
+            ("vtailarm", "metrics/lv-ft"),
+        ] {
+            if let Some(v) = xml::child_value(file, m, tag)? {
+                res.constants.insert(prop.into(), v);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The trim's unknowns in the resolver: the surfaces (and their FCS images) and the
+/// throttle command; and the LIFT functions `aero/cl-squared` is built from.
+fn pin_controls(
+    res: &mut Resolver<'_, '_>,
+    root: Node<'_, '_>,
+    engines: usize,
+) -> Vec<crate::report::Surface> {
+    res.lift_functions = xml::child(root, "aerodynamics")
+        .map(|a| {
+            xml::children(a, "axis")
+                .filter(|x| x.attribute("name") == Some("LIFT"))
+                .flat_map(|x| xml::children(x, "function"))
+                .filter_map(|f| f.attribute("name").map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    let surfaces = surfaces::find_surfaces(res, root);
+    res.controls
+        .insert("fcs/throttle-cmd-norm".into(), Expr::Var(Var::Throttle));
+    for i in 0..engines.max(1) {
+        res.controls.insert(
+            format!("fcs/throttle-cmd-norm[{i}]"),
+            Expr::Var(Var::Throttle),
+        );
+    }
+
+    surfaces
 }
 
 /// Every named `<function>` (aerodynamics and systems) and every FCS component
