@@ -519,7 +519,9 @@ fn axis_functions(
         }
         for f in xml::children(axis, "function") {
             let name = f.attribute("name").unwrap_or("(unnamed)").to_string();
-            if let Ok(only) = std::env::var("TRIM_JSBSIM_DEBUG_ONLY") {
+            // A diagnostic (docs/jsbsim.md): only the functions whose name holds the text,
+            // to find the one the comparison with the tables flags.
+            if let Ok(only) = std::env::var("TRIM_MCAP_JSBSIM_ONLY") {
                 if !name.contains(&only) {
                     continue;
                 }
