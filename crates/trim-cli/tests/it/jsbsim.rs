@@ -53,6 +53,26 @@ fn python_json(script: &str) -> serde_json::Value {
     serde_json::from_str(text.lines().last().unwrap()).unwrap()
 }
 
+/// tests/jsbsim/fgtrim.py on an aircraft of the wheel: its JSON (rows and summary).
+fn fgtrim(w: &Path, name: &str, args: &[&str]) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let out_json = dir.path().join("fgtrim.json");
+    let out = Command::new("python3")
+        .arg(scripts().join("fgtrim.py"))
+        .arg(env!("CARGO_BIN_EXE_trim-mcap"))
+        .arg(aircraft(w, name))
+        .arg(&out_json)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(&out_json).unwrap()).unwrap()
+}
+
 fn aircraft(w: &Path, name: &str) -> String {
     w.join("aircraft")
         .join(name)
@@ -135,27 +155,16 @@ fn f16_mass_balance_is_jsbsims() {
 #[test]
 fn f16_trims_hold_on_jsbsim_beside_fgtrim() {
     let Some(w) = wheel() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    let out_json = dir.path().join("fgtrim.json");
-    let out = Command::new("python3")
-        .arg(scripts().join("fgtrim.py"))
-        .arg(env!("CARGO_BIN_EXE_trim-mcap"))
-        .arg(aircraft(&w, "f16"))
-        .arg(&out_json)
-        .args([
+    let v = fgtrim(
+        &w,
+        "f16",
+        &[
             "--speeds-kcas",
             "165:435:30",
             "--altitudes-ft",
             "5000,25000",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ],
     );
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out_json).unwrap()).unwrap();
     let s = &v["summary"];
     eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
     for mode in ["level", "turn"] {
@@ -366,26 +375,18 @@ fn a_jsbsim_model_sweeps_and_analyzes() {
 #[test]
 fn a320_trims_hold_on_jsbsim_beside_fgtrim() {
     let Some(w) = wheel() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    let out_json = dir.path().join("fgtrim.json");
-    let out = Command::new("python3")
-        .arg(scripts().join("fgtrim.py"))
-        .arg(env!("CARGO_BIN_EXE_trim-mcap"))
-        .arg(aircraft(&w, "A320"))
-        .arg(&out_json)
-        .args(["--speeds-kcas", "185:335:50", "--altitudes-ft", "10000"])
-        .args([
+    let v = fgtrim(
+        &w,
+        "A320",
+        &[
+            "--speeds-kcas",
+            "185:335:50",
+            "--altitudes-ft",
+            "10000",
             "--extra-args",
             "--set aero/alphadot-rad_sec=0 --set aero/betadot-rad_sec=0",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ],
     );
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out_json).unwrap()).unwrap();
     let s = &v["summary"];
     for mode in ["level", "turn"] {
         let m = &s[mode];
