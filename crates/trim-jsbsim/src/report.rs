@@ -77,12 +77,20 @@ impl Report {
             self.name, self.file, self.altitude_m
         ));
         line(format!(
-            "aero: {} functions as {} terms over {} tables; tables reproduce the functions to {:.2e} (coefficient units, {} random states)",
+            "aero: {} functions as {} terms over {} tables; tables reproduce the functions to {:.2e} (coefficient units, {} random states): {}",
             self.functions.len(),
             self.terms,
             self.tables,
             self.check.error,
-            self.check.states
+            self.check.states,
+            if self.check.error < crate::check::EXACT {
+                "exact".to_string()
+            } else {
+                format!(
+                    "NOT exact, worst at {} (docs/jsbsim.md: a function bent in a deflection is taken as its secant)",
+                    self.check.at
+                )
+            }
         ));
         line(format!(
             "mass: {:.1} lbf, CG ({:.3}, {:.3}, {:.3}) in (structural frame)",
