@@ -117,6 +117,109 @@ fn is_airflow(v: &Var) -> bool {
     matches!(v, Var::Alpha | Var::Beta | Var::Mach | Var::VcKts)
 }
 
+/// The inverse of a denominator: a constant times powers of q̄ and V, or a function of the
+/// airflow (a factor); anything else is refused.
+fn inverse(
+    b: &Expr,
+    spans: &[(f64, f64); 3],
+    cell_control: Option<usize>,
+) -> Result<Monomial, String> {
+    let bv = b.vars();
+    let den_m = expand(b, spans, cell_control)?;
+    let den = if let [m] = den_m.as_slice().filter_simple() {
+        // A constant times powers of q̄ and V: its inverse.
+        Monomial {
+            coef: 1.0 / m.coef,
+            qbar: -m.qbar,
+            vt: -m.vt,
+            ..Monomial::constant(1.0)
+        }
+    } else if bv.is_empty() {
+        Monomial::constant(1.0 / b.eval(&crate::expr::State::zero()))
+    } else if *b == Expr::Var(Var::Vt) {
+        Monomial {
+            vt: -1,
+            ..Monomial::constant(1.0)
+        }
+    } else if bv.iter().all(is_airflow) {
+        Monomial::factor(Factor::Expr(Expr::Quotient(
+            Box::new(Expr::Const(1.0)),
+            Box::new(b.clone()),
+        )))
+    } else {
+        return Err(format!(
+            "a quotient by a function of {} (only by constants, the airspeed or functions of α, β, Mach)",
+            names(&bv)
+        ));
+    };
+    Ok(den)
+}
+
+/// A table over the airflow and at most one deflection (its control axis: piecewise linear
+/// in it), as one factor.
+fn table_factor(e: &Expr, t: &crate::expr::Table, vars: &[Var]) -> Result<Vec<Monomial>, String> {
+    let (controls, others) = split_controls(vars);
+    if !others.is_empty() {
+        return Err(format!(
+            "a table over {} (only over α, β, Mach and one deflection)",
+            names(&others)
+        ));
+    }
+    if controls.len() > 1 {
+        let c: Vec<Var> = controls.iter().map(|&k| Var::Control(k)).collect();
+        return Err(format!("a table over two deflections ({})", names(&c)));
+    }
+    // Piecewise linear in the deflection: a control axis, if the deflection is the
+    // table's input itself (or a multiple of it).
+    for input in &t.inputs {
+        if !input.vars().iter().any(|v| matches!(v, Var::Control(_))) {
+            continue;
+        }
+        if crate::grid::linear_in(input).is_none() {
+            return Err(
+                "a table over a function of a deflection (only over the deflection itself)".into(),
+            );
+        }
+    }
+    Ok(vec![Monomial::factor(Factor::Expr(e.clone()))])
+}
+
+/// A nonlinear function (abs, min, max, clip, switch, sin, cos, pow) of the airflow and one
+/// deflection: tabulated over the cells' deflection, or split into an intercept and a slope.
+fn bent(
+    e: &Expr,
+    vars: &[Var],
+    spans: &[(f64, f64); 3],
+    cell_control: Option<usize>,
+) -> Result<Vec<Monomial>, String> {
+    let (controls, others) = split_controls(vars);
+    if !others.is_empty() || controls.len() != 1 {
+        return Err(format!(
+            "a nonlinear function (abs, min, max, clip, switch, sin, cos, pow) of {}: only of α, β, Mach and at most one deflection, in which it must be affine",
+            names(vars)
+        ));
+    }
+    let control = controls[0];
+    if Some(control) == cell_control {
+        // Piecewise linear in the cells' deflection (abs, clips of it): a table over
+        // the control axis, its kinks among the axis's breakpoints.
+        return Ok(vec![Monomial::factor(Factor::Expr(e.clone()))]);
+    }
+    let part = |slope| Factor::Affine {
+        expr: e.clone(),
+        control,
+        slope,
+        span: spans[control],
+    };
+    Ok(vec![
+        Monomial::factor(part(false)),
+        Monomial {
+            controls: vec![control],
+            ..Monomial::factor(part(true))
+        },
+    ])
+}
+
 /// The deflections among `vars`, and the variables that are neither airflow nor deflection.
 fn split_controls(vars: &[Var]) -> (Vec<usize>, Vec<Var>) {
     let controls = vars
@@ -192,35 +295,7 @@ pub fn expand(
         }
         Expr::Quotient(a, b) => {
             let num = expand(a, spans, cell_control)?;
-            let bv = b.vars();
-            let den_m = expand(b, spans, cell_control)?;
-            let den = if let [m] = den_m.as_slice().filter_simple() {
-                // A constant times powers of q̄ and V: its inverse.
-                Monomial {
-                    coef: 1.0 / m.coef,
-                    qbar: -m.qbar,
-                    vt: -m.vt,
-                    ..Monomial::constant(1.0)
-                }
-            } else if bv.is_empty() {
-                Monomial::constant(1.0 / b.eval(&crate::expr::State::zero()))
-            } else if **b == Expr::Var(Var::Vt) {
-                Monomial {
-                    vt: -1,
-                    ..Monomial::constant(1.0)
-                }
-            } else if bv.iter().all(is_airflow) {
-                Monomial::factor(Factor::Expr(Expr::Quotient(
-                    Box::new(Expr::Const(1.0)),
-                    b.clone(),
-                )))
-            } else {
-                return Err(format!(
-                    "a quotient by a function of {} (only by constants, the airspeed or functions of α, β, Mach)",
-                    names(&bv)
-                ));
-            };
-            product(num, &[den])
+            product(num, &[inverse(b, spans, cell_control)?])
         }
         Expr::Pow(a, b) if b.vars().is_empty() => {
             let n = b.eval(&crate::expr::State::zero());
@@ -237,61 +312,8 @@ pub fn expand(
             }
             acc
         }
-        Expr::Table(t) => {
-            let (controls, others) = split_controls(&vars);
-            if !others.is_empty() {
-                return Err(format!(
-                    "a table over {} (only over α, β, Mach and one deflection)",
-                    names(&others)
-                ));
-            }
-            if controls.len() > 1 {
-                let c: Vec<Var> = controls.iter().map(|&k| Var::Control(k)).collect();
-                return Err(format!("a table over two deflections ({})", names(&c)));
-            }
-            // Piecewise linear in the deflection: a control axis, if the deflection is the
-            // table's input itself (or a multiple of it).
-            for input in &t.inputs {
-                if !input.vars().iter().any(|v| matches!(v, Var::Control(_))) {
-                    continue;
-                }
-                if crate::grid::linear_in(input).is_none() {
-                    return Err(
-                        "a table over a function of a deflection (only over the deflection itself)"
-                            .into(),
-                    );
-                }
-            }
-            vec![Monomial::factor(Factor::Expr(e.clone()))]
-        }
-        _ => {
-            let (controls, others) = split_controls(&vars);
-            if !others.is_empty() || controls.len() != 1 {
-                return Err(format!(
-                    "a nonlinear function (abs, min, max, clip, switch, sin, cos, pow) of {}: only of α, β, Mach and at most one deflection, in which it must be affine",
-                    names(&vars)
-                ));
-            }
-            let control = controls[0];
-            if Some(control) == cell_control {
-                // Piecewise linear in the cells' deflection (abs, clips of it): a table over
-                // the control axis, its kinks among the axis's breakpoints.
-                return Ok(vec![Monomial::factor(Factor::Expr(e.clone()))]);
-            }
-            let part = |slope| Factor::Affine {
-                expr: e.clone(),
-                control,
-                slope,
-                span: spans[control],
-            };
-            vec![
-                Monomial::factor(part(false)),
-                Monomial {
-                    controls: vec![control],
-                    ..Monomial::factor(part(true))
-                },
-            ]
-        }
+        Expr::Table(t) => table_factor(e, t, &vars)?,
+        _ => bent(e, &vars, spans, cell_control)?,
     })
 }
 
