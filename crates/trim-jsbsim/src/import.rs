@@ -159,7 +159,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
     })?;
     let engine = propulsion::engine(&file, &res, &prop)?;
 
-    let mass = mass_geometry(&totals, metrics, &air);
+    let mass = mass_geometry(&totals, metrics);
     // The CG from the aero reference point, body axes, m.
     let cg_m = -mass::structural_to_body(totals.cg_in, metrics.aero_rp_in) * FT_M;
     let name = root
@@ -276,21 +276,15 @@ fn thrust_terms(
     }
 }
 
-/// Mass, inertia and geometry in SI, with the air at the import's altitude.
-fn mass_geometry(
-    totals: &mass::MassTotals,
-    metrics: mass::Metrics,
-    air: &trim_model::Air,
-) -> MassGeometry {
+/// Mass, inertia and geometry in SI.
+fn mass_geometry(totals: &mass::MassTotals, metrics: mass::Metrics) -> MassGeometry {
     MassGeometry {
         mass_kg: totals.weight_lbs * LB_TO_SLUG * SLUG_KG,
         inertia_kgm2: totals.inertia_slugft2 * (SLUG_KG * FT_M * FT_M),
         wing_area_m2: metrics.area_ft2 * FT_M * FT_M,
         span_m: metrics.span_ft * FT_M,
         chord_m: metrics.chord_ft * FT_M,
-        air_density_kgpm3: air.density_kgpm3,
         gravity_mps2: GRAVITY_MPS2,
-        speed_of_sound_mps: air.speed_of_sound_mps,
     }
 }
 

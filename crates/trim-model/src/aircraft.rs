@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::atmosphere::Atmosphere;
+use super::atmosphere::{Air, Atmosphere};
 use super::coeffs::{AeroCoeffs, ModelError};
 use super::engine::{Engine, ThrottleSetting};
 use super::mass::MassGeometry;
@@ -52,7 +52,7 @@ pub struct SourceNames {
 pub struct Aircraft {
     /// Name shown in outputs (`paper-fighter`, or the file's `name`).
     pub name: String,
-    /// Mass, inertia, geometry and the air at [`Aircraft::altitude_m`].
+    /// Mass, inertia, geometry and gravity.
     pub mass: MassGeometry,
     /// The coefficient functions, about the data's reference point.
     pub aero: Aero,
@@ -67,8 +67,11 @@ pub struct Aircraft {
     pub engine: Option<Engine>,
     /// How the air follows altitude.
     pub atmosphere: Atmosphere,
-    /// The altitude the air in [`Aircraft::mass`] is taken at, m.
+    /// The altitude [`Aircraft::air`] is taken at, m.
     pub altitude_m: f64,
+    /// The air at [`Aircraft::altitude_m`], from [`Aircraft::atmosphere`]: the density of
+    /// the dynamic pressure, the speed of sound of the Mach number.
+    pub air: Air,
     /// The source tool's names for the trim's variables, for imported models.
     pub source_names: Option<SourceNames>,
 }
@@ -78,7 +81,7 @@ pub struct Aircraft {
 pub struct AircraftParts {
     /// Name shown in outputs.
     pub name: String,
-    /// Mass, inertia and geometry; its air is replaced by the atmosphere's at sea level.
+    /// Mass, inertia, geometry and gravity.
     pub mass: MassGeometry,
     /// How the air follows altitude.
     pub atmosphere: Atmosphere,
@@ -94,7 +97,8 @@ pub struct AircraftParts {
 
 impl Aircraft {
     /// An aircraft from its parts, with every check of the whole: the mass properties
-    /// ([`MassGeometry::validate`], with the atmosphere's sea-level air), the CG (as
+    /// ([`MassGeometry::validate`]), the atmosphere's air at sea level ([`Air::validate`];
+    /// the aircraft is built there), the CG (as
     /// [`Aircraft::with_cg`]) and the engine momentum (components at most 1000 rad/s times
     /// the largest inertia). Errors name the field (`mass_kg`, `cg_m`,
     /// `engine_momentum_kgm2ps`, `atmosphere`, ...).
@@ -103,12 +107,9 @@ impl Aircraft {
             field: "atmosphere".into(),
             expected: e.to_string(),
         })?;
-        let mass = MassGeometry {
-            air_density_kgpm3: air.density_kgpm3,
-            speed_of_sound_mps: air.speed_of_sound_mps,
-            ..p.mass
-        };
+        let mass = p.mass;
         mass.validate()?;
+        air.validate()?;
         // A rotor's momentum is its inertia times its spin: bounded by the aircraft's largest
         // inertia times 1000 rad/s (the F-16's 216.93 kg·m²/s is 0.003 of that). Beyond, the
         // gyroscopic moment swamps every other term and the linear model is noise (1e300 gave
@@ -125,19 +126,15 @@ impl Aircraft {
                 ),
             });
         }
-        let mut ac = Aircraft::new(p.name, mass, p.aero);
-        ac.atmosphere = p.atmosphere;
+        let mut ac = Aircraft::new(p.name, mass, p.atmosphere, air, p.aero);
         ac.engine = p.engine;
         ac.engine_momentum_kgm2ps = h;
         ac.with_cg(p.cg_m)
     }
 
-    /// A model with its CG at the reference point, no engine, constant air.
-    pub fn new(name: String, mass: MassGeometry, aero: Aero) -> Self {
-        let atmosphere = Atmosphere::Constant {
-            density_kgpm3: mass.air_density_kgpm3,
-            speed_of_sound_mps: mass.speed_of_sound_mps,
-        };
+    /// A model with its CG at the reference point and no engine, at altitude 0 in `air`
+    /// (which must be `atmosphere`'s there; unchecked: [`Aircraft::from_parts`] checks).
+    fn new(name: String, mass: MassGeometry, atmosphere: Atmosphere, air: Air, aero: Aero) -> Self {
         Self {
             name,
             mass,
@@ -148,6 +145,7 @@ impl Aircraft {
             engine: None,
             atmosphere,
             altitude_m: 0.0,
+            air,
             source_names: None,
         }
     }
@@ -166,8 +164,7 @@ impl Aircraft {
         }
         let air = self.atmosphere.air(altitude_m)?;
         let mut ac = self.clone();
-        ac.mass.air_density_kgpm3 = air.density_kgpm3;
-        ac.mass.speed_of_sound_mps = air.speed_of_sound_mps;
+        ac.air = air;
         ac.altitude_m = altitude_m;
         Ok(ac)
     }
@@ -232,12 +229,12 @@ impl Aircraft {
 
     /// v_c in m/s.
     pub fn vc_mps(&self) -> f64 {
-        self.mass.vc_mps()
+        self.mass.vc_mps(self.air.density_kgpm3)
     }
 
     /// Mach number at an airspeed.
     pub fn mach(&self, airspeed_mps: f64) -> f64 {
-        airspeed_mps / self.mass.speed_of_sound_mps
+        airspeed_mps / self.air.speed_of_sound_mps
     }
 
     /// Whether (α, β, M) lies on a jump of the model (a switch of the source model tabulated

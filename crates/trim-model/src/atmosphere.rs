@@ -42,6 +42,32 @@ pub struct Air {
     pub speed_of_sound_mps: f64,
 }
 
+impl Air {
+    /// The paper's Section VI air (eq 30): ρ = 1.22 kg/m³, and a = 335 m/s for Section IX's
+    /// Mach number.
+    pub const PAPER_FIGHTER: Air = Air {
+        density_kgpm3: 1.22,
+        speed_of_sound_mps: 335.0,
+    };
+
+    /// Checks that both quantities are finite and positive; names the offending field
+    /// (`air_density_kgpm3`, `speed_of_sound_mps`, the model file's keys).
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for (field, value) in [
+            ("air_density_kgpm3", self.density_kgpm3),
+            ("speed_of_sound_mps", self.speed_of_sound_mps),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ModelError::Invalid {
+                    field: field.into(),
+                    expected: "a finite positive number".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// How air changes with altitude at one altitude: d/dh of [`Air`]'s fields.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AirSlope {

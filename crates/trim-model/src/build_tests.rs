@@ -83,9 +83,7 @@ fn built_from_parts_equals_parsed() {
         wing_area_m2: 27.87,
         span_m: 9.144,
         chord_m: 3.45,
-        air_density_kgpm3: 0.0,
         gravity_mps2: 9.80665,
-        speed_of_sound_mps: 0.0,
     };
     let built = Aircraft::from_parts(AircraftParts {
         name: "small".into(),

@@ -1,6 +1,9 @@
 //! The built-in models: the paper's two fighters and the Stevens & Lewis F-16.
 
-use super::aircraft::{Aero, Aircraft};
+use nalgebra::Vector3;
+
+use super::aircraft::{Aero, Aircraft, AircraftParts};
+use super::atmosphere::{Air, Atmosphere};
 use super::file::parse_model;
 use super::mass::MassGeometry;
 
@@ -15,20 +18,30 @@ pub const STEVENS_LEWIS_F16_TOML: &str =
 impl Aircraft {
     /// The paper's Section VI subsonic fighter (`paper-fighter`).
     pub fn paper_fighter() -> Self {
-        Self::new(
-            "paper-fighter".into(),
-            MassGeometry::paper_fighter(),
-            Aero::PaperFighter,
-        )
+        Self::paper("paper-fighter", Aero::PaperFighter)
     }
 
     /// The paper's Section IX Mach-scaled fighter (`paper-transonic`).
     pub fn paper_transonic() -> Self {
-        Self::new(
-            "paper-transonic".into(),
-            MassGeometry::paper_fighter(),
-            Aero::PaperTransonic,
-        )
+        Self::paper("paper-transonic", Aero::PaperTransonic)
+    }
+
+    /// The paper's mass, geometry and constant air (eqs 28–30) with the coefficients `aero`.
+    fn paper(name: &str, aero: Aero) -> Self {
+        let air = Air::PAPER_FIGHTER;
+        Self::from_parts(AircraftParts {
+            name: name.into(),
+            mass: MassGeometry::paper_fighter(),
+            atmosphere: Atmosphere::Constant {
+                density_kgpm3: air.density_kgpm3,
+                speed_of_sound_mps: air.speed_of_sound_mps,
+            },
+            aero,
+            cg_m: Vector3::zeros(),
+            engine: None,
+            engine_momentum_kgm2ps: Vector3::zeros(),
+        })
+        .expect("the paper's fighter is a valid aircraft (tested)")
     }
 
     /// The Stevens, Lewis & Johnson low-fidelity F-16 (`stevens-lewis-f16`), at sea level with

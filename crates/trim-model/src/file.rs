@@ -154,9 +154,7 @@ fn mass_geometry(
         wing_area_m2: cx.num_field(geo, "wing_area_m2", "geometry")?,
         span_m: cx.num_field(geo, "span_m", "geometry")?,
         chord_m: cx.num_field(geo, "chord_m", "geometry")?,
-        air_density_kgpm3: 0.0,
         gravity_mps2: cx.num_field(env, "gravity_mps2", "environment")?,
-        speed_of_sound_mps: 0.0,
     })
 }
 

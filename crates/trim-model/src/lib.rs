@@ -65,7 +65,7 @@ mod tests {
     #[test]
     fn vc_of_the_paper_fighter() {
         // docs/paper-notes.md: 77.25 m/s.
-        let vc = MassGeometry::paper_fighter().vc_mps();
+        let vc = MassGeometry::paper_fighter().vc_mps(Air::PAPER_FIGHTER.density_kgpm3);
         assert!((vc - 77.25).abs() < 0.01, "{vc}");
     }
 

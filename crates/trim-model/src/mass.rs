@@ -1,10 +1,11 @@
-//! Mass properties, geometry and environment of a model, and their validation.
+//! Mass properties, geometry and gravity of a model, and their validation (the air is the
+//! aircraft's, from its atmosphere: [`crate::Aircraft::air`]).
 
 use nalgebra::{Matrix3, Vector3};
 
 use super::coeffs::ModelError;
 
-/// Mass properties, geometry and environment (eqs 28–31 for the paper's fighter).
+/// Mass properties, geometry and gravity (eqs 28–31 for the paper's fighter).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MassGeometry {
     /// Mass m in kg.
@@ -17,12 +18,8 @@ pub struct MassGeometry {
     pub span_m: f64,
     /// Mean chord c in m.
     pub chord_m: f64,
-    /// Air density ρ in kg/m³.
-    pub air_density_kgpm3: f64,
     /// Gravity g in m/s².
     pub gravity_mps2: f64,
-    /// Speed of sound used for M = ‖v‖ / a, m/s.
-    pub speed_of_sound_mps: f64,
 }
 
 impl MassGeometry {
@@ -38,16 +35,14 @@ impl MassGeometry {
             wing_area_m2: 52.5,
             span_m: 19.54,
             chord_m: 2.99,
-            air_density_kgpm3: 1.22,
             gravity_mps2: 9.81,
-            speed_of_sound_mps: 335.0,
         }
     }
 
-    /// v_c = sqrt(mg / (½ρS)), the nomenclature's definition (eq 31 is printed inverted).
-    pub fn vc_mps(&self) -> f64 {
-        (self.mass_kg * self.gravity_mps2 / (0.5 * self.air_density_kgpm3 * self.wing_area_m2))
-            .sqrt()
+    /// v_c = sqrt(mg / (½ρS)) in air of density ρ (kg/m³), the nomenclature's definition
+    /// (eq 31 is printed inverted).
+    pub fn vc_mps(&self, air_density_kgpm3: f64) -> f64 {
+        (self.mass_kg * self.gravity_mps2 / (0.5 * air_density_kgpm3 * self.wing_area_m2)).sqrt()
     }
 
     /// B = diag(b, c, b) as its diagonal.
@@ -67,9 +62,7 @@ impl MassGeometry {
             ("wing_area_m2", self.wing_area_m2),
             ("span_m", self.span_m),
             ("chord_m", self.chord_m),
-            ("air_density_kgpm3", self.air_density_kgpm3),
             ("gravity_mps2", self.gravity_mps2),
-            ("speed_of_sound_mps", self.speed_of_sound_mps),
         ];
         for (field, value) in positive {
             if !(value.is_finite() && value > 0.0) {

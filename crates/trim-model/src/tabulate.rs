@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 
 use nalgebra::{Matrix3, Matrix3x4};
 
+use super::atmosphere::Air;
 use super::mass::MassGeometry;
 use super::paper::paper_fighter_coeffs;
 
@@ -38,7 +39,9 @@ pub fn tabulate_paper_fighter(alpha: &[f64], beta: &[f64]) -> String {
     let _ = writeln!(
         s,
         "[environment]\nair_density_kgpm3 = {:?}\ngravity_mps2 = {:?}\nspeed_of_sound_mps = {:?}\n",
-        m.air_density_kgpm3, m.gravity_mps2, m.speed_of_sound_mps
+        Air::PAPER_FIGHTER.density_kgpm3,
+        m.gravity_mps2,
+        Air::PAPER_FIGHTER.speed_of_sound_mps
     );
     let list = |xs: &[f64]| {
         xs.iter()

@@ -72,7 +72,7 @@ pub fn f_dyn(
     let p = &ac.mass;
     let mg = p.weight_n();
     let b = p.b_diag();
-    let half_rho_s = 0.5 * p.air_density_kgpm3 * p.wing_area_m2;
+    let half_rho_s = 0.5 * ac.air.density_kgpm3 * p.wing_area_m2;
     // Eq (3): h = [T/mg, (‖v‖/v_c)² δ]; (‖v‖/v_c)² = ½ρ‖v‖²S / mg.
     let speed_ratio_sq = half_rho_s * speed * speed / mg;
     let h = nalgebra::Vector4::new(

@@ -44,7 +44,7 @@ pub fn turn_rate_of_load_factor(n: f64, v: f64, gamma: f64, g: f64) -> f64 {
 /// ([`crate::spec::SweepSpec::resolve`]).
 pub fn resolve_point(p: [f64; 4], units: &[String; 4], ac: &Aircraft) -> [f64; 4] {
     let v = if units[3] == "mach" {
-        p[3] * ac.mass.speed_of_sound_mps
+        p[3] * ac.air.speed_of_sound_mps
     } else {
         p[3]
     };

@@ -20,8 +20,8 @@ pub(super) fn model_json(ac: &Aircraft) -> serde_json::Value {
         "cg_m": [ac.cg_m.x, ac.cg_m.y, ac.cg_m.z],
         "altitude_m": ac.altitude_m,
         "atmosphere": ac.atmosphere.name(),
-        "air_density_kgpm3": ac.mass.air_density_kgpm3,
-        "speed_of_sound_mps": ac.mass.speed_of_sound_mps,
+        "air_density_kgpm3": ac.air.density_kgpm3,
+        "speed_of_sound_mps": ac.air.speed_of_sound_mps,
         "engine": ac.engine.is_some(),
     });
     if let Some(n) = ac.source_names.as_ref().filter(|n| n.format == "jsbsim") {

@@ -97,8 +97,8 @@ fn force_and_torque<const N: usize>(
     // The air and its altitude slope at the aircraft's altitude.
     let (_, slope) = ac.atmosphere.air_and_slope(ac.altitude_m)?;
     let dh = alt + (-ac.altitude_m);
-    let rho = dh * slope.density_kgpm3_per_m + p.air_density_kgpm3;
-    let a_sound = dh * slope.speed_of_sound_mps_per_m + p.speed_of_sound_mps;
+    let rho = dh * slope.density_kgpm3_per_m + ac.air.density_kgpm3;
+    let a_sound = dh * slope.speed_of_sound_mps_per_m + ac.air.speed_of_sound_mps;
     let mach = vt / a_sound;
     let airflow = [alpha, beta, mach];
     let c = ac.coeffs_with_partials(alpha.re, beta.re, mach.re, cell)?;

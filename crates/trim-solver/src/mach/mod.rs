@@ -218,7 +218,7 @@ impl<'a> MachSolver<'a> {
         turn_rate: f64,
     ) -> SMatrix<f64, 6, 7> {
         let p = &self.ac.mass;
-        let vc = p.vc_mps();
+        let vc = self.ac.vc_mps();
         let g0 = p.gravity_mps2;
         let ratio2 = (airspeed / vc).powi(2);
         let bmat = Matrix3::from_diagonal(&p.b_diag());

@@ -128,7 +128,7 @@ pub(super) fn setup(ac: &Aircraft, r: &Root) -> Result<Setup, ModelError> {
     let omega = [w * e30.x, w * e30.y, w * e30.z];
     let p = &ac.mass;
     // Coefficients of the trim's own control cell (deflections are held).
-    let a_sound = p.speed_of_sound_mps;
+    let a_sound = ac.air.speed_of_sound_mps;
     let c = ac.coeffs_with_partials(a0, b0, v0 / a_sound, r.cell as usize)?;
     let u_ctl = r.controls();
     let defl = [u_ctl.aileron_rad, u_ctl.elevator_rad, u_ctl.rudder_rad];
@@ -140,7 +140,7 @@ pub(super) fn setup(ac: &Aircraft, r: &Root) -> Result<Setup, ModelError> {
         .as_ref()
         .and_then(|e| e.mach_slope_at_thrust(t0, v0 / a_sound, ac.altitude_m))
         .map_or(0.0, |dt_dm| dt_dm / a_sound);
-    let half_rho_s = 0.5 * p.air_density_kgpm3 * p.wing_area_m2;
+    let half_rho_s = 0.5 * ac.air.density_kgpm3 * p.wing_area_m2;
     let b = p.b_diag();
     let fac = Factors {
         q_s: v0 * v0 * half_rho_s,

@@ -296,7 +296,7 @@ impl<'a> SubsonicSolver<'a> {
 
         // H (eq 14): columns 2, 3, 4 split into their e3-independent factors.
         let p = &self.ac.mass;
-        let vc2 = p.vc_mps().powi(2);
+        let vc2 = self.ac.vc_mps().powi(2);
         let g0 = p.gravity_mps2;
         let bmat = Matrix3::from_diagonal(&p.b_diag());
         let vhat = airflow_direction(alpha, beta);
@@ -317,7 +317,8 @@ impl<'a> SubsonicSolver<'a> {
         // The engine's gyroscopic moment −ω × h_eng = ψ̇ h_eng × e3 (docs/paper-notes.md), in
         // eq (13)'s scaling B⁻¹τ/(mg) with ψ̇ = W g/v_c: a fifth column W·B⁻¹[h_eng]× e3/(m v_c).
         let binv = Matrix3::from_diagonal(&p.b_diag().map(|b| 1.0 / b));
-        af.t5 = binv * self.ac.engine_momentum_kgm2ps.cross_matrix() / (p.mass_kg * p.vc_mps());
+        af.t5 =
+            binv * self.ac.engine_momentum_kgm2ps.cross_matrix() / (p.mass_kg * self.ac.vc_mps());
         af.p5 = af.gperp_t.fixed_view::<2, 3>(0, 3) * af.t5;
         af
     }
