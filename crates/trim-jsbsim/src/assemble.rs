@@ -431,10 +431,13 @@ fn place(
             base * 2.0 / b[*k],
         ),
         ([], [k], 0) => (if moment { CoeffArray::Cth } else { CoeffArray::Cfh }, 1 + *k, base),
+        // The square of one deflection (k·CL² with CL holding an elevator term): its own
+        // arrays, which the solvers take as a tangent iterated to the trim's deflection.
+        ([], [k, l], 0) if k == l => (if moment { CoeffArray::Cthh } else { CoeffArray::Cfhh }, 1 + *k, base),
         (_, controls, _) if controls.len() > 1 => {
             let names: Vec<&str> = controls.iter().map(|&k| ["aileron", "elevator", "rudder"][k]).collect();
             return Err(format!(
-                "a term quadratic in the deflections ({}): the closed form takes terms affine in each control per cell (an induced drag k·CL² whose CL holds a control term is one); not yet taken",
+                "a term in a product of deflections ({}): the closed form takes terms affine in each control per cell, or the square of one deflection; not yet taken",
                 names.join(" × ")
             ));
         }

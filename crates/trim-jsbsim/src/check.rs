@@ -205,13 +205,14 @@ pub fn compare(
             ];
             force = std::array::from_fn(|i| (0..3).map(|k| t[i][k] * native[k]).sum());
         }
-        // The model: C^{f0} + C^{fω} ω̂ + C^{fh} (0, δ), moments alike, times q̄S (B).
+        // The model: C^{f0} + C^{fω} ω̂ + C^{fh} (0, δ), moments alike, times q̄S (B); the
+        // quadratic terms linearised at δ itself, where the tangent is the term.
         let defl = s.controls;
         let cell = aero
             .cell_control()
             .map_or(0, |col| aero.cell_of(defl[col - 1]));
         let c = aero
-            .coeffs(s.alpha, s.beta, s.mach, cell)
+            .coeffs(s.alpha, s.beta, s.mach, cell, defl)
             .map_err(|e| format!("the imported tables at α {:.3}: {e}", s.alpha))?;
         let w_hat: [f64; 3] = std::array::from_fn(|k| s.rates[k] * b[k] / (2.0 * vt));
         let h = [0.0, defl[0], defl[1], defl[2]];

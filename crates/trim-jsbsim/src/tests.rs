@@ -216,11 +216,11 @@ fn the_mini_jet_is_imported_exactly() {
 #[test]
 fn refusals_name_the_part_and_why() {
     let cases = [
-        // A term quadratic in the elevator.
+        // A product of two deflections.
         (
             "<property>fcs/flap-mix</property><value>0.1</value>",
-            "<property>fcs/elevator-pos-rad</property><property>fcs/elevator-pos-rad</property><value>0.1</value>",
-            "quadratic",
+            "<property>fcs/elevator-pos-rad</property><property>fcs/aileron-pos-rad</property><value>0.1</value>",
+            "product of deflections",
         ),
         // α̇.
         ("<property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property>", "<property>aero/ci2vel</property><property>aero/alphadot-rad_sec</property>", "aero/alphadot-rad_sec"),
@@ -240,6 +240,14 @@ fn refusals_name_the_part_and_why() {
             .to_string();
         assert!(e.contains(want) && e.contains("minijet.xml"), "{want}: {e}");
     }
+    // The square of one deflection is taken (C^{fhh}), its tables checked on the functions.
+    let dir = root(&AIRCRAFT.replacen(
+        "<property>fcs/flap-mix</property><value>0.1</value>",
+        "<property>fcs/elevator-pos-rad</property><property>fcs/elevator-pos-rad</property><value>0.1</value>",
+        1,
+    ));
+    let imported = run(dir.path(), &Options::default()).unwrap();
+    assert!(imported.aircraft.has_quadratic_terms());
     // `--set` freezes what would be refused.
     let dir = root(&AIRCRAFT.replacen(
         "<property>gear/gear-pos-norm</property>",

@@ -74,6 +74,12 @@ pub struct Aircraft {
     pub air: Air,
     /// The source tool's names for the trim's variables, for imported models.
     pub source_names: Option<SourceNames>,
+    /// The deflections (aileron, elevator, rudder; rad) at which terms quadratic in a
+    /// deflection are replaced by their tangent in [`Aircraft::coeffs_in_cell`] and
+    /// [`Aircraft::coeffs_with_partials`]: the affine model the closed-form solvers take
+    /// (zero unless set by [`Aircraft::linearised_at`]; no effect without such terms).
+    /// [`Aircraft::coeffs_at`] evaluates the full model at given deflections.
+    pub linearised_at_rad: [f64; 3],
 }
 
 /// Everything an aircraft is made of, for [`Aircraft::from_parts`], which checks it.
@@ -147,6 +153,7 @@ impl Aircraft {
             altitude_m: 0.0,
             air,
             source_names: None,
+            linearised_at_rad: [0.0; 3],
         }
     }
 
@@ -183,6 +190,21 @@ impl Aircraft {
         let mut ac = self.clone();
         ac.cg_m = cg_m;
         Ok(ac)
+    }
+
+    /// The same aircraft with its quadratic terms linearised at `deflections_rad` (aileron,
+    /// elevator, rudder): see [`Aircraft::linearised_at_rad`].
+    pub fn linearised_at(&self, deflections_rad: [f64; 3]) -> Self {
+        let mut ac = self.clone();
+        ac.linearised_at_rad = deflections_rad;
+        ac
+    }
+
+    /// Whether some coefficient is quadratic in a deflection (an induced drag k·C_L² whose
+    /// C_L holds an elevator term): the closed-form solvers then take its tangent, and
+    /// `trim_solver::quadratic` iterates it to every trim's own deflections.
+    pub fn has_quadratic_terms(&self) -> bool {
+        self.tabular().is_some_and(TabularAero::has_quadratic_terms)
     }
 
     /// Whether the coefficients vary with Mach number.
@@ -250,7 +272,8 @@ impl Aircraft {
     }
 
     /// The coefficients at (α, β, M) about the CG on control cell `cell`: affine in every
-    /// control there. `mach` is ignored by Mach-independent models.
+    /// control there (quadratic terms as their tangent at [`Aircraft::linearised_at_rad`]).
+    /// `mach` is ignored by Mach-independent models.
     pub fn coeffs_in_cell(
         &self,
         alpha: f64,
@@ -258,11 +281,24 @@ impl Aircraft {
         mach: f64,
         cell: usize,
     ) -> Result<AeroCoeffs, ModelError> {
+        self.coeffs_at(alpha, beta, mach, cell, self.linearised_at_rad)
+    }
+
+    /// The coefficients as [`Aircraft::coeffs_in_cell`], quadratic terms linearised at
+    /// `deflections_rad`: with the deflections the coefficients are used at, the full model.
+    pub fn coeffs_at(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+        deflections_rad: [f64; 3],
+    ) -> Result<AeroCoeffs, ModelError> {
         finite_airflow(alpha, beta, mach)?;
         let mut c = match &self.aero {
             Aero::PaperFighter => paper_fighter_coeffs(alpha, beta),
             Aero::PaperTransonic => paper_fighter_coeffs(alpha, beta).scaled(eq58_factor(mach)),
-            Aero::Tabular(t) => t.coeffs(alpha, beta, mach, cell)?,
+            Aero::Tabular(t) => t.coeffs(alpha, beta, mach, cell, deflections_rad)?,
         };
         if self.cg_m != Vector3::zeros() {
             transfer_to_cg(&mut c, &self.cg_m, &self.mass.b_diag());
@@ -272,13 +308,27 @@ impl Aircraft {
 
     /// The coefficients about the CG on `cell` and their partial derivatives:
     /// `[C, ∂C/∂α, ∂C/∂β, ∂C/∂M]` (exact: analytic for the paper's fighters, the segment slopes
-    /// of the interpolation for tables).
+    /// of the interpolation for tables), quadratic terms as in [`Aircraft::coeffs_in_cell`].
     pub fn coeffs_with_partials(
         &self,
         alpha: f64,
         beta: f64,
         mach: f64,
         cell: usize,
+    ) -> Result<[AeroCoeffs; 4], ModelError> {
+        self.coeffs_with_partials_at(alpha, beta, mach, cell, self.linearised_at_rad)
+    }
+
+    /// [`Aircraft::coeffs_with_partials`] with the quadratic terms linearised at
+    /// `deflections_rad`: at a trim's own deflections, the full model's partials (those in
+    /// the deflections too: 2δ is the tangent's slope there).
+    pub fn coeffs_with_partials_at(
+        &self,
+        alpha: f64,
+        beta: f64,
+        mach: f64,
+        cell: usize,
+        deflections_rad: [f64; 3],
     ) -> Result<[AeroCoeffs; 4], ModelError> {
         finite_airflow(alpha, beta, mach)?;
         let mut out = match &self.aero {
@@ -297,7 +347,7 @@ impl Aircraft {
                 let [da, db] = paper_fighter_partials(alpha, beta);
                 [c.scaled(k), da.scaled(k), db.scaled(k), c.scaled(dk)]
             }
-            Aero::Tabular(t) => t.coeffs_with_partials(alpha, beta, mach, cell)?,
+            Aero::Tabular(t) => t.coeffs_with_partials(alpha, beta, mach, cell, deflections_rad)?,
         };
         if self.cg_m != Vector3::zeros() {
             for c in out.iter_mut() {

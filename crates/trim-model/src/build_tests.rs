@@ -214,7 +214,7 @@ fn products_clamping_and_wind_axes() {
         (-0.3, -0.25, 0.6, 0.35),
     ] {
         let cell = t.cell_of(de);
-        let c = t.coeffs(a, be, m, cell).unwrap();
+        let c = t.coeffs(a, be, m, cell, [0.0; 3]).unwrap();
         let cdv = lin(&a_bp, &[0.05, 0.02, 0.1, 0.4], a);
         let lefv = lin(&a_bp, &[0.0, 0.0, 0.3, 0.3], a);
         let row =
@@ -245,14 +245,14 @@ fn products_clamping_and_wind_axes() {
         // Thrust column stays in body axes.
         assert_eq!(c.cfh[(0, 0)], 1.0);
         // Partials against central differences (away from breakpoints and the clamp).
-        let p = t.coeffs_with_partials(a, be, m, cell).unwrap();
+        let p = t.coeffs_with_partials(a, be, m, cell, [0.0; 3]).unwrap();
         let h = 1e-6;
         for (k, (da, db, dm)) in [(h, 0.0, 0.0), (0.0, h, 0.0), (0.0, 0.0, h)]
             .into_iter()
             .enumerate()
         {
-            let hi = t.coeffs(a + da, be + db, m + dm, cell).unwrap();
-            let lo = t.coeffs(a - da, be - db, m - dm, cell).unwrap();
+            let hi = t.coeffs(a + da, be + db, m + dm, cell, [0.0; 3]).unwrap();
+            let lo = t.coeffs(a - da, be - db, m - dm, cell, [0.0; 3]).unwrap();
             for r in 0..3 {
                 let fd = (hi.cf0[r] - lo.cf0[r]) / (2.0 * h);
                 assert!(

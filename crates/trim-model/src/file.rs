@@ -324,9 +324,18 @@ fn tables(
 fn aero(cx: &Ctx<'_>, root: &Table, b: &mut TabularAeroBuilder) -> Result<(), ModelFileError> {
     let aero_t = cx.table(root, "aero", "")?;
     for key in aero_t.keys() {
-        let format2 = cx.format >= 2 && key == "force_axes";
-        if !format2 && !CoeffArray::ALL.iter().any(|a| a.name() == key) {
-            return Err(cx.err(format!("aero.{key}"), "one of cf0, ct0, cfw, ctw, cfh, cth"));
+        let format2 = cx.format >= 2
+            && (key == "force_axes" || CoeffArray::ALL.iter().any(|a| a.name() == key));
+        let format1 = CoeffArray::ALL
+            .iter()
+            .any(|a| !a.is_quadratic() && a.name() == key);
+        if !format2 && !format1 {
+            let expected = if cx.format >= 2 {
+                "one of cf0, ct0, cfw, ctw, cfh, cth, cfhh, cthh, force_axes"
+            } else {
+                "one of cf0, ct0, cfw, ctw, cfh, cth (cfhh, cthh and force_axes: format = 2)"
+            };
+            return Err(cx.err(format!("aero.{key}"), expected));
         }
     }
     if let Some(v) = aero_t.get("force_axes") {
@@ -344,6 +353,10 @@ fn aero(cx: &Ctx<'_>, root: &Table, b: &mut TabularAeroBuilder) -> Result<(), Mo
     for array in CoeffArray::ALL {
         let (nr, nc) = array.shape();
         let field = format!("aero.{}", array.name());
+        // The quadratic arrays are optional (format 2; checked above).
+        if array.is_quadratic() && !aero_t.contains_key(array.name()) {
+            continue;
+        }
         let v = aero_t.get(array.name()).ok_or_else(|| {
             cx.err(
                 &field,

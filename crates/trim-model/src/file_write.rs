@@ -198,7 +198,11 @@ fn aero(t: &TabularAero) -> Table {
                     .collect(),
             )
         };
-        aero.insert(name.into(), v);
+        // The quadratic arrays only when some element has a term (format 1 has none).
+        let used = (offset..offset + rows * cols).any(|k| t.elems[k].1 > 0);
+        if used || !name.ends_with("hh") {
+            aero.insert(name.into(), v);
+        }
         offset += rows * cols;
     }
     aero

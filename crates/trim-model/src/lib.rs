@@ -30,6 +30,8 @@ pub mod paper;
 pub mod ranges;
 pub mod table;
 pub mod table_builder;
+mod table_info;
+mod table_quadratic;
 mod table_term;
 pub mod tabulate;
 pub mod toml_fields;

@@ -1,4 +1,5 @@
-//! Coefficients from tables: every element of the six arrays a sum of terms, each a constant
+//! Coefficients from tables: every element of the six arrays (and of the two quadratic ones,
+//! `table_quadratic.rs`) a sum of terms, each a constant
 //! or a named table over breakpoints, times optional factors in β. Tables are interpolated
 //! multilinearly; whether they extrapolate beyond their end breakpoints is the model's choice
 //! (format 1: never, a query outside is an error naming the table and the axis).
@@ -12,6 +13,7 @@
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 
 use super::coeffs::{AeroCoeffs, ModelError};
+use super::table_quadratic::fold_tangent;
 use super::table_term::Term;
 use super::wind_axes::rotate_wind_forces;
 
@@ -31,21 +33,24 @@ pub(super) const BREAKPOINT_KEYS: [&str; 7] = [
 ];
 /// The axes format 1 knows.
 pub(super) const FORMAT1_AXES: usize = 2;
-const MACH_AXIS: usize = 3;
+pub(super) const MACH_AXIS: usize = 3;
 /// First control axis; control axis `k` is column `k − FIRST_CONTROL_AXIS + 1` of C^{fh}.
 pub(super) const FIRST_CONTROL_AXIS: usize = 4;
 
-/// The 48 coefficient elements in a fixed order: cf0, ct0 (3 each), cfw, ctw (3×3 row-major),
-/// cfh, cth (3×4 row-major).
-pub(super) const COEFF_SHAPES: [(&str, usize, usize); 6] = [
+/// The 72 coefficient elements in a fixed order: cf0, ct0 (3 each), cfw, ctw (3×3 row-major),
+/// cfh, cth (3×4 row-major), then cfhh, cthh (3×4, the squares of the deflections; column 0
+/// unused: `table_quadratic.rs`).
+pub(super) const COEFF_SHAPES: [(&str, usize, usize); 8] = [
     ("cf0", 3, 1),
     ("ct0", 3, 1),
     ("cfw", 3, 3),
     ("ctw", 3, 3),
     ("cfh", 3, 4),
     ("cth", 3, 4),
+    ("cfhh", 3, 4),
+    ("cthh", 3, 4),
 ];
-pub(super) const N_ELEMS: usize = 48;
+pub(super) const N_ELEMS: usize = 72;
 
 /// One named table over one to three axes.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,6 +130,8 @@ pub struct TabularAero {
     pub(super) jumps: Vec<(usize, f64, f64)>,
     /// The control axis some table uses, if any.
     pub(super) control_axis: Option<usize>,
+    /// Whether some element of cfhh / cthh has a term.
+    pub(super) quadratic: bool,
 }
 
 impl TabularAero {
@@ -150,6 +157,7 @@ impl TabularAero {
         let mut terms = Vec::new();
         let mut constants = [0.0; N_ELEMS];
         let mut live = Vec::new();
+        let quadratic = elem_terms[48..].iter().any(|ts| !ts.is_empty());
         for (e, ts) in elem_terms.into_iter().enumerate() {
             elems[e] = (terms.len(), ts.len());
             let plain = |t: &Term| t.table.is_none() && t.beta_poly.is_empty() && !t.odd_in_beta;
@@ -175,59 +183,8 @@ impl TabularAero {
             data_ranges: [None; 7],
             jumps: Vec::new(),
             control_axis,
+            quadratic,
         }
-    }
-
-    pub(super) fn set_clamp(&mut self, on: bool) {
-        self.clamp = on;
-    }
-
-    pub(super) fn set_wind_axis_forces(&mut self, on: bool) {
-        self.wind_forces = on;
-    }
-
-    pub(super) fn set_data_ranges(&mut self, r: [Option<(f64, f64)>; 7]) {
-        self.data_ranges = r;
-    }
-
-    pub(super) fn set_jumps(&mut self, j: Vec<(usize, f64, f64)>) {
-        self.jumps = j;
-    }
-
-    /// Whether (α, β, M) lies on a jump of the model (inside the ramp that stands for a
-    /// switch): the tables there are not the source model's.
-    pub fn on_jump(&self, alpha: f64, beta: f64, mach: f64) -> bool {
-        let q = [alpha, beta, beta.abs(), mach];
-        self.jumps
-            .iter()
-            .any(|&(ax, lo, hi)| q.get(ax).is_some_and(|&x| x > lo && x < hi))
-    }
-
-    /// The jumps: (axis index, lo, hi).
-    pub fn jumps(&self) -> &[(usize, f64, f64)] {
-        &self.jumps
-    }
-
-    /// Whether tables hold their end values beyond their end breakpoints.
-    pub fn clamps(&self) -> bool {
-        self.clamp
-    }
-
-    /// Whether the force rows are given in wind axes (see
-    /// [`crate::TabularAeroBuilder::wind_axis_forces`]).
-    pub fn wind_axis_forces(&self) -> bool {
-        self.wind_forces
-    }
-
-    /// Whether any table has a Mach axis.
-    pub fn is_mach_dependent(&self) -> bool {
-        self.axis_user[MACH_AXIS].is_some()
-    }
-
-    /// Whether queries beyond the end breakpoints are answered (extrapolated or clamped)
-    /// rather than refused.
-    pub fn extrapolates(&self) -> bool {
-        self.extrapolate || self.clamp
     }
 
     /// The column of h (1 aileron, 2 elevator, 3 rudder) whose deflection some table is
@@ -295,28 +252,35 @@ impl TabularAero {
         self.axis_user[0].map(|_| self.bp(0))
     }
 
-    /// Coefficients at (α, β, M) on control cell `cell` (ignored without a control axis).
+    /// Coefficients at (α, β, M) on control cell `cell` (ignored without a control axis),
+    /// the terms quadratic in a deflection δ replaced by their tangent at `at_rad` (aileron,
+    /// elevator, rudder): δ² → 2·at·δ − at², exact at δ = at (`table_quadratic.rs`).
     pub fn coeffs(
         &self,
         alpha: f64,
         beta: f64,
         mach: f64,
         cell: usize,
+        at_rad: [f64; 3],
     ) -> Result<AeroCoeffs, ModelError> {
-        Ok(unpack(&self.evaluate(alpha, beta, mach, cell, false)?[0]))
+        Ok(unpack(
+            &self.evaluate(alpha, beta, mach, cell, at_rad, false)?[0],
+        ))
     }
 
     /// The coefficients and their partial derivatives in α, β and M (rad, rad, 1), exact for
     /// the interpolation: the slopes of the segments the point lies in (the segment to the
-    /// right at a breakpoint; the end segments beyond the ends when extrapolating).
+    /// right at a breakpoint; the end segments beyond the ends when extrapolating). Quadratic
+    /// terms as in [`TabularAero::coeffs`].
     pub fn coeffs_with_partials(
         &self,
         alpha: f64,
         beta: f64,
         mach: f64,
         cell: usize,
+        at_rad: [f64; 3],
     ) -> Result<[AeroCoeffs; 4], ModelError> {
-        let v = self.evaluate(alpha, beta, mach, cell, true)?;
+        let v = self.evaluate(alpha, beta, mach, cell, at_rad, true)?;
         Ok([unpack(&v[0]), unpack(&v[1]), unpack(&v[2]), unpack(&v[3])])
     }
 
@@ -329,6 +293,7 @@ impl TabularAero {
         beta: f64,
         mach: f64,
         cell: usize,
+        at_rad: [f64; 3],
         grad: bool,
     ) -> Result<[[f64; N_ELEMS]; 4], ModelError> {
         let q = [alpha, beta, beta.abs(), mach];
@@ -434,6 +399,10 @@ impl TabularAero {
                     }
                 }
             }
+        }
+        // Before the rotation: the quadratic force rows are in the same axes as the others.
+        if self.quadratic {
+            fold_tangent(&mut out, at_rad, grad);
         }
         if self.wind_forces {
             rotate_wind_forces(&mut out, alpha, beta, grad);

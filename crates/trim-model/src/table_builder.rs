@@ -63,7 +63,8 @@ impl Axis {
     }
 }
 
-/// One of the six coefficient arrays of eqs (1)–(2).
+/// One of the six coefficient arrays of eqs (1)–(2), and the two of the terms quadratic in a
+/// deflection.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CoeffArray {
     /// C^{f0} (3).
@@ -78,18 +79,30 @@ pub enum CoeffArray {
     Cfh,
     /// C^{τh} (3×4).
     Cth,
+    /// C^{fhh} (3×4): force coefficients times the square of deflection `col` (1 aileron, 2
+    /// elevator, 3 rudder; column 0, the thrust, stays empty). Model files: format 2, optional.
+    Cfhh,
+    /// C^{τhh} (3×4), the moments' alike.
+    Cthh,
 }
 
 impl CoeffArray {
     /// Every array, in element order.
-    pub const ALL: [CoeffArray; 6] = [
+    pub const ALL: [CoeffArray; 8] = [
         CoeffArray::Cf0,
         CoeffArray::Ct0,
         CoeffArray::Cfw,
         CoeffArray::Ctw,
         CoeffArray::Cfh,
         CoeffArray::Cth,
+        CoeffArray::Cfhh,
+        CoeffArray::Cthh,
     ];
+
+    /// Whether it holds terms quadratic in a deflection (C^{fhh}, C^{τhh}).
+    pub fn is_quadratic(self) -> bool {
+        matches!(self, CoeffArray::Cfhh | CoeffArray::Cthh)
+    }
 
     /// Its name in model files (`cf0`, ...).
     pub fn name(self) -> &'static str {
@@ -416,6 +429,18 @@ impl TabularAeroBuilder {
         if !term.scale.is_finite() || term.beta_poly.iter().any(|c| !c.is_finite()) {
             return Err(err("finite scale and beta_poly".into()));
         }
+        // A zero in a quadratic array is no term: it neither makes the model quadratic nor
+        // asks for the thrust column.
+        if array.is_quadratic() && term.table.is_none() && term.scale == 0.0 {
+            return Ok(self);
+        }
+        if array.is_quadratic() && col == 0 {
+            return Err(err(
+                "a deflection's column (1 aileron, 2 elevator, 3 rudder): column 0 is the thrust, \
+                 which enters linearly"
+                    .into(),
+            ));
+        }
         let mut on_control = 0;
         let mut check = |id: TableId, used: &mut Vec<bool>| -> Result<usize, TableBuildError> {
             let TableId(t) = id;
@@ -537,7 +562,7 @@ mod tests {
             .unwrap();
         let t = b.build().unwrap();
         assert_eq!(t.cell_count(), 2);
-        let c = t.coeffs(0.1, 0.0, 0.0, 1).unwrap();
+        let c = t.coeffs(0.1, 0.0, 0.0, 1, [0.0; 3]).unwrap();
         assert!((c.cf0[2] + 0.6).abs() < 1e-12, "{}", c.cf0[2]);
     }
 

@@ -67,8 +67,10 @@ pub fn f_dyn(
     };
     // Piecewise-linear control tables: the cell the deflections lie in (either neighbour at a
     // breakpoint, where both give the same coefficients).
-    let cell = ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad]);
-    let c = ac.coeffs_in_cell(alpha, beta, ac.mach(speed), cell)?;
+    let deflections = [u.aileron_rad, u.elevator_rad, u.rudder_rad];
+    let cell = ac.cell_of(deflections);
+    // The full model: terms quadratic in a deflection exact at these deflections.
+    let c = ac.coeffs_at(alpha, beta, ac.mach(speed), cell, deflections)?;
     let p = &ac.mass;
     let mg = p.weight_n();
     let b = p.b_diag();

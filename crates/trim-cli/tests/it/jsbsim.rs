@@ -217,7 +217,7 @@ fn refusals_name_the_part_and_why() {
         "{e}"
     );
     let e = run(
-        "737",
+        "T38",
         &[
             "--set",
             "aero/alphadot-rad_sec=0",
@@ -226,7 +226,7 @@ fn refusals_name_the_part_and_why() {
         ],
     );
     assert!(
-        e.contains("aero/coefficient/CDi") && e.contains("quadratic"),
+        e.contains("aero/coefficient/Cldr") && e.contains("nonlinear function"),
         "{e}"
     );
     let e = run("c172x", &[]);
@@ -403,6 +403,54 @@ fn a320_trims_hold_on_jsbsim_beside_fgtrim() {
             "{mode}: {m}"
         );
     }
+}
+
+/// The 737 (α̇ and β̇ frozen at 0): its induced drag 0.043·C_L² holds the elevator (C_L has
+/// 0.2·δe), a term quadratic in δe that `solve condition` takes as its tangent iterated to each
+/// trim's own elevator (docs/paper-notes.md, step 6). Every FGTrim trim is one of ours, every
+/// one of ours holds on JSBSim to FGTrim's tolerances, and at 180 KCAS, where FGTrim fails,
+/// we find the trims (JSBSim holds them too). The
+/// term's own share of the drag is 0.043·0.04·δe²·q̄S, up to 3e-3 ft/s² at this grid's
+/// slowest trims: the worst JSBSim acceleration of ours (4e-6) is far below it.
+#[test]
+fn b737_trims_hold_on_jsbsim_beside_fgtrim() {
+    let Some(w) = wheel() else { return };
+    let v = fgtrim(
+        &w,
+        "737",
+        &[
+            "--speeds-kcas",
+            "150:420:30",
+            "--altitudes-ft",
+            "5000",
+            "--extra-args",
+            "--set aero/alphadot-rad_sec=0 --set aero/betadot-rad_sec=0",
+        ],
+    );
+    let s = &v["summary"];
+    eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
+    for mode in ["level", "turn"] {
+        let m = &s[mode];
+        assert_eq!(m["conditions"], 10, "{mode}");
+        assert!(m["fgtrim_ok"].as_u64().unwrap() >= 7, "{mode}: {m}");
+        assert_eq!(m["fgtrim_matched_by_ours"], m["fgtrim_ok"], "{mode}: {m}");
+        assert!(
+            m["jsbsim_worst_linear_ftps2"].as_f64().unwrap() < 1e-3,
+            "{mode}: {m}"
+        );
+        assert!(
+            m["jsbsim_worst_angular_radps2"].as_f64().unwrap() < 1e-4,
+            "{mode}: {m}"
+        );
+    }
+    assert!(
+        s["level"]["fgtrim_failed_where_ours_found"]
+            .as_u64()
+            .unwrap()
+            >= 1,
+        "{}",
+        s["level"]
+    );
 }
 
 /// A trim at which the closed form's degree-8 polynomial cannot tell its close real pair from a

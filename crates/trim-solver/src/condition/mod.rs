@@ -20,6 +20,7 @@ use nalgebra::Vector3;
 
 mod cheb;
 mod circle_match;
+mod quadratic;
 mod resultant;
 mod scan;
 mod straight;
@@ -233,8 +234,18 @@ impl<'a> ConditionSolver<'a> {
         self
     }
 
-    /// Every trim at `c` over `p`'s α range.
+    /// Every trim at `c` over `p`'s α range. A model with terms quadratic in a deflection is
+    /// solved through tangent models iterated to each root's deflections (`quadratic.rs`).
     pub fn solve(&mut self, c: &Condition, p: &ConditionParams) -> ConditionSolution {
+        if self.mach.aircraft().has_quadratic_terms() {
+            return self.solve_iterated(c, p);
+        }
+        self.solve_affine(c, p)
+    }
+
+    /// Every trim at `c` of the model as the closed form takes it (quadratic terms as their
+    /// tangent at [`Aircraft::linearised_at_rad`]).
+    fn solve_affine(&mut self, c: &Condition, p: &ConditionParams) -> ConditionSolution {
         self.solves = 0;
         let mut sol = ConditionSolution::empty(p);
         // α is an angle: a range wider than a turn (a model whose breakpoints run to ±1e6)

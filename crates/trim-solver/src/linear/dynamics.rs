@@ -101,7 +101,10 @@ fn force_and_torque<const N: usize>(
     let a_sound = dh * slope.speed_of_sound_mps_per_m + ac.air.speed_of_sound_mps;
     let mach = vt / a_sound;
     let airflow = [alpha, beta, mach];
-    let c = ac.coeffs_with_partials(alpha.re, beta.re, mach.re, cell)?;
+    // Quadratic terms as their tangent at the deflections themselves: exact in value and to
+    // first order in every input (2δ is the tangent's slope there).
+    let at = [u[2].re, u[1].re, u[3].re];
+    let c = ac.coeffs_with_partials_at(alpha.re, beta.re, mach.re, cell, at)?;
     let thrust = match (&ac.engine, thrust_input) {
         (Some(e), false) => {
             let g = e.thrust_gradient(u[0].re, mach.re, alt.re);

@@ -129,9 +129,10 @@ pub(super) fn setup(ac: &Aircraft, r: &Root) -> Result<Setup, ModelError> {
     let p = &ac.mass;
     // Coefficients of the trim's own control cell (deflections are held).
     let a_sound = ac.air.speed_of_sound_mps;
-    let c = ac.coeffs_with_partials(a0, b0, v0 / a_sound, r.cell as usize)?;
     let u_ctl = r.controls();
     let defl = [u_ctl.aileron_rad, u_ctl.elevator_rad, u_ctl.rudder_rad];
+    // Quadratic terms at the trim's own deflections: the full model's partials.
+    let c = ac.coeffs_with_partials_at(a0, b0, v0 / a_sound, r.cell as usize, defl)?;
     // Thrust and its ‖v‖-slope: held throttle (the engine tables' Mach slope at the trim's
     // power, thrust following Mach) or held thrust.
     let t0 = u_ctl.thrust_n;

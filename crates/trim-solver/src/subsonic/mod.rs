@@ -50,6 +50,19 @@ pub enum SubsonicError {
     /// The model's coefficients vary with Mach; the subsonic parameterisation does not apply.
     #[error("model `{0}` depends on Mach number; use the Mach solver (`solve mach`)")]
     MachDependentModel(String),
+    /// The model has terms quadratic in a deflection, which only the condition search
+    /// iterates to every trim (`condition/quadratic.rs`).
+    #[error("{}", quadratic_refusal(.0))]
+    QuadraticModel(String),
+}
+
+/// Why the Mach and subsonic closed forms refuse model `name` with terms quadratic in a
+/// deflection, and what to use instead.
+pub fn quadratic_refusal(name: &str) -> String {
+    format!(
+        "model `{name}` is quadratic in a deflection (k·CL², CL with an elevator term); \
+         this closed form takes controls affinely: use `solve condition` or --method numeric"
+    )
 }
 
 /// Everything at one airflow direction (α, β) that does not depend on (θ, φ).
@@ -167,6 +180,9 @@ impl<'a> SubsonicSolver<'a> {
     pub fn new(ac: &'a Aircraft) -> Result<Self, SubsonicError> {
         if ac.is_mach_dependent() {
             return Err(SubsonicError::MachDependentModel(ac.name.clone()));
+        }
+        if ac.has_quadratic_terms() {
+            return Err(SubsonicError::QuadraticModel(ac.name.clone()));
         }
         Ok(Self {
             ac,

@@ -8,6 +8,7 @@ mod integration;
 mod linear;
 mod mach;
 mod numeric;
+mod quadratic;
 mod stability;
 mod subsonic;
 mod subsonic_cells;

@@ -1,0 +1,214 @@
+//! Conditions of models with a term quadratic in a deflection (an induced drag k·C_L² whose
+//! C_L holds an elevator term): the closed form takes the controls affinely, so each solve is
+//! of the model with δ² replaced by its tangent 2p·δ − p² (`trim_model`'s
+//! `table_quadratic.rs`), and each root is iterated p ← δ until the tangent is taken at the
+//! root's own deflection, where the tangent model is the full one. Why no trim is lost:
+//! docs/paper-notes.md, step 6.
+
+use super::{
+    same_root, Condition, ConditionParams, ConditionRoot, ConditionSolution, ConditionSolver,
+};
+use crate::model::Aircraft;
+use crate::trim::{Root, RootStatus};
+
+/// A root is the full model's when its deflections are within this of the point its tangent
+/// model was taken at, rad: the tangent then differs from the square by (δ − p)² ≤ 1e-18.
+pub const CONVERGED_RAD: f64 = 1e-9;
+
+/// Most tangent solves one root is followed through (the map p ↦ δ has slope 0 at its fixed
+/// point, so it converges quadratically; three steps reach 1e-9 on every JSBSim model tried).
+pub const MAX_STEPS: usize = 12;
+
+/// The deflections (aileron, elevator, rudder) of a root.
+fn deflections(r: &Root) -> [f64; 3] {
+    let u = r.controls();
+    [u.aileron_rad, u.elevator_rad, u.rudder_rad]
+}
+
+fn gap(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).fold(0.0f64, |m, k| m.max((a[k] - b[k]).abs()))
+}
+
+/// The points the tangent is first taken at: for each deflection with a quadratic term, the
+/// middle of each of its control cells if the cells divide it (clipped to its data range),
+/// else 0. Every deflection of a cell is then within half the cell's width of its seed.
+pub(crate) fn seeds(ac: &Aircraft) -> Vec<[f64; 3]> {
+    let Some(t) = ac.tabular() else {
+        return vec![[0.0; 3]];
+    };
+    let mut out = vec![[0.0; 3]];
+    for k in 0..3 {
+        if !t.has_quadratic_in(k + 1) {
+            continue;
+        }
+        let mids: Vec<f64> = if ac.cell_control() == Some(k + 1) {
+            let range = t.axis_range(4 + k).unwrap_or((-0.5, 0.5));
+            (0..ac.cell_count())
+                .map(|cell| {
+                    let (lo, hi) = ac.cell_bounds(cell);
+                    0.5 * (lo.max(range.0) + hi.min(range.1))
+                })
+                .collect()
+        } else {
+            vec![0.0]
+        };
+        out = out
+            .iter()
+            .flat_map(|s| {
+                mids.iter().map(move |&m| {
+                    let mut s = *s;
+                    s[k] = m;
+                    s
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// A tangent solve: the tangent model at the deflections, over an α window, its counts added
+/// to the running solution.
+type TangentSolve<'s> =
+    dyn Fn([f64; 3], (f64, f64), &mut ConditionSolution) -> ConditionSolution + 's;
+
+impl ConditionSolver<'_> {
+    /// Every trim at `c` of a model with quadratic terms: each seed's tangent model solved,
+    /// then each of its roots followed through tangent solves at its own deflections until
+    /// they agree to [`CONVERGED_RAD`]. Roots that do not converge in [`MAX_STEPS`] are kept
+    /// among the rejected as [`RootStatus::ResidualTooLarge`].
+    pub(super) fn solve_iterated(
+        &mut self,
+        c: &Condition,
+        p: &ConditionParams,
+    ) -> ConditionSolution {
+        let sol = solve_iterated(self.mach.aircraft(), self.parallel, c, p);
+        self.solves = sol.solves;
+        sol
+    }
+}
+
+fn solve_iterated(
+    ac: &Aircraft,
+    parallel: bool,
+    c: &Condition,
+    p: &ConditionParams,
+) -> ConditionSolution {
+    let mut out = ConditionSolution::empty(p);
+    // `window`: the α range to search, the whole of `p`'s for the seeds.
+    let solve_at = |at: [f64; 3], window: (f64, f64), out: &mut ConditionSolution| {
+        let lin = ac.linearised_at(at);
+        let params = ConditionParams {
+            alpha_range_rad: window,
+            ..*p
+        };
+        let sol = ConditionSolver::new(&lin)
+            .parallel(parallel)
+            .solve_affine(c, &params);
+        out.solves += sol.solves;
+        out.unresolved_rad = out.unresolved_rad.max(sol.unresolved_rad);
+        out.unmatched_zeros += sol.unmatched_zeros;
+        for f in &sol.folds {
+            if !out
+                .folds
+                .iter()
+                .any(|g| g.cell == f.cell && (g.alpha_rad - f.alpha_rad).abs() < 1e-6)
+            {
+                out.folds.push(*f);
+            }
+        }
+        sol
+    };
+    for seed in seeds(ac) {
+        let sol = solve_at(seed, p.alpha_range_rad, &mut out);
+        let roots: Vec<ConditionRoot> = sol.trims.iter().chain(&sol.rejected).copied().collect();
+        for r0 in roots {
+            if !is_followed(&r0.root) {
+                out.keep(r0);
+                continue;
+            }
+            follow(r0, seed, p.alpha_range_rad, &mut out, &solve_at);
+        }
+    }
+    out.trims
+        .sort_by(|a, b| a.root.alpha_rad.total_cmp(&b.root.alpha_rad));
+    out
+}
+
+/// Roots worth following: those of the tangent model that are solutions of its equations
+/// (a trim, outside its cell, or off the full model's residual because the tangent is not
+/// yet at their deflection).
+fn is_followed(r: &Root) -> bool {
+    matches!(
+        r.status,
+        RootStatus::Real | RootStatus::OutsideCell | RootStatus::ResidualTooLarge
+    )
+}
+
+/// Half the α window a followed root is looked for in, rad: a step moves it by the change of
+/// the tangent, (δ − p)² times the quadratic term (1e-5 rad on the 737 from a seed 0.15 rad
+/// away). Where the window holds no root of the cell the whole range is searched.
+const FOLLOW_WINDOW_RAD: f64 = 0.02;
+
+/// Follows one root from the tangent model at `at`: the nearest root (same cell) of the
+/// tangent model at its deflections, until they agree; then kept (a trim when its status on
+/// the full model is real).
+fn follow(
+    mut r: ConditionRoot,
+    mut at: [f64; 3],
+    range: (f64, f64),
+    out: &mut ConditionSolution,
+    solve_at: &TangentSolve<'_>,
+) {
+    for _ in 0..MAX_STEPS {
+        let d = deflections(&r.root);
+        if gap(d, at) <= CONVERGED_RAD {
+            if !out
+                .trims
+                .iter()
+                .chain(&out.rejected)
+                .any(|t| same_root(t, &r))
+            {
+                out.keep(r);
+            }
+            return;
+        }
+        // Already found from another seed: the same fixed point.
+        if out.trims.iter().any(|t| near(&t.root, &r.root, 1e-6)) {
+            return;
+        }
+        at = d;
+        let a = r.root.alpha_rad;
+        let window = (
+            (a - FOLLOW_WINDOW_RAD).max(range.0),
+            (a + FOLLOW_WINDOW_RAD).min(range.1),
+        );
+        let nearest = |sol: &ConditionSolution| {
+            sol.trims
+                .iter()
+                .chain(&sol.rejected)
+                .filter(|x| x.root.cell == r.root.cell && is_followed(&x.root))
+                .min_by(|a, b| distance(&a.root, &r.root).total_cmp(&distance(&b.root, &r.root)))
+                .copied()
+        };
+        let next =
+            nearest(&solve_at(at, window, out)).or_else(|| nearest(&solve_at(at, range, out)));
+        match next {
+            Some(n) => r = n,
+            None => return,
+        }
+    }
+    let mut r = r;
+    if r.root.status == RootStatus::Real {
+        r.root.status = RootStatus::ResidualTooLarge;
+    }
+    out.keep(r);
+}
+
+/// Distance between two roots in α and e3.
+fn distance(a: &Root, b: &Root) -> f64 {
+    (a.alpha_rad - b.alpha_rad).powi(2) + (0..3).map(|k| (a.e3[k] - b.e3[k]).powi(2)).sum::<f64>()
+}
+
+fn near(a: &Root, b: &Root, tol: f64) -> bool {
+    a.cell == b.cell && distance(a, b) < tol * tol
+}

@@ -1,0 +1,142 @@
+//! Models with a term quadratic in a deflection (`cfhh`, docs/model-format.md): the book F-16
+//! with an induced drag and lift in δe² added, solved by `solve condition` through tangent
+//! models iterated to each trim's elevator (docs/paper-notes.md, step 6), against a numerical
+//! multi-start on the full model and against the same aircraft without the term.
+
+use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
+use trim_solver::eom::f_dyn;
+use trim_solver::model::{parse_model, Aircraft, STEVENS_LEWIS_F16_TOML};
+use trim_solver::numeric::{multistart_condition, NumericParams};
+
+/// The book F-16 with X = −0.4·δe² and Z = −1.5·δe² (q̄S units) added: large enough that a
+/// trim at δe = −0.1 rad moves by far more than the solvers' tolerances.
+fn quadratic_f16() -> Aircraft {
+    let text = STEVENS_LEWIS_F16_TOML.replace(
+        "[aero]\n",
+        "[aero]\ncfhh = [[0.0, 0.0, -0.4, 0.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.5, 0.0]]\n",
+    );
+    let ac = parse_model(&text, "quadratic-f16").unwrap();
+    assert!(ac.has_quadratic_terms());
+    ac
+}
+
+fn conditions() -> [Condition; 4] {
+    [
+        (150.0, 0.0, 0.0),
+        (200.0, 0.1, 0.0),
+        (180.0, 0.0, 0.2),
+        (120.0, -0.05, -0.1),
+    ]
+    .map(|(v, g, w)| Condition {
+        airspeed_mps: v,
+        climb_angle_rad: g,
+        turn_rate_radps: w,
+        beta_rad: 0.0,
+    })
+}
+
+/// Every trim holds on the full equations of motion (the square itself, not a tangent), and
+/// each differs from the trims of the aircraft without the term: the term is in the answer.
+#[test]
+fn trims_hold_on_the_full_model_and_the_term_moves_them() {
+    let ac = quadratic_f16();
+    let plain = Aircraft::stevens_lewis_f16();
+    let mut moved = 0;
+    for c in conditions() {
+        let p = ConditionParams::for_model(&ac);
+        let sol = ConditionSolver::new(&ac).solve(&c, &p);
+        let base = ConditionSolver::new(&plain).solve(&c, &p);
+        assert!(!sol.trims.is_empty(), "{c:?}");
+        for t in &sol.trims {
+            let r = &t.root;
+            let a = f_dyn(&ac, &r.state(), &r.controls(), None).unwrap();
+            let worst = a.scaled.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(
+                worst < 1e-9,
+                "{c:?}: alpha {} residual {worst:e}",
+                r.alpha_rad
+            );
+            // The same trim without the term, if any, is elsewhere.
+            let twin = base
+                .trims
+                .iter()
+                .map(|b| (b.root.alpha_rad - r.alpha_rad).abs())
+                .fold(f64::INFINITY, f64::min);
+            if r.elevator_rad.abs() > 0.02 {
+                assert!(
+                    twin > 1e-5,
+                    "{c:?}: alpha {} unmoved ({twin:e})",
+                    r.alpha_rad
+                );
+                moved += 1;
+            }
+        }
+    }
+    assert!(moved >= 4, "{moved}");
+}
+
+/// The Levenberg–Marquardt multi-start on the full model (it evaluates δe² as it is, at every
+/// iterate): every trim it converges to is one `solve condition` returns.
+#[test]
+fn multistart_on_the_full_model_finds_no_trim_the_condition_solver_lacks() {
+    let ac = quadratic_f16();
+    let mut found = 0;
+    for c in conditions() {
+        let params = ConditionParams::for_model(&ac);
+        let exact = ConditionSolver::new(&ac).solve(&c, &params);
+        let ms = multistart_condition(
+            &ac,
+            &c,
+            params.alpha_range_rad,
+            60,
+            7,
+            &NumericParams::default(),
+        );
+        for t in &ms.trims {
+            let (lo, hi) = params.alpha_range_rad;
+            if t.alpha_rad < lo || t.alpha_rad > hi {
+                continue;
+            }
+            let same = exact.trims.iter().any(|e| {
+                let r = &e.root;
+                (r.alpha_rad - t.alpha_rad).abs() < 1e-6
+                    && (r.theta_rad - t.theta_rad).abs() < 1e-6
+                    && (r.phi_rad - t.phi_rad).sin().abs() < 1e-6
+                    && (r.phi_rad - t.phi_rad).cos() > 0.0
+            });
+            assert!(
+                same,
+                "{c:?}: numeric trim at alpha {} theta {} phi {} not among the closed form's",
+                t.alpha_rad, t.theta_rad, t.phi_rad
+            );
+            found += 1;
+        }
+    }
+    assert!(found >= 4, "{found}");
+}
+
+/// The model file round trip keeps the term, and the Mach closed form refuses the model
+/// naming what to use instead (it takes the controls affinely).
+#[test]
+fn the_term_round_trips_and_the_affine_solvers_refuse_it() {
+    let ac = quadratic_f16();
+    let text = trim_solver::model::write_model(&ac, "").unwrap();
+    assert!(text.contains("cfhh"), "{text}");
+    let back = parse_model(&text, "back").unwrap();
+    let c = &conditions()[0];
+    let p = ConditionParams::for_model(&ac);
+    let a = ConditionSolver::new(&ac).solve(c, &p);
+    let b = ConditionSolver::new(&back).solve(c, &p);
+    assert_eq!(a.trims.len(), b.trims.len());
+    for (x, y) in a.trims.iter().zip(&b.trims) {
+        assert!((x.root.alpha_rad - y.root.alpha_rad).abs() < 1e-12);
+    }
+    let e = trim_solver::subsonic::SubsonicSolver::new(&ac)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("quadratic") && e.contains("solve condition"),
+        "{e}"
+    );
+}
