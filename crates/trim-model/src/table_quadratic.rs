@@ -6,7 +6,8 @@
 //! C^{f0}/C^{τ0} (intercept −p²). At δ = p the tangent is the term, and so are its partials in
 //! α, β, M (the factor 2pδ − p² is constant in them) and in δ (2p = 2δ): a trim of the model
 //! linearised at its own deflections is a trim of the full model, with the same Jacobian.
-//! docs/paper-notes.md (step 6) says how the solvers find every such trim.
+//! docs/paper-notes.md ("Terms quadratic in a deflection") says how the solvers find the
+//! trims, and what that guarantees.
 
 /// First element of C^{fh}, of C^{τh}, of C^{fhh}, of C^{τhh}.
 const CFH: usize = 24;

@@ -370,6 +370,25 @@ fn a_jsbsim_model_sweeps_and_analyzes() {
     assert!(text.contains("[0.0, 3000.0]"), "{text}");
 }
 
+/// In level flight and in the turn of an fgtrim.py summary: FGTrim trimmed at least `min_ok`
+/// conditions, each of its trims is one of ours, and ours hold on JSBSim to FGTrim's own
+/// tolerances (1e-3 ft/s², 1e-4 rad/s²).
+fn fgtrim_trims_ours_and_ours_hold(s: &serde_json::Value, min_ok: u64) {
+    for mode in ["level", "turn"] {
+        let m = &s[mode];
+        assert!(m["fgtrim_ok"].as_u64().unwrap() >= min_ok, "{mode}: {m}");
+        assert_eq!(m["fgtrim_matched_by_ours"], m["fgtrim_ok"], "{mode}: {m}");
+        assert!(
+            m["jsbsim_worst_linear_ftps2"].as_f64().unwrap() < 1e-3,
+            "{mode}: {m}"
+        );
+        assert!(
+            m["jsbsim_worst_angular_radps2"].as_f64().unwrap() < 1e-4,
+            "{mode}: {m}"
+        );
+    }
+}
+
 /// An airliner: the A320 with α̇ and β̇ frozen at 0 (its Cmadot term; exact at a trim), its
 /// elevator drag in |δe| (FGFCS's `fcs/mag-elevator-pos-rad`, two cells at δe = 0), two
 /// turbines: every FGTrim trim is one of ours and every one of ours holds on JSBSim to
@@ -389,29 +408,16 @@ fn a320_trims_hold_on_jsbsim_beside_fgtrim() {
             "--set aero/alphadot-rad_sec=0 --set aero/betadot-rad_sec=0",
         ],
     );
-    let s = &v["summary"];
-    for mode in ["level", "turn"] {
-        let m = &s[mode];
-        assert!(m["fgtrim_ok"].as_u64().unwrap() >= 3, "{mode}: {m}");
-        assert_eq!(m["fgtrim_matched_by_ours"], m["fgtrim_ok"], "{mode}: {m}");
-        assert!(
-            m["jsbsim_worst_linear_ftps2"].as_f64().unwrap() < 1e-3,
-            "{mode}: {m}"
-        );
-        assert!(
-            m["jsbsim_worst_angular_radps2"].as_f64().unwrap() < 1e-4,
-            "{mode}: {m}"
-        );
-    }
+    fgtrim_trims_ours_and_ours_hold(&v["summary"], 3);
 }
 
 /// The 737 (α̇ and β̇ frozen at 0): its induced drag 0.043·C_L² holds the elevator (C_L has
 /// 0.2·δe), a term quadratic in δe that `solve condition` takes as its tangent iterated to each
-/// trim's own elevator (docs/paper-notes.md, step 6). Every FGTrim trim is one of ours, every
-/// one of ours holds on JSBSim to FGTrim's tolerances, and at 180 KCAS, where FGTrim fails,
-/// we find the trims (JSBSim holds them too). The
-/// term's own share of the drag is 0.043·0.04·δe²·q̄S, up to 3e-3 ft/s² at this grid's
-/// slowest trims: the worst JSBSim acceleration of ours (4e-6) is far below it.
+/// trim's own elevator (docs/paper-notes.md, "Terms quadratic in a deflection"). Every FGTrim
+/// trim is one of ours, every one of ours holds on JSBSim to FGTrim's tolerances, and at 180
+/// KCAS, where FGTrim fails, we find the trims (JSBSim holds them too). The term's own share
+/// of the drag is 0.043·0.04·δe²·q̄S, up to 3e-3 ft/s² at this grid's slowest trims: the
+/// worst JSBSim acceleration of ours (4e-6) is far below it.
 #[test]
 fn b737_trims_hold_on_jsbsim_beside_fgtrim() {
     let Some(w) = wheel() else { return };
@@ -430,19 +436,9 @@ fn b737_trims_hold_on_jsbsim_beside_fgtrim() {
     let s = &v["summary"];
     eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
     for mode in ["level", "turn"] {
-        let m = &s[mode];
-        assert_eq!(m["conditions"], 10, "{mode}");
-        assert!(m["fgtrim_ok"].as_u64().unwrap() >= 7, "{mode}: {m}");
-        assert_eq!(m["fgtrim_matched_by_ours"], m["fgtrim_ok"], "{mode}: {m}");
-        assert!(
-            m["jsbsim_worst_linear_ftps2"].as_f64().unwrap() < 1e-3,
-            "{mode}: {m}"
-        );
-        assert!(
-            m["jsbsim_worst_angular_radps2"].as_f64().unwrap() < 1e-4,
-            "{mode}: {m}"
-        );
+        assert_eq!(s[mode]["conditions"], 10, "{mode}");
     }
+    fgtrim_trims_ours_and_ours_hold(s, 7);
     assert!(
         s["level"]["fgtrim_failed_where_ours_found"]
             .as_u64()

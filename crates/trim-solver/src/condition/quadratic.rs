@@ -2,8 +2,8 @@
 //! C_L holds an elevator term): the closed form takes the controls affinely, so each solve is
 //! of the model with δ² replaced by its tangent 2p·δ − p² (`trim_model`'s
 //! `table_quadratic.rs`), and each root is iterated p ← δ until the tangent is taken at the
-//! root's own deflection, where the tangent model is the full one. Why no trim is lost:
-//! docs/paper-notes.md, step 6.
+//! root's own deflection, where the tangent model is the full one. Why no trim is lost, and
+//! the hypothesis that takes: docs/paper-notes.md, "Terms quadratic in a deflection".
 
 use super::{
     same_root, Condition, ConditionParams, ConditionRoot, ConditionSolution, ConditionSolver,

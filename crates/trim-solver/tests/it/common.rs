@@ -28,3 +28,33 @@ pub fn body_to_ned(phi: f64, theta: f64, psi: f64) -> nalgebra::Matrix3<f64> {
         cf * ct,
     )
 }
+
+/// Asserts that every trim of a numerical multi-start at `c` inside the α range `range` is one
+/// of the closed form's `exact` trims (same α, θ, φ to 1e-6); returns how many were compared.
+pub fn numeric_trims_among(
+    c: &trim_solver::condition::Condition,
+    range: (f64, f64),
+    numeric: &[trim_solver::trim::Root],
+    exact: &trim_solver::condition::ConditionSolution,
+) -> usize {
+    let mut found = 0;
+    for t in numeric {
+        if t.alpha_rad < range.0 || t.alpha_rad > range.1 {
+            continue;
+        }
+        let same = exact.trims.iter().any(|e| {
+            let r = &e.root;
+            (r.alpha_rad - t.alpha_rad).abs() < 1e-6
+                && (r.theta_rad - t.theta_rad).abs() < 1e-6
+                && (r.phi_rad - t.phi_rad).sin().abs() < 1e-6
+                && (r.phi_rad - t.phi_rad).cos() > 0.0
+        });
+        assert!(
+            same,
+            "{c:?}: numeric trim at alpha {} theta {} phi {} not among the closed form's",
+            t.alpha_rad, t.theta_rad, t.phi_rad
+        );
+        found += 1;
+    }
+    found
+}

@@ -123,26 +123,7 @@ fn condition_multistart_finds_no_trim_the_condition_solver_lacks() {
             7,
             &NumericParams::default(),
         );
-        for t in &ms.trims {
-            let inside =
-                t.alpha_rad >= params.alpha_range_rad.0 && t.alpha_rad <= params.alpha_range_rad.1;
-            if !inside {
-                continue;
-            }
-            let same = exact.trims.iter().any(|e| {
-                let r = &e.root;
-                (r.alpha_rad - t.alpha_rad).abs() < 1e-6
-                    && (r.theta_rad - t.theta_rad).abs() < 1e-6
-                    && (r.phi_rad - t.phi_rad).sin().abs() < 1e-6
-                    && (r.phi_rad - t.phi_rad).cos() > 0.0
-            });
-            assert!(
-                same,
-                "{c:?}: numeric trim at alpha {} theta {} phi {} not among the closed form's",
-                t.alpha_rad, t.theta_rad, t.phi_rad
-            );
-            found += 1;
-        }
+        found += crate::common::numeric_trims_among(&c, params.alpha_range_rad, &ms.trims, &exact);
     }
     assert!(found >= 4, "{found}");
 }

@@ -1,6 +1,6 @@
 //! Models with a term quadratic in a deflection (`cfhh`, docs/model-format.md): the book F-16
 //! with an induced drag and lift in δe² added, solved by `solve condition` through tangent
-//! models iterated to each trim's elevator (docs/paper-notes.md, step 6), against a numerical
+//! models iterated to each trim's elevator (docs/paper-notes.md, "Terms quadratic in a deflection"), against a numerical
 //! multi-start on the full model and against the same aircraft without the term.
 
 use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
@@ -92,25 +92,7 @@ fn multistart_on_the_full_model_finds_no_trim_the_condition_solver_lacks() {
             7,
             &NumericParams::default(),
         );
-        for t in &ms.trims {
-            let (lo, hi) = params.alpha_range_rad;
-            if t.alpha_rad < lo || t.alpha_rad > hi {
-                continue;
-            }
-            let same = exact.trims.iter().any(|e| {
-                let r = &e.root;
-                (r.alpha_rad - t.alpha_rad).abs() < 1e-6
-                    && (r.theta_rad - t.theta_rad).abs() < 1e-6
-                    && (r.phi_rad - t.phi_rad).sin().abs() < 1e-6
-                    && (r.phi_rad - t.phi_rad).cos() > 0.0
-            });
-            assert!(
-                same,
-                "{c:?}: numeric trim at alpha {} theta {} phi {} not among the closed form's",
-                t.alpha_rad, t.theta_rad, t.phi_rad
-            );
-            found += 1;
-        }
+        found += crate::common::numeric_trims_among(&c, params.alpha_range_rad, &ms.trims, &exact);
     }
     assert!(found >= 4, "{found}");
 }
