@@ -7,9 +7,11 @@ use std::collections::HashMap;
 
 use trim_model::{Axis, CoeffArray, TableId, TabularAero, TabularAeroBuilder, TermSpec};
 
+use crate::axes;
 use crate::expr::{Expr, State, Var};
 use crate::grid::{self, Hints};
 use crate::normal::{self, Factor, Monomial};
+use crate::scheduled::{self, ScheduledAxis};
 
 /// A JSBSim aero axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -134,12 +136,44 @@ pub fn assemble(
     ranges: &[Option<(f64, f64)>; 3],
 ) -> Result<Assembled, Refusal> {
     let wind = wind_frame(functions)?;
-    let placed = place_functions(functions, reference, spans)?;
+    // Clips the surfaces' stated ranges never reach are no bends (`scheduled::unclip`).
+    let functions: Vec<AxisFunction> = functions
+        .iter()
+        .map(|f| AxisFunction {
+            expr: scheduled::unclip(f.expr.clone(), ranges),
+            ..f.clone()
+        })
+        .collect();
+    let exprs: Vec<&Expr> = functions.iter().map(|f| &f.expr).collect();
+    let cells = axes::cell_controls(&exprs);
+    let placed = place_functions(&functions, reference, spans, cells.divided)?;
     // Factors, deduplicated, and the grid they need.
     let (keys, factors, hints) = unique_factors(&placed, mach_of_vc);
+    let schedules = axes::schedules(&factors, &cells, ranges, spans);
     let mut builder = TabularAeroBuilder::new();
     builder.clamp(true).wind_axis_forces(wind);
-    let (grids, ramps) = axis_grids(&mut builder, &factors, &hints, spans, ranges)?;
+    let grid_in = axes::GridInputs {
+        factors: &factors,
+        hints: &hints,
+        schedules: &schedules,
+        spans,
+        ranges,
+        vc_of_mach,
+    };
+    let (grids, ramps) = axes::axis_grids(&mut builder, &grid_in).map_err(|reason| Refusal {
+        function: "aerodynamics".into(),
+        reason,
+    })?;
+    for (k, s) in schedules.iter().enumerate() {
+        if let Some(s) = s {
+            builder
+                .schedule(Axis::ALL[Axis::Aileron as usize + k], s.schedule.clone())
+                .map_err(|e| Refusal {
+                    function: "aerodynamics".into(),
+                    reason: e.to_string(),
+                })?;
+        }
+    }
     // Tabulate each factor that is not a power of β.
     let mut ids: Vec<Option<TableId>> = vec![None; factors.len()];
     // Factors that depend on nothing tabulated (an affine part of a function of a deflection
@@ -164,7 +198,7 @@ pub fn assemble(
                 reason: format!("a function of {} variables (one to three)", axes.len()),
             });
         }
-        let values = tabulate(f, &axes, &grids, vc_of_mach);
+        let values = tabulate(f, &axes, &grids, vc_of_mach, &schedules);
         let id = builder
             .table(&format!("f{k}"), &axes, values)
             .map_err(|e| Refusal {
@@ -254,16 +288,16 @@ fn place_functions(
     functions: &[AxisFunction],
     reference: Reference,
     spans: &[(f64, f64); 3],
+    cells: [bool; 3],
 ) -> Result<Vec<PlacedTerm>, Refusal> {
     let b = [reference.span_ft, reference.chord_ft, reference.span_ft];
-    let cell_control = cell_control(functions);
     let mut placed = Vec::new();
     for f in functions {
         let refuse = |reason: String| Refusal {
             function: f.name.clone(),
             reason,
         };
-        let monomials = normal::expand(&f.expr, spans, cell_control).map_err(refuse)?;
+        let monomials = normal::expand(&f.expr, spans, cells).map_err(refuse)?;
         let (moment, row, sign) = f.axis.place();
         // A monomial with a zero factor (a property frozen at 0) adds nothing.
         for m in monomials.into_iter().filter(|m| m.coef != 0.0) {
@@ -296,112 +330,6 @@ fn unique_factors(
         }
     }
     (keys, factors, hints)
-}
-
-/// The breakpoints of every axis some factor uses (its data, the switches' nodes, the physical
-/// domain, a control's stated range), given to the builder with the data ranges and jumps.
-#[allow(clippy::type_complexity)]
-fn axis_grids(
-    builder: &mut TabularAeroBuilder,
-    factors: &[Factor],
-    hints: &Hints,
-    spans: &[(f64, f64); 3],
-    ranges: &[Option<(f64, f64)>; 3],
-) -> Result<([Vec<f64>; 7], Vec<(Axis, f64, f64)>), Refusal> {
-    let mut grids: [Vec<f64>; 7] = Default::default();
-    let mut ramps = Vec::new();
-    for axis in Axis::ALL {
-        let i = axis as usize;
-        let used = factors
-            .iter()
-            .any(|f| f.vars().into_iter().any(|v| grid::axis_of(v) == Some(axis)));
-        if !used {
-            continue;
-        }
-        let mut xs = hints.data[i].clone();
-        // The data's own range (what trims are marked extrapolated against; a switch's
-        // threshold counts).
-        let (dlo, dhi) = xs
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
-        if dlo < dhi && grid::domain(axis).is_some() {
-            builder.data_range(axis, dlo, dhi);
-        }
-        for &(lo, hi) in &hints.ramps[i] {
-            xs.extend([lo, hi]);
-            if !ramps.contains(&(axis, lo, hi)) {
-                ramps.push((axis, lo, hi));
-                // Within ε of the threshold, which side JSBSim takes is a matter of its last
-                // rounding: no trim is claimed there.
-                builder.jump(axis, lo, hi);
-            }
-        }
-        if let Some((lo, hi)) = grid::domain(axis) {
-            xs.retain(|x| *x >= lo && *x <= hi);
-            xs.extend([lo, hi]);
-        }
-        // A control axis reaches the surface's stated range (the tables clamp beyond their
-        // ends, so the cells added there are exact); a function bent in the deflection with
-        // no stated range gets the default travel.
-        if axis.is_control() {
-            let k = axis as usize - Axis::Aileron as usize;
-            match ranges[k] {
-                Some((lo, hi)) => xs.extend([lo, hi]),
-                None if xs.len() < 2 => xs.extend([spans[k].0, spans[k].1]),
-                None => {}
-            }
-        }
-        let xs = grid::merge(xs);
-        if xs.len() < 2 {
-            return Err(Refusal {
-                function: "aerodynamics".into(),
-                reason: format!("no breakpoints for the {} axis", axis.name()),
-            });
-        }
-        builder.breakpoints(axis, xs.clone()).map_err(|e| Refusal {
-            function: "aerodynamics".into(),
-            reason: e.to_string(),
-        })?;
-        grids[i] = xs;
-    }
-    Ok((grids, ramps))
-}
-
-/// The deflection the control cells divide: the one some table is over (the f16's elevator),
-/// else the one a function bends in (an elevator drag in |δe|), else none.
-fn cell_control(functions: &[AxisFunction]) -> Option<usize> {
-    let mut tables = None;
-    let mut bent = None;
-    for f in functions {
-        f.expr.visit(&mut |e| {
-            let vars = e.vars();
-            let controls: Vec<usize> = vars
-                .iter()
-                .filter_map(|v| match v {
-                    Var::Control(k) => Some(*k),
-                    _ => None,
-                })
-                .collect();
-            match e {
-                Expr::Table(_) if controls.len() == 1 => {
-                    tables.get_or_insert(controls[0]);
-                }
-                Expr::Abs(_)
-                | Expr::Clip(..)
-                | Expr::ZeroCentered { .. }
-                | Expr::Min(_)
-                | Expr::Max(_)
-                    if controls.len() == 1 =>
-                {
-                    bent.get_or_insert(controls[0]);
-                }
-                _ => {}
-            }
-        });
-    }
-    tables.or(bent)
 }
 
 /// Where a monomial goes and its normalised scale. The forms of eqs (1)–(3): q̄ once; then a
@@ -482,6 +410,7 @@ fn tabulate(
     axes: &[Axis],
     grids: &[Vec<f64>; 7],
     vc_of_mach: &dyn Fn(f64) -> f64,
+    schedules: &[Option<ScheduledAxis>; 3],
 ) -> Vec<f64> {
     let dims: Vec<&[f64]> = axes.iter().map(|a| grids[*a as usize].as_slice()).collect();
     let n: usize = dims.iter().map(|d| d.len()).product();
@@ -507,6 +436,15 @@ fn tabulate(
         }
         if !axes.contains(&Axis::Mach) {
             s.vc_kts = vc_of_mach(0.0);
+        }
+        // A scheduled axis holds x = δ·g(M) (a factor is over one deflection at most).
+        let scheduled = schedules.iter().enumerate().find_map(|(k, sc)| {
+            let sc = sc.as_ref()?;
+            axes.contains(&Axis::ALL[Axis::Aileron as usize + k])
+                .then_some((k, sc))
+        });
+        if let Some((k, sc)) = scheduled {
+            s.controls[k] /= sc.schedule.at(s.mach).0;
         }
         out.push(f.eval(&s));
         // Last axis fastest.

@@ -138,31 +138,35 @@ pub fn compare(
     let qbar = 150.0;
     let b = [r.span_ft, r.chord_ft, r.span_ft];
     let vc_at = |m: f64| vc_of_mach(m, p_psf);
-    // The cells' deflection within the tables' range (JSBSim clamps the tables beyond it,
-    // where the model's end cells are outside_cell).
-    let cell_range = aero.cell_control().map(|col| {
-        let n = aero.cell_count();
-        (col - 1, aero.cell_bounds(0).0, aero.cell_bounds(n - 1).1)
-    });
+    let cell_controls = aero.cell_controls();
+    let last_cell = aero.cell_count() - 1;
     for _ in 0..2000 {
+        let (alpha, beta, mach) = (
+            rng.range(-0.6, 1.6),
+            rng.range(-0.6, 0.6),
+            rng.range(0.0, 2.0),
+        );
+        let rates = std::array::from_fn(|k| rng.range(-0.2, 0.2) * 2.0 * vt / b[k]);
+        // The cells' deflections within the tables' range at this Mach (JSBSim clamps the
+        // tables beyond it, where the model's end cells are outside_cell).
+        let (first, last) = (aero.cell_ranges(0, mach), aero.cell_ranges(last_cell, mach));
+        let controls = std::array::from_fn(|k| {
+            let (lo, hi) = ranges[k].unwrap_or((-0.6, 0.6));
+            if cell_controls.contains(&(k + 1)) {
+                rng.range(lo.max(first[k].0), hi.min(last[k].1))
+            } else {
+                rng.range(lo, hi)
+            }
+        });
         let s = State {
-            alpha: rng.range(-0.6, 1.6),
-            beta: rng.range(-0.6, 0.6),
-            mach: rng.range(0.0, 2.0),
+            alpha,
+            beta,
+            mach,
             qbar_psf: qbar,
             vt_fps: vt,
             vc_kts: 0.0,
-            rates: std::array::from_fn(|k| rng.range(-0.2, 0.2) * 2.0 * vt / b[k]),
-            controls: std::array::from_fn(|k| match cell_range {
-                Some((c, lo, hi)) if c == k => {
-                    let (l, h) = ranges[k].map_or((lo, hi), |(a, b)| (a.max(lo), b.min(hi)));
-                    rng.range(l, h)
-                }
-                _ => {
-                    let (lo, hi) = ranges[k].unwrap_or((-0.6, 0.6));
-                    rng.range(lo, hi)
-                }
-            }),
+            rates,
+            controls,
             throttle: 0.0,
         };
         let s = State {
@@ -208,9 +212,7 @@ pub fn compare(
         // The model: C^{f0} + C^{fω} ω̂ + C^{fh} (0, δ), moments alike, times q̄S (B); the
         // quadratic terms linearised at δ itself, where the tangent is the term.
         let defl = s.controls;
-        let cell = aero
-            .cell_control()
-            .map_or(0, |col| aero.cell_of(defl[col - 1]));
+        let cell = aero.cell_of(defl, s.mach);
         let c = aero
             .coeffs(s.alpha, s.beta, s.mach, cell, defl)
             .map_err(|e| format!("the imported tables at α {:.3}: {e}", s.alpha))?;

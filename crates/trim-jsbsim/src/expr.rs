@@ -129,7 +129,7 @@ impl Cond {
         }
     }
 
-    fn visit(&self, f: &mut dyn FnMut(&Expr)) {
+    pub(crate) fn visit(&self, f: &mut dyn FnMut(&Expr)) {
         match self {
             Cond::Compare(a, _, b) => {
                 a.visit(f);

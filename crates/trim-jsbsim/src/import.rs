@@ -232,6 +232,7 @@ pub fn import(path: &Path, opts: &Options) -> Result<Imported, ImportError> {
             r
         },
         check: worst,
+        cells: cell_lines(&assembled.aero),
     };
     Ok(Imported {
         aircraft: ac,
@@ -532,4 +533,43 @@ fn axis_functions(
         }
     }
     Ok(out)
+}
+
+/// The report's lines on the control cells: per deflection they divide, its segments'
+/// breakpoints, and the Mach schedule its axis reads it through.
+fn cell_lines(aero: &trim_model::TabularAero) -> Vec<String> {
+    let names = ["aileron", "elevator", "rudder"];
+    let mut out = Vec::new();
+    for col in aero.cell_controls() {
+        let bp = aero.axis_breakpoints(3 + col).unwrap_or(&[]);
+        let fmt = |b: &f64| {
+            if b.abs() < 1e-3 && *b != 0.0 {
+                format!("{b:.4e}")
+            } else {
+                format!("{b:.6}")
+            }
+        };
+        let list = bp.iter().map(fmt).collect::<Vec<_>>().join(", ");
+        out.push(match aero.schedule(col) {
+            None => format!(
+                "{} in {} segments, breakpoints [{list}] rad",
+                names[col - 1],
+                bp.len().saturating_sub(1)
+            ),
+            Some(s) => format!(
+                "{} in {} segments of x = δ·g(M), breakpoints [{list}] (δ = x / g(M): they move with Mach), g over Mach {:?} = {:?} (a scheduled_gain)",
+                names[col - 1],
+                bp.len().saturating_sub(1),
+                s.mach(),
+                s.gain()
+            ),
+        });
+    }
+    if !out.is_empty() {
+        out.push(format!(
+            "{} cells in all (each affine in every deflection; cells that agree at a condition's Mach are solved once)",
+            aero.cell_count()
+        ));
+    }
+    out
 }

@@ -16,6 +16,7 @@
 #![deny(missing_docs)]
 
 pub mod assemble;
+pub mod axes;
 pub mod check;
 pub mod error;
 pub mod expr;
@@ -28,6 +29,7 @@ pub mod normal;
 pub mod propulsion;
 pub mod report;
 pub mod resolve;
+pub mod scheduled;
 pub mod surfaces;
 pub mod xml;
 

@@ -119,13 +119,9 @@ fn is_airflow(v: &Var) -> bool {
 
 /// The inverse of a denominator: a constant times powers of q̄ and V, or a function of the
 /// airflow (a factor); anything else is refused.
-fn inverse(
-    b: &Expr,
-    spans: &[(f64, f64); 3],
-    cell_control: Option<usize>,
-) -> Result<Monomial, String> {
+fn inverse(b: &Expr, spans: &[(f64, f64); 3], cells: [bool; 3]) -> Result<Monomial, String> {
     let bv = b.vars();
-    let den_m = expand(b, spans, cell_control)?;
+    let den_m = expand(b, spans, cells)?;
     let den = if let [m] = den_m.as_slice().filter_simple() {
         // A constant times powers of q̄ and V: its inverse.
         Monomial {
@@ -190,7 +186,7 @@ fn bent(
     e: &Expr,
     vars: &[Var],
     spans: &[(f64, f64); 3],
-    cell_control: Option<usize>,
+    cells: [bool; 3],
 ) -> Result<Vec<Monomial>, String> {
     let (controls, others) = split_controls(vars);
     if !others.is_empty() || controls.len() != 1 {
@@ -200,9 +196,9 @@ fn bent(
         ));
     }
     let control = controls[0];
-    if Some(control) == cell_control {
-        // Piecewise linear in the cells' deflection (abs, clips of it): a table over
-        // the control axis, its kinks among the axis's breakpoints.
+    if cells[control] {
+        // Piecewise linear in a deflection the cells divide (abs, clips of it): a table
+        // over its control axis, its kinks among the axis's breakpoints.
         return Ok(vec![Monomial::factor(Factor::Expr(e.clone()))]);
     }
     let part = |slope| Factor::Affine {
@@ -249,12 +245,12 @@ fn product(a: Vec<Monomial>, b: &[Monomial]) -> Vec<Monomial> {
 
 /// Expands `e` into monomials; `Err` says why it cannot be.
 /// `spans`: per deflection, the range the secant of an affine part is taken over;
-/// `cell_control`: the deflection the model's control cells divide (a function of it alone,
+/// `cells`: the deflections the model's control cells divide (a function of one of them,
 /// however bent, is tabulated over it: piecewise linear, exact per cell).
 pub fn expand(
     e: &Expr,
     spans: &[(f64, f64); 3],
-    cell_control: Option<usize>,
+    cells: [bool; 3],
 ) -> Result<Vec<Monomial>, String> {
     let vars = e.vars();
     // A function of the airflow alone is one factor, whatever its shape.
@@ -282,20 +278,20 @@ pub fn expand(
         Expr::Sum(xs) => {
             let mut out = Vec::new();
             for x in xs {
-                out.extend(expand(x, spans, cell_control)?);
+                out.extend(expand(x, spans, cells)?);
             }
             out
         }
         Expr::Product(xs) => {
             let mut acc = vec![Monomial::constant(1.0)];
             for x in xs {
-                acc = product(acc, &expand(x, spans, cell_control)?);
+                acc = product(acc, &expand(x, spans, cells)?);
             }
             acc
         }
         Expr::Quotient(a, b) => {
-            let num = expand(a, spans, cell_control)?;
-            product(num, &[inverse(b, spans, cell_control)?])
+            let num = expand(a, spans, cells)?;
+            product(num, &[inverse(b, spans, cells)?])
         }
         Expr::Pow(a, b) if b.vars().is_empty() => {
             let n = b.eval(&crate::expr::State::zero());
@@ -305,7 +301,7 @@ pub fn expand(
                     names(&a.vars())
                 ));
             }
-            let base = expand(a, spans, cell_control)?;
+            let base = expand(a, spans, cells)?;
             let mut acc = vec![Monomial::constant(1.0)];
             for _ in 0..n as usize {
                 acc = product(acc, &base);
@@ -313,7 +309,7 @@ pub fn expand(
             acc
         }
         Expr::Table(t) => table_factor(e, t, &vars)?,
-        _ => bent(e, &vars, spans, cell_control)?,
+        _ => bent(e, &vars, spans, cells)?,
     })
 }
 

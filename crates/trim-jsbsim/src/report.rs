@@ -49,6 +49,9 @@ pub struct Report {
     pub cg_in: [f64; 3],
     /// Ramps standing for switch jumps: (axis, lo, hi).
     pub ramps: Vec<(Axis, f64, f64)>,
+    /// The control cells, one line per deflection they divide (its breakpoints, and the
+    /// Mach schedule its axis reads it through).
+    pub cells: Vec<String>,
     /// The comparison with the functions.
     pub check: Worst,
 }
@@ -87,7 +90,7 @@ impl Report {
                 "exact".to_string()
             } else {
                 format!(
-                    "NOT exact, worst at {} (docs/jsbsim.md: a function bent in a deflection is taken as its secant)",
+                    "NOT exact, worst at {} (docs/jsbsim.md: a function bent in a deflection where no breakpoint of it, or of its Mach-scheduled image, holds the bend)",
                     self.check.at
                 )
             }
@@ -114,6 +117,9 @@ impl Report {
                 sfc.factor,
                 ["aileron_rad", "elevator_rad", "rudder_rad"][sfc.control]
             ));
+        }
+        for c in &self.cells {
+            line(format!("control cells: {c}"));
         }
         for p in &self.scheduled {
             line(format!("scheduled by the FCS (steady state): {p}"));

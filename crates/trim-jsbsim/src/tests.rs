@@ -228,9 +228,13 @@ fn refusals_name_the_part_and_why() {
         ("<property>gear/gear-pos-norm</property>", "<property>aero/Re</property>", "aero/Re"),
         // A propeller.
         ("<thruster file=\"direct\">", "<thruster file=\"prop\">", "direct thruster"),
-        // A clip that bends within the aileron's range (at δa = ±0.24 rad of ±0.3): the
+        // A bend in the aileron that moves with α (|δa + α|): no breakpoint holds it, and the
         // comparison with the functions finds it.
-        ("<min>-0.6</min> <max>0.6</max>", "<min>-0.4</min> <max>0.4</max>", "differs from the functions"),
+        (
+            "<property>fcs/flap-mix</property><value>0.1</value>",
+            "<abs><sum><property>fcs/aileron-pos-rad</property><property>aero/alpha-rad</property></sum></abs><value>0.1</value>",
+            "differs from the functions",
+        ),
     ];
     for (from, to, want) in cases {
         assert!(AIRCRAFT.contains(from), "{from}");
@@ -303,4 +307,75 @@ fn the_model_file_written_reads_back_the_same() {
         ac.tabular().unwrap().axis_range(0),
         back.tabular().unwrap().axis_range(0)
     );
+}
+
+/// A clip that bends within the aileron's range (at δa = ±0.24 rad of ±0.3) divides the
+/// aileron into cells at the bends: exact, with the elevator's two cells times three.
+#[test]
+fn a_clip_within_the_range_makes_aileron_cells() {
+    let dir = root(&AIRCRAFT.replacen(
+        "<min>-0.6</min> <max>0.6</max>",
+        "<min>-0.4</min> <max>0.4</max>",
+        1,
+    ));
+    let i = run(dir.path(), &Options::default()).unwrap();
+    assert!(i.report.check.error < 1e-12, "{:?}", i.report.check);
+    let ac = &i.aircraft;
+    assert_eq!(ac.cell_controls(), vec![1, 2]);
+    assert_eq!(ac.cell_count(), 6);
+    let lows: Vec<f64> = (0..3).map(|c| ac.cell_ranges(c, 0.5)[0].0).collect();
+    assert!(
+        (lows[1] + 0.24).abs() < 1e-12 && (lows[2] - 0.24).abs() < 1e-12,
+        "{lows:?}"
+    );
+    assert!(ac.tabular().unwrap().schedule(1).is_none());
+}
+
+/// The mini jet with its flap mix read through a speed compensation over Mach (a
+/// scheduled_gain, g = 1 at Mach 0 to 0.4 at Mach 1) and clipped within the range: the clip
+/// bends at x = δa·g(M) = ±0.24, so at a δa that moves with Mach. The aileron's axis reads
+/// δa·g(M): exact, its cells at ±0.24 / g(M), and the model file carries the schedule.
+#[test]
+fn a_scheduled_aileron_is_exact_and_its_cells_move_with_mach() {
+    let text = AIRCRAFT
+        .replacen(
+            "   <pure_gain name=\"fcs/flap-mix\">\n    <input>fcs/roll-command</input>",
+            "   <scheduled_gain name=\"fcs/roll-compensated\">\n    <input>fcs/roll-command</input>\n    <table><independentVar>velocities/mach</independentVar>\n     <tableData> 0.0 1.0  1.0 0.4 </tableData></table>\n   </scheduled_gain>\n   <pure_gain name=\"fcs/flap-mix\">\n    <input>fcs/roll-compensated</input>",
+            1,
+        )
+        .replacen("<min>-0.6</min> <max>0.6</max>", "<min>-0.4</min> <max>0.4</max>", 1);
+    assert!(text.contains("roll-compensated"));
+    let dir = root(&text);
+    let i = run(dir.path(), &Options::default()).unwrap();
+    assert!(i.report.check.error < 1e-12, "{:?}", i.report.check);
+    let ac = &i.aircraft;
+    let t = ac.tabular().unwrap();
+    let s = t.schedule(1).expect("the aileron reads δa·g(M)");
+    assert_eq!((s.mach(), s.gain()), (&[0.0, 1.0][..], &[1.0, 0.4][..]));
+    assert!(ac.is_mach_dependent());
+    assert_eq!(ac.cell_count(), 6);
+    for (mach, g) in [(0.0, 1.0), (0.25, 0.85), (0.5, 0.7)] {
+        let upper = ac.cell_ranges(2, mach)[0].0;
+        assert!((upper - 0.24 / g).abs() < 1e-12, "Mach {mach}: {upper}");
+        // The cell of a deflection just beyond the bend, and just before it.
+        assert_eq!(ac.cell_of([0.24 / g + 1e-9, 0.1, 0.0], mach) % 3, 2);
+        assert_eq!(ac.cell_of([0.24 / g - 1e-9, 0.1, 0.0], mach) % 3, 1);
+    }
+    // The model file round-trips the schedule and the cells.
+    let back =
+        trim_model::parse_model(&trim_model::write_model(ac, "# t\n").unwrap(), "w.toml").unwrap();
+    assert_eq!(back.tabular().unwrap().schedule(1), Some(s));
+    for cell in 0..6 {
+        for m in [0.1, 0.45, 0.9, 1.3] {
+            assert_eq!(ac.cell_ranges(cell, m), back.cell_ranges(cell, m));
+            let p = ac.coeffs_with_partials(0.1, 0.05, m, cell).unwrap();
+            let q = back.coeffs_with_partials(0.1, 0.05, m, cell).unwrap();
+            for k in 0..4 {
+                assert!(
+                    p[k].max_difference(&q[k]).0 < 1e-12,
+                    "cell {cell} M {m} part {k}"
+                );
+            }
+        }
+    }
 }

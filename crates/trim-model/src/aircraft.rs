@@ -224,29 +224,42 @@ impl Aircraft {
         }
     }
 
-    /// Number of control cells: segments of the control axis that some table is piecewise
-    /// linear in (1 for models affine in every control).
+    /// Number of control cells: the products of the segments of the control axes that some
+    /// table is piecewise linear in (1 for models affine in every control).
     pub fn cell_count(&self) -> usize {
         self.tabular().map_or(1, TabularAero::cell_count)
     }
 
-    /// The column of h (1 aileron, 2 elevator, 3 rudder) the cells divide, if any.
-    pub fn cell_control(&self) -> Option<usize> {
-        self.tabular().and_then(TabularAero::cell_control)
-    }
-
-    /// The deflection range of cell `k`, rad (±∞ at extrapolated ends).
-    pub fn cell_bounds(&self, k: usize) -> (f64, f64) {
+    /// The columns of h (1 aileron, 2 elevator, 3 rudder) the cells divide, ascending.
+    pub fn cell_controls(&self) -> Vec<usize> {
         self.tabular()
-            .map_or((f64::NEG_INFINITY, f64::INFINITY), |t| t.cell_bounds(k))
+            .map_or_else(Vec::new, TabularAero::cell_controls)
     }
 
-    /// The cell holding the deflections `[δa, δe, δr]` (rad).
-    pub fn cell_of(&self, deflections_rad: [f64; 3]) -> usize {
-        match (self.tabular(), self.cell_control()) {
-            (Some(t), Some(col)) => t.cell_of(deflections_rad[col - 1]),
-            _ => 0,
+    /// Per deflection (aileron, elevator, rudder), its range on cell `k` at Mach `mach`, rad
+    /// (±∞ where no cell divides it and at extrapolated ends; a scheduled axis's cells move
+    /// with Mach: `trim_model::table_cells`).
+    pub fn cell_ranges(&self, k: usize, mach: f64) -> [(f64, f64); 3] {
+        match self.tabular() {
+            Some(t) => t.cell_ranges(k, mach),
+            None => [(f64::NEG_INFINITY, f64::INFINITY); 3],
         }
+    }
+
+    /// The runs of cells whose coefficients coincide at Mach `mach`
+    /// ([`crate::table_cells::CellRuns`]): a solve of a run's canonical cell is the solve of
+    /// all of them.
+    pub fn cell_runs(&self, mach: f64) -> crate::table_cells::CellRuns {
+        match self.tabular() {
+            Some(t) => t.cell_runs(mach),
+            None => crate::table_cells::CellRuns::single(1),
+        }
+    }
+
+    /// The cell holding the deflections `[δa, δe, δr]` (rad) at Mach `mach`.
+    pub fn cell_of(&self, deflections_rad: [f64; 3], mach: f64) -> usize {
+        self.tabular()
+            .map_or(0, |t| t.cell_of(deflections_rad, mach))
     }
 
     /// v_c in m/s.

@@ -213,7 +213,7 @@ fn products_clamping_and_wind_axes() {
         (0.8, 0.3, 0.1, 0.2),
         (-0.3, -0.25, 0.6, 0.35),
     ] {
-        let cell = t.cell_of(de);
+        let cell = t.cell_of([0.0, de, 0.0], m);
         let c = t.coeffs(a, be, m, cell, [0.0; 3]).unwrap();
         let cdv = lin(&a_bp, &[0.05, 0.02, 0.1, 0.4], a);
         let lefv = lin(&a_bp, &[0.0, 0.0, 0.3, 0.3], a);
@@ -263,4 +263,66 @@ fn products_clamping_and_wind_axes() {
             }
         }
     }
+}
+
+/// A small model built without any file: a CL table over α and an elevator table.
+#[test]
+fn builds_and_evaluates_a_model_without_a_file() {
+    let mut b = TabularAeroBuilder::new();
+    b.breakpoints(Axis::Alpha, vec![0.0, 0.2]).unwrap();
+    b.breakpoints(Axis::Elevator, vec![-0.4, 0.0, 0.4]).unwrap();
+    let cl = b.table("cl", &[Axis::Alpha], vec![0.1, 1.1]).unwrap();
+    let cm = b
+        .table(
+            "cm",
+            &[Axis::Alpha, Axis::Elevator],
+            vec![0.2, 0.0, -0.2, 0.1, -0.1, -0.3],
+        )
+        .unwrap();
+    b.term(
+        CoeffArray::Cf0,
+        2,
+        0,
+        TermSpec {
+            scale: -1.0,
+            ..TermSpec::table(cl)
+        },
+    )
+    .unwrap();
+    b.term(CoeffArray::Ct0, 1, 0, TermSpec::table(cm)).unwrap();
+    b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))
+        .unwrap();
+    let t = b.build().unwrap();
+    assert_eq!(t.cell_count(), 2);
+    let c = t.coeffs(0.1, 0.0, 0.0, 1, [0.0; 3]).unwrap();
+    assert!((c.cf0[2] + 0.6).abs() < 1e-12, "{}", c.cf0[2]);
+}
+
+/// Each check names its part.
+#[test]
+fn every_check_names_its_part() {
+    let mut b = TabularAeroBuilder::new();
+    assert!(matches!(
+        b.breakpoints(Axis::Alpha, vec![0.0, 0.0]),
+        Err(TableBuildError::Breakpoints { index: Some(1), .. })
+    ));
+    b.breakpoints(Axis::Alpha, vec![0.0, 0.1]).unwrap();
+    assert!(matches!(
+        b.table("t", &[Axis::Beta], vec![1.0]),
+        Err(TableBuildError::TableAxes { index: Some(0), .. })
+    ));
+    assert!(matches!(
+        b.table("t", &[Axis::Alpha], vec![1.0]),
+        Err(TableBuildError::TableValues { .. })
+    ));
+    let t = b.table("t", &[Axis::Alpha], vec![1.0, f64::NAN]);
+    assert!(matches!(t, Err(TableBuildError::TableValues { .. })));
+    b.table("u", &[Axis::Alpha], vec![1.0, 2.0]).unwrap();
+    let e = b.clone().build().unwrap_err();
+    assert_eq!(e, TableBuildError::Unused { table: "u".into() });
+    assert!(e.to_string().contains("`u`"));
+    assert!(matches!(
+        b.term(CoeffArray::Cfw, 3, 0, TermSpec::constant(1.0)),
+        Err(TableBuildError::Term { .. })
+    ));
 }

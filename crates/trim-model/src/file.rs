@@ -214,6 +214,7 @@ fn breakpoints(
             .chain((cx.format >= 2).then_some("clamp"))
             .chain((cx.format >= 2).then_some("data_range"))
             .chain((cx.format >= 2).then_some("jumps"))
+            .chain((cx.format >= 2).then_some("schedules"))
             .collect();
         cx.known_keys(bp_t, "breakpoints", &keys)?;
         if let Some(v) = bp_t.get("extrapolate") {
@@ -235,6 +236,7 @@ fn breakpoints(
             b.clamp(on);
         }
         file_parts::data_ranges_and_jumps(cx, bp_t, b)?;
+        file_parts::schedules(cx, bp_t, b)?;
         for axis in Axis::ALL {
             let Some(v) = bp_t.get(axis.breakpoint_key()) else {
                 continue;

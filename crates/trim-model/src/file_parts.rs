@@ -421,3 +421,52 @@ pub(super) fn data_ranges_and_jumps(
     }
     Ok(())
 }
+
+/// `[breakpoints]`' `schedules = { aileron_rad = { mach = [...], gain = [...] } }`: the
+/// control axes that read their deflection through a Mach schedule (`table_cells.rs`).
+pub(super) fn schedules(
+    cx: &Ctx<'_>,
+    bp: &Table,
+    b: &mut TabularAeroBuilder,
+) -> Result<(), ModelFileError> {
+    let Some(v) = bp.get("schedules") else {
+        return Ok(());
+    };
+    let Value::Table(r) = v else {
+        return Err(cx.err(
+            "breakpoints.schedules",
+            "a table of { mach, gain } per control axis",
+        ));
+    };
+    for (k, v) in r {
+        let f = format!("breakpoints.schedules.{k}");
+        let axis = super::table_builder::Axis::ALL
+            .into_iter()
+            .find(|a| a.is_control() && a.breakpoint_key() == k)
+            .ok_or_else(|| {
+                cx.err(
+                    &f,
+                    "a control axis's breakpoint key (aileron_rad, elevator_rad, rudder_rad)",
+                )
+            })?;
+        let Value::Table(st) = v else {
+            return Err(cx.err(&f, "{ mach = [...], gain = [...] }"));
+        };
+        cx.known_keys(st, &f, &["mach", "gain"])?;
+        let read = |key: &str| -> Result<Vec<f64>, ModelFileError> {
+            let field = format!("{f}.{key}");
+            let v = st
+                .get(key)
+                .ok_or_else(|| cx.err(&field, "an array of numbers (missing)"))?;
+            cx.array(v, &field, None)?
+                .iter()
+                .enumerate()
+                .map(|(i, x)| cx.number(x, &format!("{field}[{i}]")))
+                .collect()
+        };
+        let s = super::control_schedule::ControlSchedule::new(read("mach")?, read("gain")?)
+            .map_err(|e| cx.err(&f, e))?;
+        b.schedule(axis, s).map_err(|e| cx.err(&f, e.expected()))?;
+    }
+    Ok(())
+}

@@ -256,10 +256,20 @@ fn format_2_errors_name_the_field() {
             "aileron_rad = [-0.4, -0.2, 0.0, 0.2, 0.4]\nelevator_rad = ",
             1,
         );
+    // Cells of the two axes' product: each elevator segment with each aileron one.
+    let one = parse_model(f16, "f.toml").unwrap().cell_count();
+    let two = parse_model(&t, "f.toml").unwrap();
+    assert_eq!(two.cell_count(), one * 4);
+    assert_eq!(two.cell_controls(), vec![1, 2]);
+    let t = t.replacen(
+        "axes = [\"aileron\", \"alpha\"]\nvalues",
+        "axes = [\"aileron\", \"elevator\"]\nvalues",
+        1,
+    );
     assert!(parse_model(&t, "f.toml")
         .unwrap_err()
         .to_string()
-        .contains("control axis"));
+        .contains("at most one control axis per table"));
 }
 
 /// Multilinear interpolation reproduces a multilinear function exactly, partials included (on

@@ -6,7 +6,7 @@ use toml::{Table, Value};
 use super::aircraft::{Aero, Aircraft};
 use super::atmosphere::Atmosphere;
 use super::engine::{Engine, Level, ThrustTable};
-use super::table::{TabularAero, AXES, BREAKPOINT_KEYS, COEFF_SHAPES};
+use super::table::{TabularAero, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS};
 use super::table_term::Term;
 
 fn num(x: f64) -> Value {
@@ -118,6 +118,21 @@ fn breakpoints_and_tables(t: &TabularAero, root: &mut Table) {
             })
             .collect();
         bp.insert("jumps".into(), Value::Array(jumps));
+    }
+    let mut schedules = Table::new();
+    for col in 1..=3 {
+        if let Some(sc) = t.schedule(col) {
+            let mut e = Table::new();
+            e.insert("mach".into(), nums(sc.mach()));
+            e.insert("gain".into(), nums(sc.gain()));
+            schedules.insert(
+                BREAKPOINT_KEYS[FIRST_CONTROL_AXIS + col - 1].into(),
+                Value::Table(e),
+            );
+        }
+    }
+    if !schedules.is_empty() {
+        bp.insert("schedules".into(), Value::Table(schedules));
     }
     root.insert("breakpoints".into(), Value::Table(bp));
     let mut tables = Table::new();

@@ -18,6 +18,7 @@ pub mod aircraft;
 pub mod atmosphere;
 pub mod builtin;
 pub mod coeffs;
+mod control_schedule;
 pub mod engine;
 pub mod f16;
 pub mod file;
@@ -30,6 +31,7 @@ pub mod paper;
 pub mod ranges;
 pub mod table;
 pub mod table_builder;
+pub mod table_cells;
 mod table_info;
 mod table_quadratic;
 mod table_term;
@@ -51,6 +53,7 @@ pub use paper::{eq58_factor, paper_fighter_coeffs};
 pub use ranges::{Extrapolated, TableInput, TableRanges};
 pub use table::TabularAero;
 pub use table_builder::{Axis, CoeffArray, TableBuildError, TableId, TabularAeroBuilder, TermSpec};
+pub use table_cells::{CellRuns, ControlSchedule};
 pub use tabulate::{paper_table_alpha, paper_table_beta, tabulate_paper_fighter, PAPER_TABLE_STEP};
 
 #[cfg(test)]

@@ -8,11 +8,13 @@
 //! of that axis, the segment between two breakpoints, the coefficient is affine in the control,
 //! so the cell's intercept joins the element and its slope joins the control's column of
 //! C^{fh} / C^{τh} (eqs 1–3 keep their form per cell, docs/model-format.md). With
-//! extrapolation the end cells extend to ±∞.
+//! extrapolation the end cells extend to ±∞. Several control axes make cells of their
+//! product, and an axis may read its deflection through a Mach schedule (`table_cells.rs`).
 
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 
 use super::coeffs::{AeroCoeffs, ModelError};
+use super::control_schedule::ControlSchedule;
 use super::table_quadratic::fold_tangent;
 use super::table_term::Term;
 use super::wind_axes::rotate_wind_forces;
@@ -69,23 +71,19 @@ pub(super) struct NamedTable {
 struct Layout {
     free: Vec<(usize, usize, usize)>,
     control_stride: usize,
-    /// Whether the table has the control axis.
-    on_control: bool,
+    /// The table's control axis, if it has one.
+    control: Option<usize>,
 }
 
 impl Layout {
-    fn new(
-        t: &NamedTable,
-        breakpoints: &[Option<Vec<f64>>; 7],
-        control_axis: Option<usize>,
-    ) -> Self {
+    fn new(t: &NamedTable, breakpoints: &[Option<Vec<f64>>; 7]) -> Self {
         let mut stride = 1;
         let mut free = Vec::new();
         let mut control_stride = 0;
-        let on_control = control_axis.is_some_and(|a| t.axes.contains(&a));
+        let control = t.axes.iter().copied().find(|&a| a >= FIRST_CONTROL_AXIS);
         for &ax in t.axes.iter().rev() {
             let n = breakpoints[ax].as_ref().map_or(0, Vec::len).max(1);
-            if Some(ax) == control_axis {
+            if Some(ax) == control {
                 control_stride = stride;
             } else {
                 free.push((ax, n, stride));
@@ -96,7 +94,7 @@ impl Layout {
         Self {
             free,
             control_stride,
-            on_control,
+            control,
         }
     }
 }
@@ -128,8 +126,11 @@ pub struct TabularAero {
     pub(super) data_ranges: [Option<(f64, f64)>; 7],
     /// Where the model jumps: (axis, lo, hi), a switch tabulated as a ramp over (lo, hi).
     pub(super) jumps: Vec<(usize, f64, f64)>,
-    /// The control axis some table uses, if any.
-    pub(super) control_axis: Option<usize>,
+    /// The control axes some table uses, ascending: their cells make the model's.
+    pub(super) control_axes: Vec<usize>,
+    /// Per deflection (aileron, elevator, rudder), the Mach schedule its axis reads it
+    /// through, if any (`table_cells.rs`).
+    pub(super) schedules: [Option<ControlSchedule>; 3],
     /// Whether some element of cfhh / cthh has a term.
     pub(super) quadratic: bool,
 }
@@ -148,10 +149,12 @@ impl TabularAero {
                 axis_user[ax].get_or_insert(ti);
             }
         }
-        let control_axis = (FIRST_CONTROL_AXIS..AXES.len()).find(|&a| axis_user[a].is_some());
+        let control_axes = (FIRST_CONTROL_AXIS..AXES.len())
+            .filter(|&a| axis_user[a].is_some())
+            .collect();
         let layouts = tables
             .iter()
-            .map(|t| Layout::new(t, &breakpoints, control_axis))
+            .map(|t| Layout::new(t, &breakpoints))
             .collect();
         let mut elems = [(0, 0); N_ELEMS];
         let mut terms = Vec::new();
@@ -182,57 +185,14 @@ impl TabularAero {
             wind_forces: false,
             data_ranges: [None; 7],
             jumps: Vec::new(),
-            control_axis,
+            control_axes,
+            schedules: Default::default(),
             quadratic,
         }
     }
 
-    /// The column of h (1 aileron, 2 elevator, 3 rudder) whose deflection some table is
-    /// piecewise linear in, if any.
-    pub fn cell_control(&self) -> Option<usize> {
-        self.control_axis.map(|a| a - FIRST_CONTROL_AXIS + 1)
-    }
-
-    /// Number of cells (1 without a control axis).
-    pub fn cell_count(&self) -> usize {
-        match self.control_axis {
-            Some(a) => self.bp(a).len() - 1,
-            None => 1,
-        }
-    }
-
-    /// The control range of cell `k` in rad (±∞ for extrapolated end cells).
-    pub fn cell_bounds(&self, k: usize) -> (f64, f64) {
-        let Some(a) = self.control_axis else {
-            return (f64::NEG_INFINITY, f64::INFINITY);
-        };
-        let bp = self.bp(a);
-        let lo = if k == 0 && self.extrapolate {
-            f64::NEG_INFINITY
-        } else {
-            bp[k]
-        };
-        let hi = if k + 2 == bp.len() && self.extrapolate {
-            f64::INFINITY
-        } else {
-            bp[k + 1]
-        };
-        (lo, hi)
-    }
-
-    /// The cell holding deflection `x` of the control axis (end cells take what is beyond).
-    pub fn cell_of(&self, x: f64) -> usize {
-        match self.control_axis {
-            Some(a) => {
-                let bp = self.bp(a);
-                bp.partition_point(|&b| b <= x).clamp(1, bp.len() - 1) - 1
-            }
-            None => 0,
-        }
-    }
-
     /// The breakpoints of an axis some table uses (the parser guarantees them).
-    fn bp(&self, axis: usize) -> &[f64] {
+    pub(super) fn bp(&self, axis: usize) -> &[f64] {
         self.breakpoints[axis].as_deref().unwrap_or(&[])
     }
 
@@ -366,13 +326,13 @@ impl TabularAero {
                     (if e < 3 { 24 + e * 4 } else { 36 + (e - 3) * 4 }) + col
                 };
                 if term.times.is_empty() {
-                    match self.control_axis.filter(|_| self.layouts[ti].on_control) {
+                    match self.layouts[ti].control {
                         None => add(e, self.interp(ti, &loc, &dloc, grad, &axis_var, 0)),
                         Some(a) => {
                             let (v, slope) =
                                 self.cell_line(ti, a, cell, &loc, &dloc, grad, &axis_var);
                             add(e, v);
-                            add(control_target(a), slope);
+                            add(control_target(a), self.slope_in_deflection(a, slope, mach));
                         }
                     }
                     continue;
@@ -383,7 +343,7 @@ impl TabularAero {
                 let mut prod = [1.0, 0.0, 0.0, 0.0];
                 let mut line = None;
                 for &t in std::iter::once(&ti).chain(&term.times) {
-                    match self.control_axis.filter(|_| self.layouts[t].on_control) {
+                    match self.layouts[t].control {
                         None => prod = mul(prod, self.interp(t, &loc, &dloc, grad, &axis_var, 0)),
                         Some(a) => {
                             line =
@@ -395,6 +355,7 @@ impl TabularAero {
                     None => add(e, prod),
                     Some((a, (v, slope))) => {
                         add(e, mul(prod, v));
+                        let slope = self.slope_in_deflection(a, slope, mach);
                         add(control_target(a), mul(prod, slope));
                     }
                 }
@@ -410,8 +371,9 @@ impl TabularAero {
         Ok(out)
     }
 
-    /// A table over the control axis `a` on control cell `cell`: affine there, its values at
-    /// the cell's two breakpoints give the intercept and the slope (with partials).
+    /// A table over the control axis `a` on model cell `cell`: affine there, its values at
+    /// the cell's two breakpoints give the intercept and the slope in the axis's variable
+    /// (with partials).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn cell_line(
@@ -425,7 +387,7 @@ impl TabularAero {
         axis_var: &[Option<usize>; 7],
     ) -> ([f64; 4], [f64; 4]) {
         let bp = self.bp(a);
-        let k = cell.min(bp.len() - 2);
+        let k = self.cell_on(a, cell);
         let v0 = self.interp(ti, loc, dloc, grad, axis_var, k);
         let v1 = self.interp(ti, loc, dloc, grad, axis_var, k + 1);
         let width = bp[k + 1] - bp[k];

@@ -6,10 +6,14 @@
 
 use std::collections::BTreeMap;
 
+use super::control_schedule::ControlSchedule;
 use super::table::{
     NamedTable, TabularAero, AXES, BREAKPOINT_KEYS, COEFF_SHAPES, FIRST_CONTROL_AXIS, N_ELEMS,
 };
 use super::table_term::Term;
+
+/// Most control cells a model may have (a root records its cell in a byte).
+pub const MAX_CELLS: usize = 255;
 
 /// An independent variable of a table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -244,6 +248,7 @@ pub struct TabularAeroBuilder {
     wind_forces: bool,
     data_ranges: [Option<(f64, f64)>; 7],
     jumps: Vec<(usize, f64, f64)>,
+    schedules: [Option<ControlSchedule>; 3],
 }
 
 impl TabularAeroBuilder {
@@ -297,6 +302,24 @@ impl TabularAeroBuilder {
     pub fn jump(&mut self, axis: Axis, lo: f64, hi: f64) -> &mut Self {
         self.jumps.push((axis as usize, lo, hi));
         self
+    }
+
+    /// Control axis `axis` reads its deflection through `schedule`: x = δ·gain(M), its
+    /// breakpoints in x (`table_cells.rs`). Only for an axis some table uses.
+    pub fn schedule(
+        &mut self,
+        axis: Axis,
+        schedule: ControlSchedule,
+    ) -> Result<&mut Self, TableBuildError> {
+        if !axis.is_control() {
+            return Err(TableBuildError::Breakpoints {
+                axis,
+                index: None,
+                expected: "a schedule on a control axis (aileron, elevator, rudder)".into(),
+            });
+        }
+        self.schedules[axis as usize - FIRST_CONTROL_AXIS] = Some(schedule);
+        Ok(self)
     }
 
     /// The breakpoints of `axis`: finite, strictly increasing, at least one.
@@ -486,112 +509,53 @@ impl TabularAeroBuilder {
         Ok(self)
     }
 
-    /// The model: every table used by some element, at most one control axis in the model
-    /// (its cells are the segments between its breakpoints, at least two of them).
+    /// The model: every table used by some element; each control axis a table uses has at
+    /// least two breakpoints, and the model's cells (the product of the axes' segments) are
+    /// at most [`MAX_CELLS`].
     pub fn build(self) -> Result<TabularAero, TableBuildError> {
         if let Some(t) = self.used.iter().position(|u| !u) {
             return Err(TableBuildError::Unused {
                 table: self.tables[t].name.clone(),
             });
         }
-        let mut seen: Option<(usize, &str)> = None;
-        for t in &self.tables {
-            let Some(&a) = t.axes.iter().find(|&&a| a >= FIRST_CONTROL_AXIS) else {
-                continue;
+        let mut cells = 1usize;
+        for a in FIRST_CONTROL_AXIS..Axis::ALL.len() {
+            let n = self.breakpoints[a].as_ref().map_or(0, Vec::len);
+            let used = self.tables.iter().any(|t| t.axes.contains(&a));
+            let scheduled = self.schedules[a - FIRST_CONTROL_AXIS].is_some();
+            let expected = if scheduled && !used {
+                "a table over the axis its schedule is for"
+            } else if used && n < 2 {
+                "at least two breakpoints on a control axis"
+            } else {
+                ""
             };
-            match seen {
-                Some((b, other)) if b != a => {
-                    return Err(TableBuildError::TableAxes {
-                        table: t.name.clone(),
-                        index: None,
-                        expected: format!(
-                            "the model's one control axis `{}` (table `{other}` uses it)",
-                            AXES[b]
-                        ),
-                    })
-                }
-                _ => seen = Some((a, &t.name)),
-            }
-            if self.breakpoints[a].as_ref().map_or(0, Vec::len) < 2 {
+            if !expected.is_empty() {
                 return Err(TableBuildError::Breakpoints {
                     axis: Axis::ALL[a],
                     index: None,
-                    expected: "at least two breakpoints on a control axis".into(),
+                    expected: expected.into(),
                 });
             }
+            if used {
+                cells = cells.saturating_mul(n - 1);
+            }
+        }
+        if cells > MAX_CELLS {
+            return Err(TableBuildError::Breakpoints {
+                axis: Axis::ALL[FIRST_CONTROL_AXIS],
+                index: None,
+                expected: format!(
+                    "at most {MAX_CELLS} control cells (the product of the control axes' segments; found {cells})"
+                ),
+            });
         }
         let mut t = TabularAero::new(self.breakpoints, self.elems, self.tables, self.extrapolate);
         t.set_clamp(self.clamp);
         t.set_wind_axis_forces(self.wind_forces);
         t.set_data_ranges(self.data_ranges);
         t.set_jumps(self.jumps);
+        t.set_schedules(self.schedules);
         Ok(t)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A small model built without any file: a CL table over α and an elevator table.
-    #[test]
-    fn builds_and_evaluates_a_model_without_a_file() {
-        let mut b = TabularAeroBuilder::new();
-        b.breakpoints(Axis::Alpha, vec![0.0, 0.2]).unwrap();
-        b.breakpoints(Axis::Elevator, vec![-0.4, 0.0, 0.4]).unwrap();
-        let cl = b.table("cl", &[Axis::Alpha], vec![0.1, 1.1]).unwrap();
-        let cm = b
-            .table(
-                "cm",
-                &[Axis::Alpha, Axis::Elevator],
-                vec![0.2, 0.0, -0.2, 0.1, -0.1, -0.3],
-            )
-            .unwrap();
-        b.term(
-            CoeffArray::Cf0,
-            2,
-            0,
-            TermSpec {
-                scale: -1.0,
-                ..TermSpec::table(cl)
-            },
-        )
-        .unwrap();
-        b.term(CoeffArray::Ct0, 1, 0, TermSpec::table(cm)).unwrap();
-        b.term(CoeffArray::Cfh, 0, 0, TermSpec::constant(1.0))
-            .unwrap();
-        let t = b.build().unwrap();
-        assert_eq!(t.cell_count(), 2);
-        let c = t.coeffs(0.1, 0.0, 0.0, 1, [0.0; 3]).unwrap();
-        assert!((c.cf0[2] + 0.6).abs() < 1e-12, "{}", c.cf0[2]);
-    }
-
-    /// Each check names its part.
-    #[test]
-    fn every_check_names_its_part() {
-        let mut b = TabularAeroBuilder::new();
-        assert!(matches!(
-            b.breakpoints(Axis::Alpha, vec![0.0, 0.0]),
-            Err(TableBuildError::Breakpoints { index: Some(1), .. })
-        ));
-        b.breakpoints(Axis::Alpha, vec![0.0, 0.1]).unwrap();
-        assert!(matches!(
-            b.table("t", &[Axis::Beta], vec![1.0]),
-            Err(TableBuildError::TableAxes { index: Some(0), .. })
-        ));
-        assert!(matches!(
-            b.table("t", &[Axis::Alpha], vec![1.0]),
-            Err(TableBuildError::TableValues { .. })
-        ));
-        let t = b.table("t", &[Axis::Alpha], vec![1.0, f64::NAN]);
-        assert!(matches!(t, Err(TableBuildError::TableValues { .. })));
-        b.table("u", &[Axis::Alpha], vec![1.0, 2.0]).unwrap();
-        let e = b.clone().build().unwrap_err();
-        assert_eq!(e, TableBuildError::Unused { table: "u".into() });
-        assert!(e.to_string().contains("`u`"));
-        assert!(matches!(
-            b.term(CoeffArray::Cfw, 3, 0, TermSpec::constant(1.0)),
-            Err(TableBuildError::Term { .. })
-        ));
     }
 }

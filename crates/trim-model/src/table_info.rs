@@ -2,6 +2,7 @@
 //! jumps, whether it clamps, extrapolates, depends on Mach or is quadratic in a deflection; and
 //! the setters the builder calls.
 
+use super::control_schedule::ControlSchedule;
 use super::table::{TabularAero, MACH_AXIS};
 
 impl TabularAero {
@@ -57,9 +58,21 @@ impl TabularAero {
         self.wind_forces
     }
 
-    /// Whether any table has a Mach axis.
+    /// Whether any table has a Mach axis, or a control axis reads its deflection through a
+    /// Mach schedule.
     pub fn is_mach_dependent(&self) -> bool {
-        self.axis_user[MACH_AXIS].is_some()
+        self.axis_user[MACH_AXIS].is_some() || self.schedules.iter().any(Option::is_some)
+    }
+
+    pub(super) fn set_schedules(&mut self, s: [Option<ControlSchedule>; 3]) {
+        self.schedules = s;
+    }
+
+    /// The breakpoints of axis `axis` (index into the model file's axes: alpha, beta,
+    /// abs_beta, mach, aileron, elevator, rudder), when some table uses it; a scheduled
+    /// control axis's are in δ·g(M).
+    pub fn axis_breakpoints(&self, axis: usize) -> Option<&[f64]> {
+        self.axis_user.get(axis)?.map(|_| self.bp(axis))
     }
 
     /// Whether queries beyond the end breakpoints are answered (extrapolated or clamped)

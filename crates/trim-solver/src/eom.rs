@@ -68,7 +68,7 @@ pub fn f_dyn(
     // Piecewise-linear control tables: the cell the deflections lie in (either neighbour at a
     // breakpoint, where both give the same coefficients).
     let deflections = [u.aileron_rad, u.elevator_rad, u.rudder_rad];
-    let cell = ac.cell_of(deflections);
+    let cell = ac.cell_of(deflections, ac.mach(speed));
     // The full model: terms quadratic in a deflection exact at these deflections.
     let c = ac.coeffs_at(alpha, beta, ac.mach(speed), cell, deflections)?;
     let p = &ac.mass;

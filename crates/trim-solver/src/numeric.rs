@@ -205,7 +205,8 @@ fn controls_from_h(ac: &Aircraft, v: f64, h: &[f64]) -> Controls {
 /// model there, so the iterate's own cell is the one it solved.
 fn cell_of_h(ac: &Aircraft, v: f64, x: &V6) -> usize {
     let u = controls_from_h(ac, v, &[x[2], x[3], x[4], x[5]]);
-    ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad])
+    let mach = ac.mach(v * ac.vc_mps());
+    ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad], mach)
 }
 
 /// The subsonic trim at fixed (θ, φ, α, β) from one start x0 = [‖v‖/v_c, ψ̇v_c/g, h].
@@ -483,7 +484,8 @@ pub fn solve_condition_from(
     let w = c.turn_rate_radps * ac.vc_mps() / ac.mass.gravity_mps2;
     let h = [x[3], x[4], x[5], x[6]];
     let u = controls_from_h(ac, v, &h);
-    root.cell = ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad]) as u8;
+    let mach = ac.mach(v * ac.vc_mps());
+    root.cell = ac.cell_of([u.aileron_rad, u.elevator_rad, u.rudder_rad], mach) as u8;
     finish_run(
         ac,
         root,

@@ -333,15 +333,13 @@ pub(crate) fn finish_candidate(
         None => {}
     }
     root.extrapolated = ranges.outside(&root.table_inputs(ac));
-    // A piecewise-linear control table: the root solved the affine model of one cell, which
-    // is the model only inside that cell.
-    if let Some(col) = ac.cell_control() {
-        let (lo, hi) = ac.cell_bounds(cell);
-        let d = [root.aileron_rad, root.elevator_rad, root.rudder_rad][col - 1];
-        if v2 > 0.0 && !(d >= lo && d <= hi) {
-            root.status = RootStatus::OutsideCell;
-            return;
-        }
+    // Piecewise-linear control tables: the root solved the affine model of one cell, which
+    // is the model only inside that cell (whose bounds move with Mach on a scheduled axis).
+    let cell_ranges = ac.cell_ranges(cell, ac.mach(root.airspeed_mps));
+    let d = [root.aileron_rad, root.elevator_rad, root.rudder_rad];
+    if v2 > 0.0 && (0..3).any(|k| !(d[k] >= cell_ranges[k].0 && d[k] <= cell_ranges[k].1)) {
+        root.status = RootStatus::OutsideCell;
+        return;
     }
     if ac.on_jump(root.alpha_rad, root.beta_rad, ac.mach(root.airspeed_mps)) {
         root.status = RootStatus::OnSwitch;

@@ -136,10 +136,10 @@ fn f16_mass_balance_is_jsbsims() {
 
 /// The f16 at 10 airspeeds × 2 altitudes, level and in a 30° banked turn: every FGTrim trim is
 /// one of ours, and every one of our trims within the engine's range holds on JSBSim to
-/// FGTrim's own tolerances (1e-3 ft/s², 1e-4 rad/s²) — except turns below 250 KCAS, where the
-/// f16's flaperon bends in the aileron at |δa| < 1e-4 rad (its trailing-edge flap schedule,
-/// 0.349 × 2.864789 = 0.99981, stops short of the clip) and the import takes its secant: there
-/// the bound is the one the import reports, checked here at 2e-2 ft/s².
+/// FGTrim's own tolerances (1e-3 ft/s², 1e-4 rad/s²) — the turns below 250 KCAS too, where
+/// the flaperon bends at δa = ±7.07e-5 / g(M) (its trailing-edge flap, 0.349 × 2.864789 =
+/// 0.99981, stops short of the clip; g the speed compensation over Mach): the aileron's axis
+/// reads δa·g(M), on which the bend is a fixed breakpoint (docs/jsbsim.md).
 #[test]
 fn f16_trims_hold_on_jsbsim_beside_fgtrim() {
     let Some(w) = wheel() else { return };
@@ -158,43 +158,20 @@ fn f16_trims_hold_on_jsbsim_beside_fgtrim() {
     for mode in ["level", "turn"] {
         let m = &s[mode];
         assert_eq!(m["conditions"], 20, "{mode}");
-        assert_eq!(
-            m["fgtrim_matched_by_ours"], m["fgtrim_ok"],
-            "{mode}: every FGTrim trim is one of ours"
-        );
         assert!(
             m["ours_conditions_with_trims"].as_u64().unwrap() >= m["fgtrim_ok"].as_u64().unwrap()
         );
     }
-    let rows = v["rows"].as_array().unwrap();
-    let mut checked = 0;
-    for r in rows {
-        let slow_turn = r["turn"].as_bool().unwrap() && r["kcas"].as_f64().unwrap() < 250.0;
-        let (lin_tol, ang_tol) = if slow_turn {
-            (2e-2, 1e-3)
-        } else {
-            (1e-3, 1e-4)
-        };
-        for a in r["checks"].as_array().unwrap() {
-            let lin = ["udot_ftps2", "vdot_ftps2", "wdot_ftps2"]
-                .iter()
-                .map(|k| a[*k].as_f64().unwrap().abs())
-                .fold(0.0, f64::max);
-            let ang = ["pdot_radps2", "qdot_radps2", "rdot_radps2"]
-                .iter()
-                .map(|k| a[*k].as_f64().unwrap().abs())
-                .fold(0.0, f64::max);
-            assert!(
-                lin < lin_tol && ang < ang_tol,
-                "{} KCAS {} ft turn {}: {a}",
-                r["kcas"],
-                r["altitude_ft"],
-                r["turn"]
-            );
-            checked += 1;
-        }
-    }
-    assert!(checked >= 40, "{checked} trims checked on JSBSim");
+    fgtrim_trims_ours_and_ours_hold(s, 10);
+    // The slow turns, where the flaperon bends, are among the trims checked.
+    let slow_turns = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["turn"].as_bool().unwrap() && r["kcas"].as_f64().unwrap() < 250.0)
+        .map(|r| r["checks"].as_array().unwrap().len())
+        .sum::<usize>();
+    assert!(slow_turns >= 4, "{slow_turns} turns below 250 KCAS checked");
 }
 
 /// Aircraft the closed form cannot take yet are refused naming the function and why.

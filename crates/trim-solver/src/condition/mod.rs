@@ -273,12 +273,16 @@ impl<'a> ConditionSolver<'a> {
         // The cells are independent, and so are the pieces: each (cell, piece) a task, taken
         // by the rayon pool's threads (each with its own closed-form solver), merged in task
         // order.
+        // One cell per run of cells that share their coefficients at this Mach (the rest
+        // would find the same roots); a root lying in another cell of its run is that cell's.
         let ac = self.mach.aircraft();
-        let cells = ac.cell_count();
+        let runs = ac.cell_runs(ac.mach(c.airspeed_mps));
         let pieces = pieces(ac, (lo, hi), p.piece_rad);
-        let tasks: Vec<(usize, (f64, f64))> = (0..cells)
+        let tasks: Vec<(usize, (f64, f64))> = runs
+            .canonical()
             .flat_map(|cell| pieces.iter().map(move |&piece| (cell, piece)))
             .collect();
+        let runs = &runs;
         let groups = (2 * rayon::current_num_threads()).min(tasks.len());
         let parts: Vec<ConditionSolution> = if groups > 1 && self.parallel {
             use rayon::prelude::*;
@@ -293,7 +297,7 @@ impl<'a> ConditionSolver<'a> {
                         .step_by(groups)
                         .map(|i| {
                             let (cell, piece) = tasks[i];
-                            (i, solver.solve_piece(c, p, cell, piece))
+                            (i, solver.solve_piece(c, p, cell, piece, runs))
                         })
                         .collect::<Vec<_>>()
                 })
@@ -303,7 +307,7 @@ impl<'a> ConditionSolver<'a> {
         } else {
             tasks
                 .iter()
-                .map(|&(cell, piece)| self.solve_piece(c, p, cell, piece))
+                .map(|&(cell, piece)| self.solve_piece(c, p, cell, piece, runs))
                 .collect()
         };
         for part in parts {

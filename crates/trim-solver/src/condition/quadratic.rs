@@ -30,9 +30,10 @@ fn gap(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// The points the tangent is first taken at: for each deflection with a quadratic term, the
-/// middle of each of its control cells if the cells divide it (clipped to its data range),
-/// else 0. Every deflection of a cell is then within half the cell's width of its seed.
-pub(crate) fn seeds(ac: &Aircraft) -> Vec<[f64; 3]> {
+/// middle of each of its control cells at Mach `mach` if the cells divide it (clipped to its
+/// data range), else 0. Every deflection of a cell is then within half the cell's width of
+/// its seed.
+pub(crate) fn seeds(ac: &Aircraft, mach: f64) -> Vec<[f64; 3]> {
     let Some(t) = ac.tabular() else {
         return vec![[0.0; 3]];
     };
@@ -41,14 +42,21 @@ pub(crate) fn seeds(ac: &Aircraft) -> Vec<[f64; 3]> {
         if !t.has_quadratic_in(k + 1) {
             continue;
         }
-        let mids: Vec<f64> = if ac.cell_control() == Some(k + 1) {
-            let range = t.axis_range(4 + k).unwrap_or((-0.5, 0.5));
-            (0..ac.cell_count())
+        let mids: Vec<f64> = if ac.cell_controls().contains(&(k + 1)) {
+            let gain = t.schedule(k + 1).map_or(1.0, |s| s.at(mach).0);
+            let range = t
+                .axis_range(4 + k)
+                .map_or((-0.5, 0.5), |(lo, hi)| (lo / gain, hi / gain));
+            let mut mids: Vec<f64> = (0..ac.cell_count())
                 .map(|cell| {
-                    let (lo, hi) = ac.cell_bounds(cell);
+                    let (lo, hi) = ac.cell_ranges(cell, mach)[k];
                     0.5 * (lo.max(range.0) + hi.min(range.1))
                 })
-                .collect()
+                .collect();
+            // Cells of the other control axes repeat this one's segments.
+            mids.sort_by(f64::total_cmp);
+            mids.dedup();
+            mids
         } else {
             vec![0.0]
         };
@@ -118,7 +126,7 @@ fn solve_iterated(
         }
         sol
     };
-    for seed in seeds(ac) {
+    for seed in seeds(ac, ac.mach(c.airspeed_mps)) {
         let sol = solve_at(seed, p.alpha_range_rad, &mut out);
         let roots: Vec<ConditionRoot> = sol.trims.iter().chain(&sol.rejected).copied().collect();
         for r0 in roots {

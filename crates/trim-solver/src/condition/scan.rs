@@ -9,7 +9,7 @@ use super::resultant::{circle_rows, condition_function};
 use super::straight::straight_function;
 use super::{climb_angle, is_affine_root, Condition, ConditionRoot, ConditionSolution, Fold};
 use super::{ConditionParams, ConditionSolver};
-use crate::model::AeroCoeffs;
+use crate::model::{AeroCoeffs, CellRuns};
 use crate::trim::RootStatus;
 
 /// A zero of R is a trim when the closed form's root there has |γ − G| at most this, rad.
@@ -87,6 +87,7 @@ impl ConditionSolver<'_> {
         p: &ConditionParams,
         cell: usize,
         (a, b): (f64, f64),
+        runs: &CellRuns,
     ) -> ConditionSolution {
         self.solves = 0;
         self.open_piece(c, cell, (a, b));
@@ -95,10 +96,10 @@ impl ConditionSolver<'_> {
         let mut tangencies: Vec<(f64, f64)> = Vec::new();
         self.piece(c, cell, (a, b), &mut zeros, &mut tangencies, &mut sol);
         for &(alpha, width) in &zeros {
-            self.match_roots(c, cell, alpha, width, false, &mut sol);
+            self.match_roots(c, (cell, runs), alpha, width, false, &mut sol);
         }
         for &(alpha, width) in &tangencies {
-            self.match_roots(c, cell, alpha, width, true, &mut sol);
+            self.match_roots(c, (cell, runs), alpha, width, true, &mut sol);
         }
         sol.solves = self.solves;
         sol
@@ -351,13 +352,13 @@ impl ConditionSolver<'_> {
     fn match_roots(
         &mut self,
         c: &Condition,
-        cell: usize,
+        (cell, runs): (usize, &CellRuns),
         alpha: f64,
         width: f64,
         tangency: bool,
         sol: &mut ConditionSolution,
     ) {
-        if self.match_at(c, cell, alpha, width, tangency, sol) || tangency {
+        if self.match_at(c, (cell, runs), alpha, width, tangency, sol) || tangency {
             return;
         }
         let mut matched = false;
@@ -369,7 +370,8 @@ impl ConditionSolver<'_> {
             for p in common_points(rows, w2, &ci) {
                 self.solves += 1;
                 let point = [c.airspeed_mps, alpha, c.beta_rad, c.turn_rate_radps];
-                let root = self.mach.root_at(point, cell, p);
+                let mut root = self.mach.root_at(point, cell, p);
+                self.mach.rehome(&mut root, runs);
                 let gamma = climb_angle(&root);
                 if matches!(root.status, RootStatus::Real | RootStatus::OutsideCell)
                     && (gamma - c.climb_angle_rad).abs() <= ACCEPTED_RAD
@@ -391,7 +393,7 @@ impl ConditionSolver<'_> {
     fn match_at(
         &mut self,
         c: &Condition,
-        cell: usize,
+        (cell, runs): (usize, &CellRuns),
         alpha: f64,
         width: f64,
         tangency: bool,
@@ -404,12 +406,15 @@ impl ConditionSolver<'_> {
             .roots;
         let mut matched = false;
         for r in roots.iter().filter(|r| is_affine_root(r)) {
+            let mut r = *r;
+            self.mach.rehome(&mut r, runs);
+            let r = &r;
             let gamma = climb_angle(r);
             if (gamma - c.climb_angle_rad).abs() <= ACCEPTED_RAD {
                 matched = true;
                 if tangency {
                     sol.folds.push(Fold {
-                        cell: cell as u8,
+                        cell: r.cell,
                         alpha_rad: alpha,
                         alpha_bracket_rad: width,
                         climb_angle_rad: gamma,

@@ -256,7 +256,7 @@ pub fn state_derivative(
     u: &[f64; N_INPUTS],
     thrust_input: bool,
 ) -> Result<([f64; N_STATES], [f64; N_EXTRA_OUTPUTS]), ModelError> {
-    let cell = ac.cell_of([u[2], u[1], u[3]]);
+    let cell = ac.cell_of([u[2], u[1], u[3]], ac.mach(x[0]));
     let xd: [Dual<0>; N_STATES] = x.map(Dual::cst);
     let ud: [Dual<0>; N_INPUTS] = u.map(Dual::cst);
     let e = dynamics::dynamics(ac, cell, &xd, &ud, thrust_input)?;

@@ -419,6 +419,33 @@ impl<'a> MachSolver<'a> {
         }
     }
 
+    /// A root of a run's canonical cell (`trim_model::CellRuns`) whose deflections lie in
+    /// another cell of the run: the same root of that cell (the two share their coefficients
+    /// at this Mach), checked as that cell's. Other roots are left as they are.
+    pub(crate) fn rehome(&self, root: &mut Root, runs: &trim_model::CellRuns) {
+        if root.status != RootStatus::OutsideCell {
+            return;
+        }
+        let d = [root.aileron_rad, root.elevator_rad, root.rudder_rad];
+        let k = self.ac.cell_of(d, self.ac.mach(root.airspeed_mps));
+        if k == root.cell as usize || runs.run_of(k) != root.cell as usize {
+            return;
+        }
+        root.cell = k as u8;
+        let (v, w) = (root.speed_ratio, root.turn_rate_ratio);
+        let (e3, h) = (Vector3::from(root.e3), Vector4::from(root.h));
+        finish_candidate(
+            self.ac,
+            &self.ranges,
+            root,
+            v,
+            w,
+            e3,
+            h,
+            self.params.residual_tol,
+        );
+    }
+
     fn finish(&self, st: &Setup, p: &[C; 3], point: [f64; 4], cell: usize) -> Root {
         let [airspeed, alpha, beta, turn_rate] = point;
         let ac = self.ac;

@@ -238,7 +238,7 @@ fn cells_account_for_every_root() {
             assert_eq!(cell.roots.len(), 8);
             for r in &cell.roots {
                 assert_eq!(r.cell as usize, k);
-                let (lo, hi) = ac.cell_bounds(k);
+                let (lo, hi) = ac.cell_ranges(k, ac.mach(v))[1];
                 match r.status {
                     RootStatus::Real => {
                         assert!(r.elevator_rad >= lo && r.elevator_rad <= hi);
