@@ -9,10 +9,11 @@ use crate::assemble::{AeroAxis, AxisFunction, Reference};
 use crate::expr::State;
 
 /// Largest difference accepted, coefficient units (q̄S, q̄Sb, q̄Sc̄). Tables reproduce
-/// JSBSim's tables, switches and clips to rounding; what they cannot is a function that bends
-/// in a deflection at a point that moves with the flight state (the f16's flaperon below
-/// 250 KCAS bends at |δa| < 1e-4 rad), which is taken as its secant over the surface's range
-/// and reported with the difference measured here.
+/// JSBSim's tables, switches and clips to rounding, bends in a deflection among its axis's
+/// breakpoints (in δ·g(M) where a Mach schedule moves them: the f16's flaperon); what they
+/// cannot is a bend that moves with α or β, or a deflection through sin, cos or a power
+/// (taken as its secant over the surface's range), reported with the difference measured
+/// here.
 pub const TOLERANCE: f64 = 1e-3;
 
 /// Below this, the model is exact (to rounding).

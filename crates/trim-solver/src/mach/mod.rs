@@ -267,10 +267,24 @@ impl<'a> MachSolver<'a> {
         turn_rate_radps: f64,
     ) -> &[MachSolution] {
         let n = self.ac.cell_count();
+        // Cells that share their coefficients at this Mach (`trim_model::CellRuns`) share
+        // their roots: a run's canonical cell (its lowest) is solved, the others take its
+        // roots, each checked as theirs.
+        let runs = (n > 1).then(|| self.ac.cell_runs(self.ac.mach(airspeed_mps)));
         let mut cells = std::mem::take(&mut self.cells);
         cells.clear();
         for k in 0..n {
-            cells.push(self.solve_cell(airspeed_mps, alpha, beta, turn_rate_radps, k));
+            let canonical = runs.as_ref().map_or(k, |r| r.run_of(k));
+            if canonical == k {
+                cells.push(self.solve_cell(airspeed_mps, alpha, beta, turn_rate_radps, k));
+                continue;
+            }
+            let mut s = cells[canonical];
+            for r in s.roots.iter_mut() {
+                self.check_as(r, k);
+            }
+            sort_roots(&mut s.roots);
+            cells.push(s);
         }
         self.cells = cells;
         &self.cells
@@ -392,13 +406,7 @@ impl<'a> MachSolver<'a> {
                 }
             }
         }
-        // Real trims first, then by status, each group in a deterministic order.
-        roots.sort_by(|a, b| {
-            a.status
-                .cmp(&b.status)
-                .then(a.e3[0].total_cmp(&b.e3[0]))
-                .then(a.e3[1].total_cmp(&b.e3[1]))
-        });
+        sort_roots(&mut roots);
         out.roots = roots;
         out
     }
@@ -428,10 +436,35 @@ impl<'a> MachSolver<'a> {
         }
         let d = [root.aileron_rad, root.elevator_rad, root.rudder_rad];
         let k = self.ac.cell_of(d, self.ac.mach(root.airspeed_mps));
-        if k == root.cell as usize || runs.run_of(k) != root.cell as usize {
+        if k != root.cell as usize && runs.run_of(k) == root.cell as usize {
+            self.check_as(root, k);
+        }
+    }
+
+    /// A root of another cell with the same coefficients as cell `k` (one run of
+    /// `trim_model::CellRuns`), checked as cell `k`'s: a root of the affine model (a unit
+    /// vector) gets `k`'s cell, on-switch and full-EOM checks; the others only the cell's
+    /// number.
+    fn check_as(&self, root: &mut Root, k: usize) {
+        root.cell = k as u8;
+        if !matches!(
+            root.status,
+            RootStatus::Real
+                | RootStatus::OutsideCell
+                | RootStatus::OnSwitch
+                | RootStatus::ResidualTooLarge
+                | RootStatus::ModelOutOfRange
+        ) {
             return;
         }
-        root.cell = k as u8;
+        // Outside cell k (most are: the cells of a run are disjoint): nothing else to check.
+        let d = [root.aileron_rad, root.elevator_rad, root.rudder_rad];
+        let ranges = self.ac.cell_ranges(k, self.ac.mach(root.airspeed_mps));
+        let outside = (0..3).any(|j| !(d[j] >= ranges[j].0 && d[j] <= ranges[j].1));
+        if root.deflections_defined && outside {
+            root.status = RootStatus::OutsideCell;
+            return;
+        }
         let (v, w) = (root.speed_ratio, root.turn_rate_ratio);
         let (e3, h) = (Vector3::from(root.e3), Vector4::from(root.h));
         finish_candidate(
@@ -505,4 +538,23 @@ fn quad_per_turn_rate_sq(ac: &Aircraft, r: &Matrix3<f64>, l: &Vector3<f64>) -> M
     let binv = Matrix3::from_diagonal(&p.b_diag().map(|b| 1.0 / b));
     binv * r * Matrix3::from_diagonal(&Vector3::new(l[1] - l[2], l[2] - l[0], l[0] - l[1]))
         / (p.mass_kg * p.gravity_mps2)
+}
+
+/// Real trims first, then by status, each group in a deterministic order. A stable sort of
+/// their indices (the same order as a stable sort of the roots), the roots moved once.
+fn sort_roots(roots: &mut [Root; 8]) {
+    let mut idx: [usize; 8] = std::array::from_fn(|i| i);
+    idx.sort_by(|&i, &j| {
+        let (a, b) = (&roots[i], &roots[j]);
+        a.status
+            .cmp(&b.status)
+            .then(a.e3[0].total_cmp(&b.e3[0]))
+            .then(a.e3[1].total_cmp(&b.e3[1]))
+    });
+    if idx.iter().enumerate().any(|(i, &j)| i != j) {
+        let old = *roots;
+        for (slot, &j) in roots.iter_mut().zip(&idx) {
+            *slot = old[j];
+        }
+    }
 }

@@ -9,6 +9,7 @@ mod linear;
 mod mach;
 mod numeric;
 mod quadratic;
+mod scheduled;
 mod stability;
 mod subsonic;
 mod subsonic_cells;
