@@ -1,5 +1,6 @@
 //! JSBSim aircraft: the import (ms per aircraft) and `solve condition` per point on the f16
-//! (level and a 30° banked turn), wall time with the cells on all cores.
+//! and the 737 (α̇ and β̇ frozen; its induced drag quadratic in the elevator), level and in
+//! a 30° banked turn, wall time with the cells on all cores and on one.
 //! `cargo bench -p trim-cli --bench jsbsim` (the `jsbsim` wheel found through `python3`, or
 //! `TRIM_MCAP_JSBSIM_ROOT=…/site-packages/jsbsim`).
 use std::path::PathBuf;
@@ -34,9 +35,10 @@ fn main() {
         .collect();
     for (name, set) in [
         ("f16", vec![]),
+        ("737", frozen.clone()),
         ("A320", frozen.clone()),
         ("f15", frozen.clone()),
-        ("T38", frozen),
+        ("T38", frozen.clone()),
     ] {
         let path = root.join("aircraft").join(name).join(format!("{name}.xml"));
         let opts = trim_jsbsim::Options {
@@ -61,14 +63,23 @@ fn main() {
             Err(e) => println!("import {name}: refused ({e})"),
         }
     }
-    let path = root.join("aircraft/f16/f16.xml");
-    let opts = trim_jsbsim::Options {
-        altitude_m: 3048.0,
-        ..Default::default()
-    };
-    let ac = trim_jsbsim::import(&path, &opts)
-        .expect("the f16 imports")
-        .aircraft;
+    for (name, set) in [("f16", vec![]), ("737", frozen)] {
+        let path = root.join("aircraft").join(name).join(format!("{name}.xml"));
+        let opts = trim_jsbsim::Options {
+            altitude_m: 3048.0,
+            set: set.into_iter().collect(),
+            jsbsim_root: None,
+        };
+        let ac = trim_jsbsim::import(&path, &opts)
+            .expect("the aircraft imports")
+            .aircraft;
+        solve_per_point(name, &ac);
+    }
+}
+
+/// `solve condition` at 100–250 m/s, 3 048 m, level and in a 30° banked turn, on all cores
+/// and on one.
+fn solve_per_point(name: &str, ac: &trim_solver::Aircraft) {
     let g = 9.80665;
     for v in [100.0, 150.0, 200.0, 250.0] {
         for (mode, w) in [
@@ -81,10 +92,10 @@ fn main() {
                 turn_rate_radps: w,
                 beta_rad: 0.0,
             };
-            let p = ConditionParams::for_model(&ac);
+            let p = ConditionParams::for_model(ac);
             for (on, mut s) in [
-                (rayon::current_num_threads(), ConditionSolver::new(&ac)),
-                (1, ConditionSolver::new(&ac).parallel(false)),
+                (rayon::current_num_threads(), ConditionSolver::new(ac)),
+                (1, ConditionSolver::new(ac).parallel(false)),
             ] {
                 let reps = 20;
                 let t = Instant::now();
@@ -94,7 +105,7 @@ fn main() {
                 }
                 let ms = t.elapsed().as_secs_f64() / reps as f64 * 1e3;
                 println!(
-                    "f16 (JSBSim) condition {mode} {v} m/s at 3048 m: {ms:.2} ms wall on {on} thread(s) ({trims} trims)"
+                    "{name} (JSBSim) condition {mode} {v} m/s at 3048 m: {ms:.2} ms wall on {on} thread(s) ({trims} trims)"
                 );
             }
         }
