@@ -52,6 +52,7 @@ pub use trim_model as model;
 pub mod numeric;
 pub mod stability;
 pub mod subsonic;
+mod tangent;
 pub mod trim;
 
 pub use model::Aircraft;

@@ -140,13 +140,6 @@ pub fn generate_at_altitudes(
             SubsonicSolver::new(ac)?;
         }
     }
-    if spec.mode == Mode::Mach {
-        if let Some(ac) = acs.iter().find(|a| a.has_quadratic_terms()) {
-            return Err(
-                trim_solver::subsonic::SubsonicError::QuadraticModel(ac.name.clone()).into(),
-            );
-        }
-    }
     let (k, n) = opts.shard;
     if n == 0 || k >= n {
         return Err(SweepError::Shard { k, n });

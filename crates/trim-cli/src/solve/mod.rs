@@ -251,11 +251,6 @@ fn mach(a: MachArgs) -> Result<u8, CliError> {
             Some(numeric_summary(&ms, c.starts, c.seed)),
         );
     }
-    if ac.has_quadratic_terms() {
-        return Err(CliError::usage(anyhow!(
-            trim_solver::subsonic::quadratic_refusal(&ac.name)
-        )));
-    }
     let mut solver = MachSolver::new(&ac);
     let cells = solver.solve_cells(airspeed, alpha, beta, turn);
     let cases: Vec<&str> = cells.iter().map(|c| c.case.name()).collect();

@@ -8,12 +8,12 @@ use std::process::Command;
 
 use crate::bin;
 
-fn scripts() -> PathBuf {
+pub(crate) fn scripts() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/jsbsim")
 }
 
 /// The installed wheel's folder (`…/site-packages/jsbsim`), or None (and a note) without it.
-fn wheel() -> Option<PathBuf> {
+pub(crate) fn wheel() -> Option<PathBuf> {
     let required = std::env::var("TRIM_MCAP_REQUIRE_READERS").is_ok_and(|v| v == "1");
     let out = Command::new("python3")
         .args([
@@ -65,7 +65,7 @@ fn fgtrim(w: &Path, name: &str, args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(&out_json).unwrap()).unwrap()
 }
 
-fn aircraft(w: &Path, name: &str) -> String {
+pub(crate) fn aircraft(w: &Path, name: &str) -> String {
     w.join("aircraft")
         .join(name)
         .join(format!("{name}.xml"))
@@ -457,10 +457,18 @@ fn a_trim_beside_a_close_root_pair_is_found_and_holds_on_jsbsim() {
     let dir = tempfile::tempdir().unwrap();
     let trims_json = dir.path().join("trims.json");
     std::fs::write(&trims_json, &out.stdout).unwrap();
+    let rows = holds_on_jsbsim(&model, &trims_json);
+    assert_eq!(rows.len(), 2, "{rows:?}");
+}
+
+/// `tests/jsbsim/check.py` on a `solve --json` output: every real trim set into JSBSim, whose
+/// body accelerations are below FGTrim's tolerances (1e-3 ft/s², 1e-4 rad/s²). Returns the
+/// rows, one per trim.
+pub(crate) fn holds_on_jsbsim(model: &str, trims_json: &Path) -> Vec<serde_json::Value> {
     let check = Command::new("python3")
         .arg(scripts().join("check.py"))
-        .arg(&model)
-        .arg(&trims_json)
+        .arg(model)
+        .arg(trims_json)
         .output()
         .unwrap();
     crate::assert_success(&check);
@@ -470,7 +478,6 @@ fn a_trim_beside_a_close_root_pair_is_found_and_holds_on_jsbsim() {
         .filter(|l| l.starts_with('{'))
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(rows.len(), 2, "{text}");
     for a in &rows {
         for (keys, tol) in [
             (["udot_ftps2", "vdot_ftps2", "wdot_ftps2"], 1e-3),
@@ -481,4 +488,5 @@ fn a_trim_beside_a_close_root_pair_is_found_and_holds_on_jsbsim() {
             }
         }
     }
+    rows
 }

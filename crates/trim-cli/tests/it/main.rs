@@ -12,6 +12,7 @@ mod hostile;
 mod hostile_records;
 mod info;
 mod jsbsim;
+mod jsbsim_mach;
 mod linear;
 mod schema_rules;
 mod solve;

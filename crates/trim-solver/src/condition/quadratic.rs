@@ -9,67 +9,18 @@ use super::{
     same_root, Condition, ConditionParams, ConditionRoot, ConditionSolution, ConditionSolver,
 };
 use crate::model::Aircraft;
+use crate::tangent::{deflections, gap, is_followed, seed_of_cell, CONVERGED_RAD, MAX_STEPS};
 use crate::trim::{Root, RootStatus};
 
-/// A root is the full model's when its deflections are within this of the point its tangent
-/// model was taken at, rad: the tangent then differs from the square by (δ − p)² ≤ 1e-18.
-pub const CONVERGED_RAD: f64 = 1e-9;
-
-/// Most tangent solves one root is followed through (the map p ↦ δ has slope 0 at its fixed
-/// point, so it converges quadratically; three steps reach 1e-9 on every JSBSim model tried).
-pub const MAX_STEPS: usize = 12;
-
-/// The deflections (aileron, elevator, rudder) of a root.
-fn deflections(r: &Root) -> [f64; 3] {
-    let u = r.controls();
-    [u.aileron_rad, u.elevator_rad, u.rudder_rad]
-}
-
-fn gap(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (0..3).fold(0.0f64, |m, k| m.max((a[k] - b[k]).abs()))
-}
-
-/// The points the tangent is first taken at: for each deflection with a quadratic term, the
-/// middle of each of its control cells at Mach `mach` if the cells divide it (clipped to its
-/// data range), else 0. Every deflection of a cell is then within half the cell's width of
-/// its seed.
+/// The points the tangent is first taken at: one per control cell at Mach `mach`
+/// ([`seed_of_cell`]), each once.
 pub(crate) fn seeds(ac: &Aircraft, mach: f64) -> Vec<[f64; 3]> {
-    let Some(t) = ac.tabular() else {
-        return vec![[0.0; 3]];
-    };
-    let mut out = vec![[0.0; 3]];
-    for k in 0..3 {
-        if !t.has_quadratic_in(k + 1) {
-            continue;
+    let mut out: Vec<[f64; 3]> = Vec::new();
+    for cell in 0..ac.cell_count() {
+        let s = seed_of_cell(ac, cell, mach);
+        if !out.contains(&s) {
+            out.push(s);
         }
-        let mids: Vec<f64> = if ac.cell_controls().contains(&(k + 1)) {
-            let gain = t.schedule(k + 1).map_or(1.0, |s| s.at(mach).0);
-            let range = t
-                .axis_range(4 + k)
-                .map_or((-0.5, 0.5), |(lo, hi)| (lo / gain, hi / gain));
-            let mut mids: Vec<f64> = (0..ac.cell_count())
-                .map(|cell| {
-                    let (lo, hi) = ac.cell_ranges(cell, mach)[k];
-                    0.5 * (lo.max(range.0) + hi.min(range.1))
-                })
-                .collect();
-            // Cells of the other control axes repeat this one's segments.
-            mids.sort_by(f64::total_cmp);
-            mids.dedup();
-            mids
-        } else {
-            vec![0.0]
-        };
-        out = out
-            .iter()
-            .flat_map(|s| {
-                mids.iter().map(move |&m| {
-                    let mut s = *s;
-                    s[k] = m;
-                    s
-                })
-            })
-            .collect();
     }
     out
 }
@@ -140,16 +91,6 @@ fn solve_iterated(
     out.trims
         .sort_by(|a, b| a.root.alpha_rad.total_cmp(&b.root.alpha_rad));
     out
-}
-
-/// Roots worth following: those of the tangent model that are solutions of its equations
-/// (a trim, outside its cell, or off the full model's residual because the tangent is not
-/// yet at their deflection).
-fn is_followed(r: &Root) -> bool {
-    matches!(
-        r.status,
-        RootStatus::Real | RootStatus::OutsideCell | RootStatus::ResidualTooLarge
-    )
 }
 
 /// Half the α window a followed root is looked for in, rad: a step moves it by the change of

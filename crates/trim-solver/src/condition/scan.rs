@@ -402,7 +402,7 @@ impl ConditionSolver<'_> {
         self.solves += 1;
         let roots = self
             .mach
-            .solve_cell(c.airspeed_mps, alpha, c.beta_rad, c.turn_rate_radps, cell)
+            .solve_affine_cell(c.airspeed_mps, alpha, c.beta_rad, c.turn_rate_radps, cell)
             .roots;
         let mut matched = false;
         for r in roots.iter().filter(|r| is_affine_root(r)) {

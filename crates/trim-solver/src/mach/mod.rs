@@ -38,6 +38,7 @@ mod quadratics;
 mod rank_one;
 mod small_turn;
 mod stack;
+mod tangent;
 
 use generic::generic_roots;
 use polish::{nearest, newton};
@@ -132,6 +133,9 @@ pub struct MachSolver<'a> {
     /// The moment rows' quadratic block per ψ̇² ([`MachSolver::quad_per_turn_rate_sq`]),
     /// fixed by the mass and inertia.
     quad_unit: Matrix3<f64>,
+    /// Where the quadratic terms' tangent is taken (aileron, elevator, rudder, rad): the
+    /// aircraft's own point, moved by the iteration of `tangent.rs`.
+    at_rad: [f64; 3],
     /// The per-cell results of [`MachSolver::solve_cells`].
     cells: Vec<MachSolution>,
     /// Where the model's tables end (each root's `extrapolated`).
@@ -162,6 +166,7 @@ impl<'a> MachSolver<'a> {
             r,
             cells: Vec::with_capacity(ac.cell_count()),
             ranges: TableRanges::of(ac),
+            at_rad: ac.linearised_at_rad,
         }
     }
 
@@ -180,7 +185,7 @@ impl<'a> MachSolver<'a> {
     ) -> Result<Setup, RootStatus> {
         let c = self
             .ac
-            .coeffs_in_cell(alpha, beta, self.ac.mach(airspeed), cell)
+            .coeffs_at(alpha, beta, self.ac.mach(airspeed), cell, self.at_rad)
             .map_err(|_| RootStatus::ModelOutOfRange)?;
         let sp =
             split_controls(&c.cfh, &c.cth, self.params.g_rank_tol, &mut self.ws).map_err(|e| {
@@ -290,12 +295,31 @@ impl<'a> MachSolver<'a> {
         &self.cells
     }
 
-    /// The roots on control cell `cell` (see [`MachSolver::solve_cells`]).
+    /// The roots on control cell `cell` (see [`MachSolver::solve_cells`]). For a model with
+    /// terms quadratic in a deflection, each root of the tangent model followed to the root
+    /// whose own deflections the tangent is taken at (`tangent.rs`).
+    pub fn solve_cell(
+        &mut self,
+        airspeed_mps: f64,
+        alpha: f64,
+        beta: f64,
+        turn_rate_radps: f64,
+        cell: usize,
+    ) -> MachSolution {
+        if self.ac.has_quadratic_terms() {
+            self.solve_cell_iterated(airspeed_mps, alpha, beta, turn_rate_radps, cell)
+        } else {
+            self.solve_affine_cell(airspeed_mps, alpha, beta, turn_rate_radps, cell)
+        }
+    }
+
+    /// The roots on control cell `cell` of the model affine in the controls: the quadratic
+    /// terms as their tangent at [`MachSolver::at_rad`].
     ///
     /// One piece: the closed form's case split (small turn rate, rank one, generic and the band
     /// between) and the polishing of every case's candidates, so the cases read against
     /// docs/paper-notes.md together.
-    pub fn solve_cell(
+    pub(crate) fn solve_affine_cell(
         &mut self,
         airspeed_mps: f64,
         alpha: f64,
@@ -542,7 +566,7 @@ fn quad_per_turn_rate_sq(ac: &Aircraft, r: &Matrix3<f64>, l: &Vector3<f64>) -> M
 
 /// Real trims first, then by status, each group in a deterministic order. A stable sort of
 /// their indices (the same order as a stable sort of the roots), the roots moved once.
-fn sort_roots(roots: &mut [Root; 8]) {
+pub(super) fn sort_roots(roots: &mut [Root; 8]) {
     let mut idx: [usize; 8] = std::array::from_fn(|i| i);
     idx.sort_by(|&i, &j| {
         let (a, b) = (&roots[i], &roots[j]);

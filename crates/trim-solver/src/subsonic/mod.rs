@@ -50,18 +50,19 @@ pub enum SubsonicError {
     /// The model's coefficients vary with Mach; the subsonic parameterisation does not apply.
     #[error("model `{0}` depends on Mach number; use the Mach solver (`solve mach`)")]
     MachDependentModel(String),
-    /// The model has terms quadratic in a deflection, which only the condition search
-    /// iterates to every trim (`condition/quadratic.rs`).
+    /// The model has terms quadratic in a deflection, which the condition search and the
+    /// Mach closed form iterate to every trim and the subsonic one does not.
     #[error("{}", quadratic_refusal(.0))]
     QuadraticModel(String),
 }
 
-/// Why the Mach and subsonic closed forms refuse model `name` with terms quadratic in a
-/// deflection, and what to use instead.
+/// Why the subsonic closed form refuses model `name` with terms quadratic in a deflection,
+/// and what to use instead.
 pub fn quadratic_refusal(name: &str) -> String {
     format!(
         "model `{name}` is quadratic in a deflection (k·CL², CL with an elevator term); \
-         this closed form takes controls affinely: use `solve condition` or --method numeric"
+         the subsonic closed form takes controls affinely: use `solve condition`, `solve mach` \
+         or --method numeric"
     )
 }
 

@@ -122,3 +122,48 @@ fn the_term_round_trips_and_the_affine_solvers_refuse_it() {
         "{e}"
     );
 }
+
+/// The Mach closed form on the same model, at each condition trim's (‖v‖, α, β, ψ̇): every
+/// real root it returns holds on the full EOM, and the condition trim is among them (same
+/// attitude, same elevator): two closed forms, one iterated in α's search and one at fixed
+/// α, agree.
+#[test]
+fn the_mach_closed_form_iterates_to_the_same_trims() {
+    let ac = quadratic_f16();
+    let mut solver = trim_solver::mach::MachSolver::new(&ac);
+    let mut matched = 0;
+    for c in conditions() {
+        let p = ConditionParams::for_model(&ac);
+        let sol = ConditionSolver::new(&ac).solve(&c, &p);
+        for t in &sol.trims {
+            let r = &t.root;
+            let cells =
+                solver.solve_cells(c.airspeed_mps, r.alpha_rad, c.beta_rad, c.turn_rate_radps);
+            let mut found = false;
+            for m in cells
+                .iter()
+                .flat_map(|s| s.roots.iter())
+                .filter(|m| m.is_real())
+            {
+                let a = f_dyn(&ac, &m.state(), &m.controls(), None).unwrap();
+                let worst = a.scaled.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+                assert!(
+                    worst < 1e-9,
+                    "{c:?}: Mach root at α {} residual {worst:e}",
+                    m.alpha_rad
+                );
+                let d: f64 = (0..3).map(|k| (m.e3[k] - r.e3[k]).abs()).sum();
+                if d < 1e-7 && (m.elevator_rad - r.elevator_rad).abs() < 1e-7 {
+                    found = true;
+                }
+            }
+            assert!(
+                found,
+                "{c:?}: the condition trim at α {} is not a Mach root",
+                r.alpha_rad
+            );
+            matched += 1;
+        }
+    }
+    assert!(matched >= 6, "{matched}");
+}
