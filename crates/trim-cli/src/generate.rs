@@ -8,7 +8,7 @@ use trim_sweep::spec::{SweepSpec, DEFAULT_SWEEP};
 use trim_sweep::{generate, GenerateOptions};
 
 use crate::exit::{CliError, EXIT_LOSSES, EXIT_OK};
-use crate::model_arg::{parse_cg, place, resolve_model};
+use crate::model_arg::{parse_cg, parse_set, place, resolve_model};
 use crate::outputs::check_output;
 
 #[derive(Debug, Args)]
@@ -56,6 +56,14 @@ pub struct GenerateArgs {
     /// (`extrapolated`).
     #[arg(long)]
     within_tables: bool,
+    /// JSBSim models: the JSBSim root holding `engine/` (default: two folders above the
+    /// aircraft file).
+    #[arg(long, value_name = "DIR")]
+    jsbsim_root: Option<PathBuf>,
+    /// JSBSim models: freeze a property the aero reads, `PROPERTY=VALUE` (repeatable; e.g.
+    /// `aero/alphadot-rad_sec=0`), at every altitude the model is imported at.
+    #[arg(long = "set", value_name = "PROPERTY=VALUE", value_parser = parse_set)]
+    set: Vec<(String, f64)>,
 }
 
 /// A condition sweep's bytes and points per second, measured with `generate` on both cores:
@@ -285,8 +293,13 @@ fn sweep_and_model(a: &GenerateArgs) -> Result<Swept, CliError> {
         spec.altitudes_m = Some(vec![h]);
     }
     let jsbsim = crate::model_arg::is_jsbsim(&model_arg) && Path::new(&model_arg).exists();
+    if !jsbsim && (!a.set.is_empty() || a.jsbsim_root.is_some()) {
+        return Err(CliError::usage(anyhow!(
+            "--set and --jsbsim-root apply to JSBSim models (`.xml`) only; {name}'s model is `{model_arg}`"
+        )));
+    }
     let import = |h: f64| {
-        crate::model_arg::import_jsbsim(&model_arg, h, &[], None)
+        crate::model_arg::import_jsbsim(&model_arg, h, &a.set, a.jsbsim_root.as_deref())
             .map(|i| i.aircraft)
             .map_err(|e| CliError::error(anyhow!("{name}: field `model`: {:#}", e.error)))
     };

@@ -118,6 +118,11 @@ pub(crate) fn write_file_records<W: Write>(
     if let Some(built) = built_at(acs) {
         meta.insert("model_built_at_altitude_m".to_string(), built);
     }
+    // What the import froze (its defaults and `--set`): the source tool needs the same.
+    if let Some(n) = &ac.source_names {
+        let frozen: Vec<String> = n.frozen.iter().map(|(p, v)| format!("{p}={v:?}")).collect();
+        meta.insert("model_frozen".to_string(), frozen.join(","));
+    }
     meta.insert("vc_mps".to_string(), format!("{:?}", ac.vc_mps()));
     insert_grid(&mut meta, spec, ac, axes);
     meta.insert("atmosphere".to_string(), ac.atmosphere.name().to_string());

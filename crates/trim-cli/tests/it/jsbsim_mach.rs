@@ -93,21 +93,12 @@ fn the_737_in_the_mach_closed_form_agrees_and_holds_on_jsbsim() {
             file.display()
         );
     }
-    // A Mach sweep of the model imported (α̇ frozen) at the sweep's altitude.
-    let imported = dir.path().join("737.toml");
-    let out = bin()
-        .args(["import", &model])
-        .args(frozen)
-        .args(["--altitude-m", "3048", "-o"])
-        .arg(&imported)
-        .output()
-        .unwrap();
-    crate::assert_success(&out);
+    // A Mach sweep of it, α̇ frozen at every altitude the sweep imports it at.
     let sweep = dir.path().join("s.toml");
     std::fs::write(
         &sweep,
         format!(
-            "mode = \"mach\"\nmodel = {imported:?}\naltitude_m = 3048.0\n\
+            "mode = \"mach\"\nmodel = {model:?}\naltitude_m = 3048.0\n\
              [axes.speed]\nunit = \"mps\"\nstart = 120.0\nstop = 220.0\ncount = 3\n\
              [axes.alpha]\nunit = \"deg\"\nstart = -2.0\nstop = 10.0\ncount = 7\n\
              [axes.beta]\nunit = \"deg\"\nvalues = [0.0]\n\
@@ -118,6 +109,7 @@ fn the_737_in_the_mach_closed_form_agrees_and_holds_on_jsbsim() {
     let out = bin()
         .args(["generate", "--sweep"])
         .arg(&sweep)
+        .args(frozen)
         .arg("-o")
         .arg(dir.path().join("s.mcap"))
         .output()
@@ -125,4 +117,30 @@ fn the_737_in_the_mach_closed_form_agrees_and_holds_on_jsbsim() {
     crate::assert_success(&out);
     let said = String::from_utf8_lossy(&out.stderr);
     assert!(!said.contains(" 0 real trims"), "{said}");
+    // The file says what was frozen.
+    let info = bin()
+        .arg("info")
+        .arg(dir.path().join("s.mcap"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(text.contains("aero/alphadot-rad_sec=0.0"), "{text}");
+}
+
+/// `--set` and `--jsbsim-root` on a sweep whose model is no JSBSim aircraft: a usage error
+/// (exit 2) naming the model, and no file.
+#[test]
+fn set_on_a_sweep_of_another_model_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("x.mcap");
+    let out = bin()
+        .args(["generate", "-q", "--set", "aero/alphadot-rad_sec=0", "-o"])
+        .arg(&out_file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("--set") && e.contains("paper-fighter"), "{e}");
+    assert!(!out_file.exists());
 }
