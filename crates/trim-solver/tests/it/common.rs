@@ -58,3 +58,23 @@ pub fn numeric_trims_among(
     }
     found
 }
+
+/// A Levenberg–Marquardt multi-start on the full model at `c` (60 starts, seed 7, over the
+/// closed form's α range), its trims checked to be among the closed form's `exact`
+/// ([`numeric_trims_among`]); returns how many were compared.
+pub fn multistart_trims_among(
+    ac: &trim_solver::Aircraft,
+    c: &trim_solver::condition::Condition,
+    params: &trim_solver::condition::ConditionParams,
+    exact: &trim_solver::condition::ConditionSolution,
+) -> usize {
+    let ms = trim_solver::numeric::multistart_condition(
+        ac,
+        c,
+        params.alpha_range_rad,
+        60,
+        7,
+        &trim_solver::numeric::NumericParams::default(),
+    );
+    numeric_trims_among(c, params.alpha_range_rad, &ms.trims, exact)
+}

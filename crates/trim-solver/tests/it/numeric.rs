@@ -98,7 +98,6 @@ fn perturbed_mach_trim_converges_back() {
 #[test]
 fn condition_multistart_finds_no_trim_the_condition_solver_lacks() {
     use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
-    use trim_solver::numeric::multistart_condition;
     let ac = Aircraft::stevens_lewis_f16();
     let mut found = 0;
     for (v, g, w) in [
@@ -115,15 +114,7 @@ fn condition_multistart_finds_no_trim_the_condition_solver_lacks() {
         };
         let params = ConditionParams::for_model(&ac);
         let exact = ConditionSolver::new(&ac).solve(&c, &params);
-        let ms = multistart_condition(
-            &ac,
-            &c,
-            params.alpha_range_rad,
-            60,
-            7,
-            &NumericParams::default(),
-        );
-        found += crate::common::numeric_trims_among(&c, params.alpha_range_rad, &ms.trims, &exact);
+        found += crate::common::multistart_trims_among(&ac, &c, &params, &exact);
     }
     assert!(found >= 4, "{found}");
 }

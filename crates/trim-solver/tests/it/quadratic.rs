@@ -6,7 +6,6 @@
 use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
 use trim_solver::eom::f_dyn;
 use trim_solver::model::{parse_model, Aircraft, STEVENS_LEWIS_F16_TOML};
-use trim_solver::numeric::{multistart_condition, NumericParams};
 
 /// The book F-16 with X = −0.4·δe² and Z = −1.5·δe² (q̄S units) added: large enough that a
 /// trim at δe = −0.1 rad moves by far more than the solvers' tolerances.
@@ -84,15 +83,7 @@ fn multistart_on_the_full_model_finds_no_trim_the_condition_solver_lacks() {
     for c in conditions() {
         let params = ConditionParams::for_model(&ac);
         let exact = ConditionSolver::new(&ac).solve(&c, &params);
-        let ms = multistart_condition(
-            &ac,
-            &c,
-            params.alpha_range_rad,
-            60,
-            7,
-            &NumericParams::default(),
-        );
-        found += crate::common::numeric_trims_among(&c, params.alpha_range_rad, &ms.trims, &exact);
+        found += crate::common::multistart_trims_among(&ac, &c, &params, &exact);
     }
     assert!(found >= 4, "{found}");
 }

@@ -9,7 +9,6 @@ use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
 use trim_solver::eom::f_dyn;
 use trim_solver::mach::MachSolver;
 use trim_solver::model::{parse_model, Aircraft, STEVENS_LEWIS_F16_TOML};
-use trim_solver::numeric::{multistart_condition, NumericParams};
 use trim_solver::RootStatus;
 
 /// ΔCl = −0.05·sat(x) with x = δa·g(M) saturating at ±0.001 below Mach 0.5, −0.05·x above
@@ -132,15 +131,7 @@ fn trims_hold_and_the_multistart_finds_no_other() {
                 beyond += 1;
             }
         }
-        let ms = multistart_condition(
-            &ac,
-            &c,
-            params.alpha_range_rad,
-            60,
-            7,
-            &NumericParams::default(),
-        );
-        found += crate::common::numeric_trims_among(&c, params.alpha_range_rad, &ms.trims, &exact);
+        found += crate::common::multistart_trims_among(&ac, &c, &params, &exact);
     }
     assert!(found >= 5, "{found}");
     assert!(beyond >= 2, "{beyond} trims beyond the bend");
