@@ -256,6 +256,19 @@ impl Aircraft {
         }
     }
 
+    /// [`Aircraft::cell_runs`] into `runs`, its buffers reused.
+    pub fn fill_cell_runs(&self, mach: f64, runs: &mut crate::table_cells::CellRuns) {
+        match self.tabular() {
+            Some(t) => t.fill_cell_runs(mach, runs),
+            None => *runs = crate::table_cells::CellRuns::single(1),
+        }
+    }
+
+    /// Whether [`Aircraft::cell_runs`] can change with Mach.
+    pub fn cell_runs_vary_with_mach(&self) -> bool {
+        self.tabular().is_some_and(|t| t.cell_runs_vary_with_mach())
+    }
+
     /// The cell holding the deflections `[δa, δe, δr]` (rad) at Mach `mach`.
     pub fn cell_of(&self, deflections_rad: [f64; 3], mach: f64) -> usize {
         self.tabular()

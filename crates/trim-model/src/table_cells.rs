@@ -124,6 +124,8 @@ impl TabularAero {
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellRuns {
     run_of: Vec<usize>,
+    /// Scratch: per control axis, each segment's run's first segment.
+    first: Vec<usize>,
 }
 
 impl CellRuns {
@@ -131,6 +133,7 @@ impl CellRuns {
     pub fn single(cells: usize) -> Self {
         Self {
             run_of: (0..cells).collect(),
+            first: Vec::new(),
         }
     }
 
@@ -153,36 +156,47 @@ impl CellRuns {
 impl TabularAero {
     /// The runs of cells with the same coefficients at Mach `mach` (see [`CellRuns`]).
     pub fn cell_runs(&self, mach: f64) -> CellRuns {
-        // Per control axis, each segment's run's first segment.
-        let per_axis: Vec<Vec<usize>> = self
-            .control_axes
-            .iter()
-            .map(|&a| {
+        let mut runs = CellRuns::single(0);
+        self.fill_cell_runs(mach, &mut runs);
+        runs
+    }
+
+    /// [`TabularAero::cell_runs`] into `runs`, its buffers reused (no allocation once they
+    /// have grown: the Mach closed form calls it per point).
+    pub fn fill_cell_runs(&self, mach: f64, runs: &mut CellRuns) {
+        // Per control axis, each segment's run's first segment, the axes one after another.
+        runs.first.clear();
+        for &a in &self.control_axes {
+            let base = runs.first.len();
+            for j in 0..self.bp(a).len() - 1 {
+                let f = if j > 0 && self.affine_across(a, j, mach) {
+                    runs.first[base + j - 1]
+                } else {
+                    j
+                };
+                runs.first.push(f);
+            }
+        }
+        runs.run_of.clear();
+        for cell in 0..self.cell_count() {
+            let (mut out, mut stride, mut base) = (0, 1, 0);
+            for &a in &self.control_axes {
                 let n = self.bp(a).len() - 1;
-                let mut first = vec![0; n];
-                for j in 1..n {
-                    first[j] = if self.affine_across(a, j, mach) {
-                        first[j - 1]
-                    } else {
-                        j
-                    };
-                }
-                first
-            })
-            .collect();
-        let run_of = (0..self.cell_count())
-            .map(|cell| {
-                let mut out = 0;
-                let mut stride = 1;
-                for (i, &a) in self.control_axes.iter().enumerate() {
-                    let n = self.bp(a).len() - 1;
-                    out += per_axis[i][self.cell_on(a, cell)] * stride;
-                    stride *= n;
-                }
-                out
-            })
-            .collect();
-        CellRuns { run_of }
+                out += runs.first[base + self.cell_on(a, cell)] * stride;
+                stride *= n;
+                base += n;
+            }
+            runs.run_of.push(out);
+        }
+    }
+
+    /// Whether the runs can change with Mach: some table over a control axis has a Mach axis
+    /// (else [`TabularAero::cell_runs`] is the same at every Mach).
+    pub fn cell_runs_vary_with_mach(&self) -> bool {
+        self.tables.iter().any(|t| {
+            t.axes.contains(&super::table::MACH_AXIS)
+                && t.axes.iter().any(|&a| a >= FIRST_CONTROL_AXIS)
+        })
     }
 
     /// Whether every table over control axis `a` is affine across its breakpoint `j` (an
@@ -210,8 +224,13 @@ impl TabularAero {
             let Some(pos) = t.axes.iter().position(|&x| x == a) else {
                 return true;
             };
-            let dims: Vec<usize> = t.axes.iter().map(|&x| self.bp(x).len().max(1)).collect();
-            let mut strides = vec![1; dims.len()];
+            // Tables have one to three axes: their sizes and strides on the stack.
+            let mut dims = [1usize; 3];
+            for (d, &x) in dims.iter_mut().zip(&t.axes) {
+                *d = self.bp(x).len().max(1);
+            }
+            let dims = &dims[..t.axes.len()];
+            let mut strides = [1usize; 3];
             for k in (0..dims.len().saturating_sub(1)).rev() {
                 strides[k] = strides[k + 1] * dims[k + 1];
             }

@@ -136,6 +136,10 @@ pub struct MachSolver<'a> {
     /// Where the quadratic terms' tangent is taken (aileron, elevator, rudder, rad): the
     /// aircraft's own point, moved by the iteration of `tangent.rs`.
     at_rad: [f64; 3],
+    /// The runs of cells that share their coefficients (`trim_model::CellRuns`): at every
+    /// Mach when `runs_vary` is false, else refilled per point.
+    runs: trim_model::CellRuns,
+    runs_vary: bool,
     /// The per-cell results of [`MachSolver::solve_cells`].
     cells: Vec<MachSolution>,
     /// Where the model's tables end (each root's `extrapolated`).
@@ -167,6 +171,8 @@ impl<'a> MachSolver<'a> {
             cells: Vec::with_capacity(ac.cell_count()),
             ranges: TableRanges::of(ac),
             at_rad: ac.linearised_at_rad,
+            runs: ac.cell_runs(0.0),
+            runs_vary: ac.cell_runs_vary_with_mach(),
         }
     }
 
@@ -275,11 +281,16 @@ impl<'a> MachSolver<'a> {
         // Cells that share their coefficients at this Mach (`trim_model::CellRuns`) share
         // their roots: a run's canonical cell (its lowest) is solved, the others take its
         // roots, each checked as theirs.
-        let runs = (n > 1).then(|| self.ac.cell_runs(self.ac.mach(airspeed_mps)));
+        if self.runs_vary {
+            let mut runs = std::mem::replace(&mut self.runs, trim_model::CellRuns::single(0));
+            self.ac
+                .fill_cell_runs(self.ac.mach(airspeed_mps), &mut runs);
+            self.runs = runs;
+        }
         let mut cells = std::mem::take(&mut self.cells);
         cells.clear();
         for k in 0..n {
-            let canonical = runs.as_ref().map_or(k, |r| r.run_of(k));
+            let canonical = self.runs.run_of(k);
             if canonical == k {
                 cells.push(self.solve_cell(airspeed_mps, alpha, beta, turn_rate_radps, k));
                 continue;
