@@ -15,6 +15,7 @@ use crate::model::{airflow_direction, e3_from_euler, AeroCoeffs, Aircraft, Table
 use crate::trim::{finish_candidate, Root, RootStatus};
 
 mod conic;
+mod tangent;
 use conic::{conic_roots, ConicRoot, ConicRoots};
 
 /// (‖v‖/v_c)² below this (relative to the other terms of eq 20) is reported as a hover.
@@ -50,20 +51,6 @@ pub enum SubsonicError {
     /// The model's coefficients vary with Mach; the subsonic parameterisation does not apply.
     #[error("model `{0}` depends on Mach number; use the Mach solver (`solve mach`)")]
     MachDependentModel(String),
-    /// The model has terms quadratic in a deflection, which the condition search and the
-    /// Mach closed form iterate to every trim and the subsonic one does not.
-    #[error("{}", quadratic_refusal(.0))]
-    QuadraticModel(String),
-}
-
-/// Why the subsonic closed form refuses model `name` with terms quadratic in a deflection,
-/// and what to use instead.
-pub fn quadratic_refusal(name: &str) -> String {
-    format!(
-        "model `{name}` is quadratic in a deflection (k·CL², CL with an elevator term); \
-         the subsonic closed form takes controls affinely: use `solve condition`, `solve mach` \
-         or --method numeric"
-    )
 }
 
 /// Everything at one airflow direction (α, β) that does not depend on (θ, φ).
@@ -76,6 +63,8 @@ pub struct Airflow {
     /// The control cell these coefficients are affine on (0 for models affine in every
     /// control).
     pub cell: usize,
+    /// Where the quadratic terms' tangent was taken (aileron, elevator, rudder, rad).
+    pub at_rad: [f64; 3],
     /// Status forced on every root at this (α, β), if any (model out of range, rank G < 4).
     pub forced: Option<RootStatus>,
     /// The coefficients at (α, β).
@@ -182,9 +171,6 @@ impl<'a> SubsonicSolver<'a> {
         if ac.is_mach_dependent() {
             return Err(SubsonicError::MachDependentModel(ac.name.clone()));
         }
-        if ac.has_quadratic_terms() {
-            return Err(SubsonicError::QuadraticModel(ac.name.clone()));
-        }
         Ok(Self {
             ac,
             ws: Workspace::new(),
@@ -234,10 +220,10 @@ impl<'a> SubsonicSolver<'a> {
     pub fn solve_all_at(&mut self, afs: &[Airflow], theta: f64, phi: f64, out: &mut [Root]) {
         let n = self.roots_per_cell();
         for (af, chunk) in afs.iter().zip(out.chunks_exact_mut(n)) {
-            if self.momentum {
-                chunk.copy_from_slice(&self.solve_conic_at(af, theta, phi));
-            } else {
-                chunk.copy_from_slice(&self.solve_at(af, theta, phi).roots);
+            self.cell_roots(af, theta, phi, chunk);
+            // Terms quadratic in a deflection: each root followed to its own deflections.
+            if self.ac.has_quadratic_terms() {
+                self.follow_all(af, theta, phi, chunk);
             }
         }
     }
@@ -251,7 +237,11 @@ impl<'a> SubsonicSolver<'a> {
     /// momentum (the paper's case; [`SubsonicSolver::solve_all`] takes any model).
     pub fn solve(&mut self, theta: f64, phi: f64, alpha: f64, beta: f64) -> SubsonicSolution {
         let af = self.prepare(alpha, beta);
-        self.solve_at(&af, theta, phi)
+        let mut sol = self.solve_at(&af, theta, phi);
+        if self.ac.has_quadratic_terms() {
+            self.follow_all(&af, theta, phi, &mut sol.roots);
+        }
+        sol
     }
 
     /// The (α, β)-dependent part of the solve: coefficients, G and its SVD (faer), on the
@@ -261,12 +251,30 @@ impl<'a> SubsonicSolver<'a> {
     }
 
     /// [`SubsonicSolver::prepare`] on control cell `cell`, whose coefficients are affine in
-    /// every control.
+    /// every control (quadratic terms as their tangent at the cell's seed,
+    /// `crate::tangent::seed_of_cell`).
     pub fn prepare_cell(&mut self, alpha: f64, beta: f64, cell: usize) -> Airflow {
+        let at = if self.ac.has_quadratic_terms() {
+            crate::tangent::seed_of_cell(self.ac, cell, 0.0)
+        } else {
+            self.ac.linearised_at_rad
+        };
+        self.prepare_cell_at(alpha, beta, cell, at)
+    }
+
+    /// [`SubsonicSolver::prepare_cell`] with the quadratic terms' tangent at `at_rad`.
+    pub(crate) fn prepare_cell_at(
+        &mut self,
+        alpha: f64,
+        beta: f64,
+        cell: usize,
+        at_rad: [f64; 3],
+    ) -> Airflow {
         let mut af = Airflow {
             alpha,
             beta,
             cell,
+            at_rad,
             forced: None,
             coeffs: None,
             g_sigma: [f64::NAN; 4],
@@ -286,7 +294,7 @@ impl<'a> SubsonicSolver<'a> {
             af.forced = Some(RootStatus::InvalidInput);
             return af;
         }
-        let c = match self.ac.coeffs_in_cell(alpha, beta, 0.0, cell) {
+        let c = match self.ac.coeffs_at(alpha, beta, 0.0, cell, at_rad) {
             Ok(c) => c,
             Err(_) => {
                 af.forced = Some(RootStatus::ModelOutOfRange);

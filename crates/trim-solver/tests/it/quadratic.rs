@@ -88,10 +88,9 @@ fn multistart_on_the_full_model_finds_no_trim_the_condition_solver_lacks() {
     assert!(found >= 4, "{found}");
 }
 
-/// The model file round trip keeps the term, and the Mach closed form refuses the model
-/// naming what to use instead (it takes the controls affinely).
+/// The model file round trip keeps the term.
 #[test]
-fn the_term_round_trips_and_the_affine_solvers_refuse_it() {
+fn the_term_round_trips() {
     let ac = quadratic_f16();
     let text = trim_solver::model::write_model(&ac, "").unwrap();
     assert!(text.contains("cfhh"), "{text}");
@@ -104,14 +103,43 @@ fn the_term_round_trips_and_the_affine_solvers_refuse_it() {
     for (x, y) in a.trims.iter().zip(&b.trims) {
         assert!((x.root.alpha_rad - y.root.alpha_rad).abs() < 1e-12);
     }
-    let e = trim_solver::subsonic::SubsonicSolver::new(&ac)
-        .err()
-        .unwrap()
-        .to_string();
-    assert!(
-        e.contains("quadratic") && e.contains("solve condition"),
-        "{e}"
-    );
+}
+
+/// The subsonic closed form on the same model (Mach-independent), at each condition trim's
+/// (θ, φ, α, β): every real root it returns holds on the full EOM, and the condition trim is
+/// among them (same ‖v‖, ψ̇, elevator).
+#[test]
+fn the_subsonic_closed_form_iterates_to_the_same_trims() {
+    let ac = quadratic_f16();
+    let mut solver = trim_solver::subsonic::SubsonicSolver::new(&ac).unwrap();
+    let mut matched = 0;
+    for c in conditions() {
+        let p = ConditionParams::for_model(&ac);
+        let sol = ConditionSolver::new(&ac).solve(&c, &p);
+        for t in &sol.trims {
+            let r = &t.root;
+            let roots = solver.solve_all(r.theta_rad, r.phi_rad, r.alpha_rad, r.beta_rad);
+            let mut found = false;
+            for m in roots.iter().filter(|m| m.is_real()) {
+                let a = f_dyn(&ac, &m.state(), &m.controls(), None).unwrap();
+                let worst = a.scaled.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+                assert!(worst < 1e-9, "{c:?}: subsonic root residual {worst:e}");
+                if (m.airspeed_mps - r.airspeed_mps).abs() < 1e-6
+                    && (m.turn_rate_radps - r.turn_rate_radps).abs() < 1e-9
+                    && (m.elevator_rad - r.elevator_rad).abs() < 1e-7
+                {
+                    found = true;
+                }
+            }
+            assert!(
+                found,
+                "{c:?}: the condition trim at α {} is not a subsonic root",
+                r.alpha_rad
+            );
+            matched += 1;
+        }
+    }
+    assert!(matched >= 6, "{matched}");
 }
 
 /// The Mach closed form on the same model, at each condition trim's (‖v‖, α, β, ψ̇): every
