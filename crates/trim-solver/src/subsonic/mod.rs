@@ -263,6 +263,9 @@ impl<'a> SubsonicSolver<'a> {
     }
 
     /// [`SubsonicSolver::prepare_cell`] with the quadratic terms' tangent at `at_rad`.
+    ///
+    /// One piece: the (α, β) part of eqs (13)–(16) in the paper's order (the coefficients,
+    /// G's split, H's columns, K's), to be read against the paper and docs/paper-notes.md.
     pub(crate) fn prepare_cell_at(
         &mut self,
         alpha: f64,
