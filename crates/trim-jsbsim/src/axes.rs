@@ -190,9 +190,8 @@ pub fn schedules(
         if over.is_empty() {
             return None;
         }
-        let (gain, schedule) = scheduled::schedule_of(&over, k)?;
+        let schedule = scheduled::schedule_of(&over, k)?;
         Some(ScheduledAxis {
-            gain,
             schedule,
             range: ranges[k].unwrap_or(spans[k]),
         })

@@ -18,9 +18,7 @@ use crate::grid;
 /// A deflection's axis read through a Mach schedule.
 #[derive(Debug, Clone)]
 pub struct ScheduledAxis {
-    /// The schedule's expression (the table over Mach the functions multiply δ by).
-    pub gain: Expr,
-    /// Its values, for the model.
+    /// The schedule (the table over Mach the functions multiply δ by).
     pub schedule: ControlSchedule,
     /// The deflection's range, rad (the surface's stated one, else the default travel).
     pub range: (f64, f64),
@@ -152,7 +150,7 @@ fn children(e: &Expr, f: &mut dyn FnMut(&Expr)) {
 
 /// The Mach schedule every one of `factors` reads deflection `k` through, if there is one: a
 /// table over Mach alone, positive, that multiplies the deflection on every path to it.
-pub fn schedule_of(factors: &[&Expr], k: usize) -> Option<(Expr, ControlSchedule)> {
+pub fn schedule_of(factors: &[&Expr], k: usize) -> Option<ControlSchedule> {
     let mut candidates: Vec<Expr> = Vec::new();
     for f in factors {
         f.visit(&mut |e| {
@@ -172,8 +170,7 @@ pub fn schedule_of(factors: &[&Expr], k: usize) -> Option<(Expr, ControlSchedule
             return None;
         }
         let t = mach_table(&g)?;
-        let s = ControlSchedule::new(t.rows.clone(), t.data.clone()).ok()?;
-        Some((g, s))
+        ControlSchedule::new(t.rows.clone(), t.data.clone()).ok()
     })
 }
 

@@ -78,3 +78,10 @@ pub fn multistart_trims_among(
     );
     numeric_trims_among(c, params.alpha_range_rad, &ms.trims, exact)
 }
+
+/// The largest scaled residual of the full equations of motion at root `r` (every term the
+/// model has, δ² ones included).
+pub fn full_eom_residual(ac: &trim_solver::Aircraft, r: &trim_solver::Root) -> f64 {
+    let a = trim_solver::eom::f_dyn(ac, &r.state(), &r.controls(), None).unwrap();
+    a.scaled.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}

@@ -4,7 +4,6 @@
 //! multi-start on the full model and against the same aircraft without the term.
 
 use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
-use trim_solver::eom::f_dyn;
 use trim_solver::model::{parse_model, Aircraft, STEVENS_LEWIS_F16_TOML};
 
 /// The book F-16 with X = −0.4·δe² and Z = −1.5·δe² (q̄S units) added: large enough that a
@@ -48,8 +47,7 @@ fn trims_hold_on_the_full_model_and_the_term_moves_them() {
         assert!(!sol.trims.is_empty(), "{c:?}");
         for t in &sol.trims {
             let r = &t.root;
-            let a = f_dyn(&ac, &r.state(), &r.controls(), None).unwrap();
-            let worst = a.scaled.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = crate::common::full_eom_residual(&ac, r);
             assert!(
                 worst < 1e-9,
                 "{c:?}: alpha {} residual {worst:e}",
@@ -121,8 +119,7 @@ fn the_subsonic_closed_form_iterates_to_the_same_trims() {
             let roots = solver.solve_all(r.theta_rad, r.phi_rad, r.alpha_rad, r.beta_rad);
             let mut found = false;
             for m in roots.iter().filter(|m| m.is_real()) {
-                let a = f_dyn(&ac, &m.state(), &m.controls(), None).unwrap();
-                let worst = a.scaled.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+                let worst = crate::common::full_eom_residual(&ac, m);
                 assert!(worst < 1e-9, "{c:?}: subsonic root residual {worst:e}");
                 if (m.airspeed_mps - r.airspeed_mps).abs() < 1e-6
                     && (m.turn_rate_radps - r.turn_rate_radps).abs() < 1e-9
@@ -164,8 +161,7 @@ fn the_mach_closed_form_iterates_to_the_same_trims() {
                 .flat_map(|s| s.roots.iter())
                 .filter(|m| m.is_real())
             {
-                let a = f_dyn(&ac, &m.state(), &m.controls(), None).unwrap();
-                let worst = a.scaled.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+                let worst = crate::common::full_eom_residual(&ac, m);
                 assert!(
                     worst < 1e-9,
                     "{c:?}: Mach root at α {} residual {worst:e}",

@@ -6,7 +6,6 @@
 //! full model.
 
 use trim_solver::condition::{Condition, ConditionParams, ConditionSolver};
-use trim_solver::eom::f_dyn;
 use trim_solver::mach::MachSolver;
 use trim_solver::model::{parse_model, Aircraft, STEVENS_LEWIS_F16_TOML};
 use trim_solver::RootStatus;
@@ -123,8 +122,7 @@ fn trims_hold_and_the_multistart_finds_no_other() {
         assert!(!exact.trims.is_empty(), "{c:?}");
         for t in &exact.trims {
             let r = &t.root;
-            let a = f_dyn(&ac, &r.state(), &r.controls(), None).unwrap();
-            let worst = a.scaled.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = crate::common::full_eom_residual(&ac, r);
             assert!(worst < 1e-9, "{c:?}: α {} residual {worst:e}", r.alpha_rad);
             let g = 1.0 - 0.5 * ac.mach(c.airspeed_mps);
             if (r.aileron_rad * g).abs() > 0.001 {
