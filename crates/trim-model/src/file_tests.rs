@@ -400,3 +400,70 @@ fn absurd_engine_momentum_is_refused() {
         expect_field_error(&bad, "engine.angular_momentum_kgm2ps");
     }
 }
+
+/// A control schedule (`[breakpoints] schedules`): read, written back, and every fault named by
+/// its field.
+#[test]
+fn control_schedules_are_read_and_their_faults_named() {
+    let f16 = crate::STEVENS_LEWIS_F16_TOML;
+    let with = |sched: &str| {
+        f16.replacen(
+            "elevator_rad = ",
+            &format!("schedules = {{ elevator_rad = {sched} }}\nelevator_rad = "),
+            1,
+        )
+    };
+    let ok = with("{ mach = [0.0, 1.0], gain = [1.0, 0.5] }");
+    let ac = parse_model(&ok, "s.toml").unwrap();
+    assert!(ac.is_mach_dependent());
+    let s = ac.tabular().unwrap().schedule(2).unwrap();
+    assert_eq!((s.mach(), s.gain()), (&[0.0, 1.0][..], &[1.0, 0.5][..]));
+    // The elevator's cells in δe are the breakpoints over g(M): at Mach 1, twice as wide.
+    let (lo0, hi0) = ac.cell_ranges(2, 0.0)[1];
+    let (lo1, hi1) = ac.cell_ranges(2, 1.0)[1];
+    assert!((lo1 - 2.0 * lo0).abs() < 1e-15 && (hi1 - 2.0 * hi0).abs() < 1e-15);
+    let back = parse_model(&crate::write_model(&ac, "").unwrap(), "w.toml").unwrap();
+    assert_eq!(back.tabular().unwrap().schedule(2), Some(s));
+    for (sched, field) in [
+        (
+            "{ mach = [0.0, 1.0], gain = [1.0, -0.5] }",
+            "breakpoints.schedules.elevator_rad",
+        ),
+        (
+            "{ mach = [1.0, 0.0], gain = [1.0, 0.5] }",
+            "breakpoints.schedules.elevator_rad",
+        ),
+        (
+            "{ mach = [0.0, 1.0], gain = [1.0] }",
+            "breakpoints.schedules.elevator_rad",
+        ),
+        (
+            "{ mach = [0.0, 1.0] }",
+            "breakpoints.schedules.elevator_rad.gain",
+        ),
+        (
+            "{ mach = [0.0, 1.0], gain = [1.0, 0.5], x = 1 }",
+            "breakpoints.schedules.elevator_rad.x",
+        ),
+        (
+            "{ mach = [0.0, \"a\"], gain = [1.0, 0.5] }",
+            "breakpoints.schedules.elevator_rad.mach[1]",
+        ),
+    ] {
+        expect_field_error(&with(sched), field);
+    }
+    // A schedule for an axis no table uses, and one on a non-control axis.
+    let t = f16.replacen(
+        "elevator_rad = ",
+        "schedules = { rudder_rad = { mach = [0.0], gain = [1.0] } }\nelevator_rad = ",
+        1,
+    );
+    let e = parse_model(&t, "s.toml").unwrap_err().to_string();
+    assert!(e.contains("rudder") && e.contains("schedule"), "{e}");
+    let t = f16.replacen(
+        "elevator_rad = ",
+        "schedules = { alpha_rad = { mach = [0.0], gain = [1.0] } }\nelevator_rad = ",
+        1,
+    );
+    expect_field_error(&t, "breakpoints.schedules.alpha_rad");
+}
