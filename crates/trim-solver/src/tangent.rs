@@ -46,8 +46,9 @@ pub(crate) fn seed_of_cell(ac: &Aircraft, cell: usize, mach: f64) -> [f64; 3] {
         return seed;
     };
     let ranges = ac.cell_ranges(cell, mach);
+    let divided = t.cell_controls();
     for (k, s) in seed.iter_mut().enumerate() {
-        if !t.has_quadratic_in(k + 1) || !ac.cell_controls().contains(&(k + 1)) {
+        if !t.has_quadratic_in(k + 1) || !divided.contains(&(k + 1)) {
             continue;
         }
         let gain = t.schedule(k + 1).map_or(1.0, |s| s.at(mach).0);

@@ -103,6 +103,41 @@ fn the_term_round_trips() {
     }
 }
 
+/// For every trim `solve condition` finds at `conditions()`: the roots another closed form
+/// gives there (`roots_at`) all hold on the full EOM, and one of them is the trim (`same`).
+/// Returns how many trims were matched.
+fn condition_trims_among(
+    ac: &Aircraft,
+    form: &str,
+    mut roots_at: impl FnMut(&Condition, &trim_solver::Root) -> Vec<trim_solver::Root>,
+    same: impl Fn(&trim_solver::Root, &trim_solver::Root) -> bool,
+) -> usize {
+    let mut matched = 0;
+    for c in conditions() {
+        let p = ConditionParams::for_model(ac);
+        for t in &ConditionSolver::new(ac).solve(&c, &p).trims {
+            let r = &t.root;
+            let mut found = false;
+            for m in roots_at(&c, r).iter().filter(|m| m.is_real()) {
+                let worst = crate::common::full_eom_residual(ac, m);
+                assert!(
+                    worst < 1e-9,
+                    "{c:?}: {form} root at α {} residual {worst:e}",
+                    m.alpha_rad
+                );
+                found |= same(m, r);
+            }
+            assert!(
+                found,
+                "{c:?}: the condition trim at α {} is not a {form} root",
+                r.alpha_rad
+            );
+            matched += 1;
+        }
+    }
+    matched
+}
+
 /// The subsonic closed form on the same model (Mach-independent), at each condition trim's
 /// (θ, φ, α, β): every real root it returns holds on the full EOM, and the condition trim is
 /// among them (same ‖v‖, ψ̇, elevator).
@@ -110,32 +145,20 @@ fn the_term_round_trips() {
 fn the_subsonic_closed_form_iterates_to_the_same_trims() {
     let ac = quadratic_f16();
     let mut solver = trim_solver::subsonic::SubsonicSolver::new(&ac).unwrap();
-    let mut matched = 0;
-    for c in conditions() {
-        let p = ConditionParams::for_model(&ac);
-        let sol = ConditionSolver::new(&ac).solve(&c, &p);
-        for t in &sol.trims {
-            let r = &t.root;
-            let roots = solver.solve_all(r.theta_rad, r.phi_rad, r.alpha_rad, r.beta_rad);
-            let mut found = false;
-            for m in roots.iter().filter(|m| m.is_real()) {
-                let worst = crate::common::full_eom_residual(&ac, m);
-                assert!(worst < 1e-9, "{c:?}: subsonic root residual {worst:e}");
-                if (m.airspeed_mps - r.airspeed_mps).abs() < 1e-6
-                    && (m.turn_rate_radps - r.turn_rate_radps).abs() < 1e-9
-                    && (m.elevator_rad - r.elevator_rad).abs() < 1e-7
-                {
-                    found = true;
-                }
-            }
-            assert!(
-                found,
-                "{c:?}: the condition trim at α {} is not a subsonic root",
-                r.alpha_rad
-            );
-            matched += 1;
-        }
-    }
+    let matched = condition_trims_among(
+        &ac,
+        "subsonic",
+        |_, r| {
+            solver
+                .solve_all(r.theta_rad, r.phi_rad, r.alpha_rad, r.beta_rad)
+                .to_vec()
+        },
+        |m, r| {
+            (m.airspeed_mps - r.airspeed_mps).abs() < 1e-6
+                && (m.turn_rate_radps - r.turn_rate_radps).abs() < 1e-9
+                && (m.elevator_rad - r.elevator_rad).abs() < 1e-7
+        },
+    );
     assert!(matched >= 6, "{matched}");
 }
 
@@ -147,38 +170,20 @@ fn the_subsonic_closed_form_iterates_to_the_same_trims() {
 fn the_mach_closed_form_iterates_to_the_same_trims() {
     let ac = quadratic_f16();
     let mut solver = trim_solver::mach::MachSolver::new(&ac);
-    let mut matched = 0;
-    for c in conditions() {
-        let p = ConditionParams::for_model(&ac);
-        let sol = ConditionSolver::new(&ac).solve(&c, &p);
-        for t in &sol.trims {
-            let r = &t.root;
-            let cells =
-                solver.solve_cells(c.airspeed_mps, r.alpha_rad, c.beta_rad, c.turn_rate_radps);
-            let mut found = false;
-            for m in cells
+    let matched = condition_trims_among(
+        &ac,
+        "Mach",
+        |c, r| {
+            solver
+                .solve_cells(c.airspeed_mps, r.alpha_rad, c.beta_rad, c.turn_rate_radps)
                 .iter()
-                .flat_map(|s| s.roots.iter())
-                .filter(|m| m.is_real())
-            {
-                let worst = crate::common::full_eom_residual(&ac, m);
-                assert!(
-                    worst < 1e-9,
-                    "{c:?}: Mach root at α {} residual {worst:e}",
-                    m.alpha_rad
-                );
-                let d: f64 = (0..3).map(|k| (m.e3[k] - r.e3[k]).abs()).sum();
-                if d < 1e-7 && (m.elevator_rad - r.elevator_rad).abs() < 1e-7 {
-                    found = true;
-                }
-            }
-            assert!(
-                found,
-                "{c:?}: the condition trim at α {} is not a Mach root",
-                r.alpha_rad
-            );
-            matched += 1;
-        }
-    }
+                .flat_map(|s| s.roots)
+                .collect()
+        },
+        |m, r| {
+            let d: f64 = (0..3).map(|k| (m.e3[k] - r.e3[k]).abs()).sum();
+            d < 1e-7 && (m.elevator_rad - r.elevator_rad).abs() < 1e-7
+        },
+    );
     assert!(matched >= 6, "{matched}");
 }
